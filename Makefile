@@ -1,0 +1,84 @@
+# uavform developer entry points. `make demo` and `make test` work on a fresh machine.
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+PIP := $(PY) -m pip
+JOBS ?= $(shell nproc 2>/dev/null || echo 2)
+CMAKE_COMMON := -DPython_EXECUTABLE=$(abspath $(PY)) -DCMAKE_EXPORT_COMPILE_COMMANDS=ON
+APT_TEST_PKGS := libgtest-dev
+APT_DEV_PKGS := libbenchmark-dev clang-format clang-tidy
+CPP_SOURCES = $(shell find cpp tests/cpp bench examples -name '*.cpp' -o -name '*.hpp' 2>/dev/null)
+PY_SOURCES := python tests examples bench
+
+.PHONY: demo test install install-test cpp-test cpp-asan pytest format lint bench clean apt-test apt-dev stubs
+
+$(PY):
+	$(PYTHON) -m venv $(VENV)
+	$(PIP) install -q --upgrade pip
+
+install: $(PY)
+	$(PIP) install -q .
+
+install-test: $(PY)
+	$(PIP) install -q ".[test,dev]"
+
+demo: install
+	$(VENV)/bin/uavform demo --plots out/
+
+# Debian packages the C++ tests need (installed only when missing; CI runs as root).
+apt-test:
+	@missing=""; for p in $(APT_TEST_PKGS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then echo "installing$$missing"; \
+	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing) >/dev/null; fi
+
+apt-dev:
+	@missing=""; for p in $(APT_TEST_PKGS) $(APT_DEV_PKGS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then echo "installing$$missing"; \
+	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing) >/dev/null; fi
+
+cpp-test: apt-test $(PY)
+	$(PIP) install -q cmeel-eigen
+	cmake -S . -B build/cpp -G Ninja -DCMAKE_BUILD_TYPE=Release -DUAVFORM_BUILD_TESTS=ON $(CMAKE_COMMON) >/dev/null
+	cmake --build build/cpp -j $(JOBS)
+	ctest --test-dir build/cpp --output-on-failure -j $(JOBS)
+
+# The same suite under AddressSanitizer + UndefinedBehaviorSanitizer.
+cpp-asan: apt-test $(PY)
+	$(PIP) install -q cmeel-eigen
+	cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DUAVFORM_BUILD_TESTS=ON \
+	  -DUAVFORM_SANITIZE=address,undefined $(CMAKE_COMMON) >/dev/null
+	cmake --build build/asan -j $(JOBS)
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	  ctest --test-dir build/asan --output-on-failure -j $(JOBS)
+
+pytest: install-test
+	$(PY) -m pytest -q
+
+test: cpp-test cpp-asan pytest
+
+# Regenerate the committed type stubs of the extension module.
+stubs: install-test
+	$(PY) -m uavform._stubs python/uavform/_core.pyi
+
+format: apt-dev install-test
+	clang-format -i $(CPP_SOURCES)
+	$(VENV)/bin/ruff format $(PY_SOURCES)
+	$(VENV)/bin/ruff check --fix $(PY_SOURCES)
+
+lint: apt-dev install-test
+	clang-format --dry-run -Werror $(CPP_SOURCES)
+	$(VENV)/bin/ruff format --check $(PY_SOURCES)
+	$(VENV)/bin/ruff check $(PY_SOURCES)
+	$(VENV)/bin/mypy
+	cmake -S . -B build/cpp -G Ninja -DUAVFORM_BUILD_TESTS=ON $(CMAKE_COMMON) >/dev/null
+	clang-tidy -p build/cpp --quiet $(shell find cpp/src -name '*.cpp') 2>/dev/null
+
+bench: apt-dev $(PY)
+	$(PIP) install -q cmeel-eigen
+	cmake -S . -B build/bench -G Ninja -DCMAKE_BUILD_TYPE=Release -DUAVFORM_BUILD_BENCH=ON $(CMAKE_COMMON) >/dev/null
+	cmake --build build/bench -j $(JOBS)
+	@for b in build/bench/*_bench; do [ -x $$b ] && $$b; done; true
+
+clean:
+	rm -rf build out

@@ -1,0 +1,11 @@
+// Registration functions of the pybind11 module uavform._core, one per C++ header group.
+#pragma once
+
+#include <pybind11/pybind11.h>
+
+namespace uavform::bindings {
+
+void bind_airframe(pybind11::module_& m);
+void bind_trim(pybind11::module_& m);
+
+}  // namespace uavform::bindings

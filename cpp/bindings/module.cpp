@@ -1,0 +1,13 @@
+// The pybind11 module uavform._core: a thin layer over the C++ library.
+#include "bindings.hpp"
+
+#ifndef UAVFORM_VERSION
+#define UAVFORM_VERSION "0.0.0"
+#endif
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "uavform C++ core (6-DOF airframe, trim, linearization)";
+  m.attr("__version__") = UAVFORM_VERSION;
+  uavform::bindings::bind_airframe(m);
+  uavform::bindings::bind_trim(m);
+}
