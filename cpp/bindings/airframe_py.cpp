@@ -53,7 +53,7 @@ void bind_airframe(py::module_& m) {
         validate(p);
         return derivative(p, x, u, opt);
       },
-      py::arg("params"), py::arg("state"), py::arg("controls"), py::arg("options") = ModelOptions{},
+      py::arg("params"), py::arg("state"), py::arg("controls"), py::arg_v("options", ModelOptions{}, "ModelOptions()"),
       "Time derivative of the 16-element 6-DOF state under actuator commands.");
 
   m.def(
@@ -66,11 +66,11 @@ void bind_airframe(py::module_& m) {
           py::gil_scoped_release release;
           r = fly_open_loop(p, x0, u_trim, offsets, dt, substeps, opt);
         }
-        return py::make_tuple(r.states, r.diverged, r.diverged_at);
+        return py::make_tuple(r.states, r.diverged, r.diverged_at, r.reason);
       },
       py::arg("params"), py::arg("x0"), py::arg("u_trim"), py::arg("offsets"), py::arg("dt"),
-      py::arg("substeps") = 1, py::arg("options") = ModelOptions{},
-      "Integrate one aircraft under held commands; returns (states, diverged, diverged_at).");
+      py::arg("substeps") = 1, py::arg_v("options", ModelOptions{}, "ModelOptions()"),
+      "Integrate one aircraft under held commands; returns (states, diverged, diverged_at, reason).");
 }
 
 }  // namespace uavform::bindings

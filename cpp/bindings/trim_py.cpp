@@ -62,7 +62,7 @@ void bind_trim(py::module_& m) {
         opt.step = step;
         return linearize(p, t, opt);
       },
-      py::arg("params"), py::arg("trim_point"), py::arg("method") = DiffMethod::kFivePoint,
+      py::arg("params"), py::arg("trim_point"), py::arg_v("method", DiffMethod::kFivePoint, "DiffMethod.five_point"),
       py::arg("step") = 0.0);
   m.def("aero_state_derivative", &aero_state_derivative, py::arg("params"), py::arg("z"),
         py::arg("controls"), py::arg("altitude"),

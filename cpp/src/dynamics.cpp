@@ -141,6 +141,15 @@ void rk4_step(const AirframeParams& p, State& x, const Control& u, double dt,
 
 namespace uavform {
 
+std::string divergence_reason(const State& x, double max_airspeed) {
+  if (!x.allFinite()) return "non-finite state";
+  if (air_data(x).airspeed > max_airspeed) return "airspeed beyond " + std::to_string(max_airspeed) + " m/s";
+  if (std::abs(std::cos(x[kTheta])) < 1e-3) return "pitch reached +/-90 deg (Euler-angle singularity)";
+  const double h = -x[kPd];
+  if (h < -1000.0 || h > 11000.0) return "altitude " + std::to_string(h) + " m outside the ISA model";
+  return {};
+}
+
 OpenLoopResult fly_open_loop(const AirframeParams& p, const State& x0, const Control& u_trim,
                              const Eigen::Ref<const ControlSeries>& offsets, double dt,
                              int substeps, const ModelOptions& opt) {
@@ -166,8 +175,9 @@ OpenLoopResult fly_open_loop(const AirframeParams& p, const State& x0, const Con
   for (Eigen::Index k = 0; k < steps; ++k) {
     const Control u = u_trim + offsets.row(k).transpose();
     for (int s = 0; s < substeps; ++s) rk4_step(p, x, u, h, opt);
-    if (!x.allFinite() || air_data(x).airspeed > 10.0 * va0) {
+    if (std::string why = divergence_reason(x, 10.0 * va0); !why.empty()) {
       res.diverged = true;
+      res.reason = std::move(why);
       res.diverged_at = static_cast<double>(k + 1) * dt;
       res.states.conservativeResize(k + 1, kStateSize);
       return res;

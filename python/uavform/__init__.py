@@ -1,1 +1,28 @@
-"""uavform: consensus-based 3-D formation control of fixed-wing UAVs."""
+"""uavform: consensus-based 3-D formation control of fixed-wing UAVs.
+
+A C++ core (6-DOF airframe, trim, linearization, control design, simulation) with a
+Python front end. See the README and ``docs/`` for the model and the API.
+"""
+
+from __future__ import annotations
+
+from . import _core
+from .airframe import Airframe
+from .errors import ConfigError, TrimError
+from .flight import LinearModel, Mode, OpenLoopResult, TrimPoint, fly_open_loop, linearize, trim
+
+__version__: str = _core.__version__
+
+__all__ = [
+    "Airframe",
+    "ConfigError",
+    "LinearModel",
+    "Mode",
+    "OpenLoopResult",
+    "TrimError",
+    "TrimPoint",
+    "__version__",
+    "fly_open_loop",
+    "linearize",
+    "trim",
+]

@@ -64,6 +64,7 @@ Control clip_controls(const AirframeParams& p, const Control& u);
 
 #include <Eigen/Core>
 #include <optional>
+#include <string>
 
 namespace uavform {
 
@@ -74,7 +75,13 @@ struct OpenLoopResult {
   StateSeries states;                  // (steps + 1) x 16, cut at divergence
   bool diverged = false;
   std::optional<double> diverged_at;   // time of the first non-finite or exploding state
+  std::string reason;                  // why the run was stopped (empty when it was not)
 };
+
+// Why a state can no longer be trusted, or an empty string: non-finite entries, airspeed
+// beyond `max_airspeed`, pitch within 0.06 deg of +/-90 deg (the Euler-angle singularity),
+// or altitude outside the ISA troposphere model.
+std::string divergence_reason(const State& x, double max_airspeed);
 
 // Integrates one aircraft from x0 with commands u_trim + offsets.row(k) held over
 // [k dt, (k+1) dt) (zero-order hold); offsets has one row per step. RK4 with `substeps`
