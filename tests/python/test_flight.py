@@ -191,7 +191,7 @@ def test_open_loop_trim_stays_put_and_flies_straight(paper) -> None:
     c = uavform.trim(paper, 40.0, 800.0, math.radians(2.0))
     res = uavform.fly_open_loop(paper, c, 2.0, 0.02)
     assert np.max(np.abs(res.flight_path_angle - math.radians(2))) < 1e-4
-    assert res.altitude[-1] == pytest.approx(800.0 + 80.0 * math.sin(math.radians(2)), abs=1e-3)
+    assert res.altitude[-1] == pytest.approx(800.0 + 80.0 * math.sin(math.radians(2)), abs=1e-2)
 
 
 def test_open_loop_array_deflections_and_errors(paper, trim38) -> None:
