@@ -24,7 +24,7 @@ install-test: $(PY)
 	$(PIP) install -q ".[test,dev]"
 
 demo: install
-	$(VENV)/bin/uavform demo --plots out/
+	$(VENV)/bin/uavform airframe --plots out/
 
 # Debian packages the C++ tests need (installed only when missing; CI runs as root).
 apt-test:
@@ -59,7 +59,9 @@ test: cpp-test cpp-asan pytest
 
 # Regenerate the committed type stubs of the extension module.
 stubs: install-test
-	$(PY) -m uavform._stubs python/uavform/_core.pyi
+	rm -rf build/stubs
+	$(VENV)/bin/pybind11-stubgen uavform._core -o build/stubs
+	cp build/stubs/uavform/_core.pyi python/uavform/_core.pyi
 
 format: apt-dev install-test
 	clang-format -i $(CPP_SOURCES)

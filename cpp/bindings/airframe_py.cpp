@@ -19,19 +19,24 @@ void bind_airframe(py::module_& m) {
     auto member = f.member;
     cls.def_property(
         std::string(f.name).c_str(), [member](const AirframeParams& p) { return p.*member; },
-        [member](AirframeParams& p, double v) { p.*member = v; }, std::string(f.description).c_str());
+        [member](AirframeParams& p, double v) { p.*member = v; },
+        std::string(f.description).c_str());
   }
   cls.def("validate", &validate, "Raise ValueError naming the first invalid field.");
   cls.def("__copy__", [](const AirframeParams& p) { return p; });
-  cls.def("__deepcopy__", [](const AirframeParams& p, py::dict) { return p; }, py::arg("memo"));
+  cls.def(
+      "__deepcopy__", [](const AirframeParams& p, py::dict) { return p; }, py::arg("memo"));
 
-  m.def("airframe_fields", [] {
-    std::vector<std::tuple<std::string, std::string, std::string>> out;
-    for (const auto& f : airframe_fields()) {
-      out.emplace_back(std::string(f.name), std::string(f.group), std::string(f.description));
-    }
-    return out;
-  }, "(name, group, description) of every airframe parameter, in declaration order.");
+  m.def(
+      "airframe_fields",
+      [] {
+        std::vector<std::tuple<std::string, std::string, std::string>> out;
+        for (const auto& f : airframe_fields()) {
+          out.emplace_back(std::string(f.name), std::string(f.group), std::string(f.description));
+        }
+        return out;
+      },
+      "(name, group, description) of every airframe parameter, in declaration order.");
   m.def("paper_uav", &paper_uav, "The built-in paper UAV parameter set (SPEC 2.1).");
   m.def("isa_density", &isa_density, py::arg("altitude"), "ISA air density [kg/m^3].");
 
@@ -42,9 +47,9 @@ void bind_airframe(py::module_& m) {
       .def_readwrite("gravity", &ModelOptions::gravity)
       .def_readwrite("clip_commands", &ModelOptions::clip_commands);
 
-  m.attr("STATE_NAMES") = py::make_tuple("north", "east", "down", "u", "v", "w", "roll", "pitch",
-                                         "heading", "p", "q", "r", "elevator", "aileron",
-                                         "rudder", "throttle");
+  m.attr("STATE_NAMES") =
+      py::make_tuple("north", "east", "down", "u", "v", "w", "roll", "pitch", "heading", "p", "q",
+                     "r", "elevator", "aileron", "rudder", "throttle");
   m.attr("CONTROL_NAMES") = py::make_tuple("elevator", "aileron", "rudder", "throttle");
 
   m.def(
@@ -53,7 +58,8 @@ void bind_airframe(py::module_& m) {
         validate(p);
         return derivative(p, x, u, opt);
       },
-      py::arg("params"), py::arg("state"), py::arg("controls"), py::arg_v("options", ModelOptions{}, "ModelOptions()"),
+      py::arg("params"), py::arg("state"), py::arg("controls"),
+      py::arg_v("options", ModelOptions{}, "ModelOptions()"),
       "Time derivative of the 16-element 6-DOF state under actuator commands.");
 
   m.def(
@@ -70,7 +76,8 @@ void bind_airframe(py::module_& m) {
       },
       py::arg("params"), py::arg("x0"), py::arg("u_trim"), py::arg("offsets"), py::arg("dt"),
       py::arg("substeps") = 1, py::arg_v("options", ModelOptions{}, "ModelOptions()"),
-      "Integrate one aircraft under held commands; returns (states, diverged, diverged_at, reason).");
+      "Integrate one aircraft under held commands; returns (states, diverged, diverged_at, "
+      "reason).");
 }
 
 }  // namespace uavform::bindings

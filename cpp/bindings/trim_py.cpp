@@ -28,7 +28,8 @@ void bind_trim(py::module_& m) {
       .def_readwrite("iterations", &TrimPoint::iterations)
       .def("state", &TrimPoint::state, py::arg("heading") = 0.0,
            "16-element 6-DOF state at the trim, position (0, 0, -altitude).")
-      .def("controls", &TrimPoint::controls, "Actuator commands (elevator, aileron, rudder, throttle).");
+      .def("controls", &TrimPoint::controls,
+           "Actuator commands (elevator, aileron, rudder, throttle).");
 
   m.def(
       "trim",
@@ -36,7 +37,8 @@ void bind_trim(py::module_& m) {
         py::gil_scoped_release release;
         return trim(p, airspeed, altitude, gamma);
       },
-      py::arg("params"), py::arg("airspeed"), py::arg("altitude"), py::arg("flight_path_angle") = 0.0);
+      py::arg("params"), py::arg("airspeed"), py::arg("altitude"),
+      py::arg("flight_path_angle") = 0.0);
   m.def("trim_residual", &trim_residual, py::arg("params"), py::arg("trim_point"));
 
   py::enum_<DiffMethod>(m, "DiffMethod")
@@ -62,8 +64,8 @@ void bind_trim(py::module_& m) {
         opt.step = step;
         return linearize(p, t, opt);
       },
-      py::arg("params"), py::arg("trim_point"), py::arg_v("method", DiffMethod::kFivePoint, "DiffMethod.five_point"),
-      py::arg("step") = 0.0);
+      py::arg("params"), py::arg("trim_point"),
+      py::arg_v("method", DiffMethod::kFivePoint, "DiffMethod.five_point"), py::arg("step") = 0.0);
   m.def("aero_state_derivative", &aero_state_derivative, py::arg("params"), py::arg("z"),
         py::arg("controls"), py::arg("altitude"),
         "d/dt of z = [V, alpha, beta, phi, theta, psi, p, q, r, de, da, dr, dt].");

@@ -99,11 +99,11 @@ void validate(const AirframeParams& p) {
     throw std::invalid_argument("airframe: " + std::string(name) + " = " + fmt(v) + " must be " +
                                 std::string(want));
   };
-#define UAVFORM_CHECK_FIELD(name, group, constraint, doc)                 \
-  {                                                                       \
-    const double v = p.name;                                              \
-    if (!std::isfinite(v)) fail(#name, v, "finite");                      \
-    if (constraint == kPositive && !(v > 0.0)) fail(#name, v, "> 0");     \
+#define UAVFORM_CHECK_FIELD(name, group, constraint, doc)                  \
+  {                                                                        \
+    const double v = p.name;                                               \
+    if (!std::isfinite(v)) fail(#name, v, "finite");                       \
+    if (constraint == kPositive && !(v > 0.0)) fail(#name, v, "> 0");      \
     if (constraint == kNonNegative && !(v >= 0.0)) fail(#name, v, ">= 0"); \
   }
   UAVFORM_AIRFRAME_FIELDS(UAVFORM_CHECK_FIELD)

@@ -143,10 +143,13 @@ namespace uavform {
 
 std::string divergence_reason(const State& x, double max_airspeed) {
   if (!x.allFinite()) return "non-finite state";
-  if (air_data(x).airspeed > max_airspeed) return "airspeed beyond " + std::to_string(max_airspeed) + " m/s";
-  if (std::abs(std::cos(x[kTheta])) < 1e-3) return "pitch reached +/-90 deg (Euler-angle singularity)";
+  if (air_data(x).airspeed > max_airspeed)
+    return "airspeed beyond " + std::to_string(max_airspeed) + " m/s";
+  if (std::abs(std::cos(x[kTheta])) < 1e-3)
+    return "pitch reached +/-90 deg (Euler-angle singularity)";
   const double h = -x[kPd];
-  if (h < -1000.0 || h > 11000.0) return "altitude " + std::to_string(h) + " m outside the ISA model";
+  if (h < -1000.0 || h > 11000.0)
+    return "altitude " + std::to_string(h) + " m outside the ISA model";
   return {};
 }
 

@@ -71,7 +71,8 @@ Residual residual_of(const AirframeParams& p, const TrimRequest& r, const Unknow
   u << x[kElevator], x[kAileron], x[kRudder], 0.0;
   State dx = derivative(p, x, u, opt);
   const double va = r.airspeed;
-  const double thrust = 0.5 * r.rho * p.S_prop * p.C_prop * (p.k_motor * p.k_motor * y[5] - va * va);
+  const double thrust =
+      0.5 * r.rho * p.S_prop * p.C_prop * (p.k_motor * p.k_motor * y[5] - va * va);
   dx[kU] += thrust / p.mass;
   const double qs = 0.5 * r.rho * va * va * p.S;
   Residual res;

@@ -49,9 +49,7 @@ def as_float(value: Any, where: str) -> float:
     return v
 
 
-def check_keys(
-    table: Mapping[str, Any], allowed: set[str], required: set[str], where: str
-) -> None:
+def check_keys(table: Mapping[str, Any], allowed: set[str], required: set[str], where: str) -> None:
     unknown = sorted(set(table) - allowed)
     if unknown:
         raise ConfigError(

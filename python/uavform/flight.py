@@ -161,14 +161,14 @@ class LinearModel:
         af = self._time_constants
         if channel == "lon":
             return _name_modes(
-                np.linalg.eigvals(self.A_lon),
+                np.linalg.eigvals(self.A_lon).astype(np.complex128),
                 lags={"throttle lag": af[0], "elevator lag": af[1]},
                 pairs=("short period", "phugoid"),
                 reals=(),
             )
         if channel == "lat":
             return _name_modes(
-                np.linalg.eigvals(self.A_lat),
+                np.linalg.eigvals(self.A_lat).astype(np.complex128),
                 lags={"aileron lag": af[2], "rudder lag": af[3]},
                 pairs=("dutch roll",),
                 reals=("roll", "spiral"),
@@ -294,7 +294,14 @@ class OpenLoopResult:
 def _ned_velocity(s: FloatArray) -> FloatArray:
     phi, th, psi = s[:, 6], s[:, 7], s[:, 8]
     u, v, w = s[:, 3], s[:, 4], s[:, 5]
-    cp, sp, ct, st, cs, ss = np.cos(phi), np.sin(phi), np.cos(th), np.sin(th), np.cos(psi), np.sin(psi)
+    cp, sp, ct, st, cs, ss = (
+        np.cos(phi),
+        np.sin(phi),
+        np.cos(th),
+        np.sin(th),
+        np.cos(psi),
+        np.sin(psi),
+    )
     vn = ct * cs * u + (sp * st * cs - cp * ss) * v + (cp * st * cs + sp * ss) * w
     ve = ct * ss * u + (sp * st * ss + cp * cs) * v + (cp * st * ss - sp * cs) * w
     vd = -st * u + sp * ct * v + cp * ct * w
@@ -335,7 +342,7 @@ def fly_open_loop(
         raise ValueError(f"duration = {duration} must be a positive multiple of dt = {dt}")
     if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or substeps < 1:
         raise ValueError(f"substeps = {substeps!r} must be an integer >= 1")
-    time = np.arange(steps + 1) * dt
+    time = np.arange(steps + 1, dtype=np.float64) * dt
     if deflections is None:
         offsets = np.zeros((steps, 4))
     elif callable(deflections):

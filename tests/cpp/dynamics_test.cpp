@@ -1,11 +1,12 @@
 // Physics invariants of the 6-DOF model (SPEC §2.3): torque-free body, free fall, ISA.
+#include "uavform/dynamics.hpp"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
 #include <cmath>
 
 #include "uavform/atmosphere.hpp"
-#include "uavform/dynamics.hpp"
 
 using namespace uavform;
 

@@ -1,11 +1,11 @@
 // Trim and linearization of the paper UAV (SPEC §2.4).
+#include "uavform/trim.hpp"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
 #include <cmath>
 #include <numbers>
-
-#include "uavform/trim.hpp"
 
 using namespace uavform;
 

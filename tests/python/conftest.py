@@ -3,7 +3,6 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-
 import uavform
 
 REPO = Path(__file__).resolve().parents[2]

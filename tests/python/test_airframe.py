@@ -6,7 +6,6 @@ import math
 from pathlib import Path
 
 import pytest
-
 import uavform
 from uavform.airframe import FIELDS
 

@@ -7,7 +7,6 @@ import math
 import numpy as np
 import pytest
 import scipy.linalg
-
 import uavform
 from uavform import _core
 from uavform.flight import AERO_STATE_NAMES, STATE_NAMES_LAT, STATE_NAMES_LON

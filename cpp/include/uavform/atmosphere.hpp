@@ -5,12 +5,12 @@
 
 namespace uavform {
 
-inline constexpr double kGravity = 9.80665;         // m/s^2
-inline constexpr double kIsaT0 = 288.15;            // K
-inline constexpr double kIsaP0 = 101325.0;          // Pa
-inline constexpr double kIsaLapse = 0.0065;         // K/m
-inline constexpr double kIsaR = 287.05287;          // J/(kg K)
-inline constexpr double kIsaTropopause = 11000.0;   // m
+inline constexpr double kGravity = 9.80665;        // m/s^2
+inline constexpr double kIsaT0 = 288.15;           // K
+inline constexpr double kIsaP0 = 101325.0;         // Pa
+inline constexpr double kIsaLapse = 0.0065;        // K/m
+inline constexpr double kIsaR = 287.05287;         // J/(kg K)
+inline constexpr double kIsaTropopause = 11000.0;  // m
 
 // Density formula without range check, for the integration loop (a diverging aircraft
 // must not throw mid-run: divergence is detected from the state and reported).

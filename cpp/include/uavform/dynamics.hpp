@@ -10,8 +10,22 @@ namespace uavform {
 
 // 6-DOF state: NED position, body velocity, Euler angles, body rates, actuator states.
 enum StateIndex : int {
-  kPn = 0, kPe, kPd, kU, kV, kW, kPhi, kTheta, kPsi, kP, kQ, kR,
-  kElevator, kAileron, kRudder, kThrottle,
+  kPn = 0,
+  kPe,
+  kPd,
+  kU,
+  kV,
+  kW,
+  kPhi,
+  kTheta,
+  kPsi,
+  kP,
+  kQ,
+  kR,
+  kElevator,
+  kAileron,
+  kRudder,
+  kThrottle,
 };
 inline constexpr int kStateSize = 16;
 // Actuator commands in the order of the actuator states.
@@ -72,10 +86,10 @@ using StateSeries = Eigen::Matrix<double, Eigen::Dynamic, kStateSize, Eigen::Row
 using ControlSeries = Eigen::Matrix<double, Eigen::Dynamic, kControlSize, Eigen::RowMajor>;
 
 struct OpenLoopResult {
-  StateSeries states;                  // (steps + 1) x 16, cut at divergence
+  StateSeries states;  // (steps + 1) x 16, cut at divergence
   bool diverged = false;
-  std::optional<double> diverged_at;   // time of the first non-finite or exploding state
-  std::string reason;                  // why the run was stopped (empty when it was not)
+  std::optional<double> diverged_at;  // time of the first non-finite or exploding state
+  std::string reason;                 // why the run was stopped (empty when it was not)
 };
 
 // Why a state can no longer be trusted, or an empty string: non-finite entries, airspeed

@@ -58,8 +58,19 @@ Eigen::Matrix<double, 6, 1> trim_residual(const AirframeParams& p, const TrimPoi
 inline constexpr int kAeroStateSize = 13;
 using AeroState = Eigen::Matrix<double, kAeroStateSize, 1>;
 enum AeroIndex : int {
-  kZV = 0, kZAlpha, kZBeta, kZPhi, kZTheta, kZPsi, kZP, kZQ, kZR,
-  kZElevator, kZAileron, kZRudder, kZThrottle,
+  kZV = 0,
+  kZAlpha,
+  kZBeta,
+  kZPhi,
+  kZTheta,
+  kZPsi,
+  kZP,
+  kZQ,
+  kZR,
+  kZElevator,
+  kZAileron,
+  kZRudder,
+  kZThrottle,
 };
 AeroState aero_state_derivative(const AirframeParams& p, const AeroState& z, const Control& u,
                                 double altitude);
@@ -85,11 +96,14 @@ struct LinearModel {
 };
 
 // Index maps from the paper orderings into the aerodynamic state / controls.
-inline constexpr std::array<int, 6> kLonStates = {kZV, kZAlpha, kZTheta, kZQ, kZThrottle, kZElevator};
+inline constexpr std::array<int, 6> kLonStates = {kZV, kZAlpha,    kZTheta,
+                                                  kZQ, kZThrottle, kZElevator};
 inline constexpr std::array<int, 2> kLonInputs = {kCmdThrottle, kCmdElevator};
-inline constexpr std::array<int, 7> kLatStates = {kZBeta, kZPhi, kZPsi, kZP, kZR, kZAileron, kZRudder};
+inline constexpr std::array<int, 7> kLatStates = {kZBeta, kZPhi,     kZPsi,   kZP,
+                                                  kZR,    kZAileron, kZRudder};
 inline constexpr std::array<int, 2> kLatInputs = {kCmdAileron, kCmdRudder};
 
-LinearModel linearize(const AirframeParams& p, const TrimPoint& t, const LinearizeOptions& opt = {});
+LinearModel linearize(const AirframeParams& p, const TrimPoint& t,
+                      const LinearizeOptions& opt = {});
 
 }  // namespace uavform

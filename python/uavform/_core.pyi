@@ -1,0 +1,663 @@
+"""
+uavform C++ core (6-DOF airframe, trim, linearization)
+"""
+from __future__ import annotations
+import numpy
+import numpy.typing
+import typing
+__all__: list[str] = ['AirframeParams', 'CONTROL_NAMES', 'DiffMethod', 'LinearModelData', 'ModelOptions', 'STATE_NAMES', 'TrimError', 'TrimPoint', 'aero_state_derivative', 'airframe_fields', 'derivative', 'fly_open_loop', 'isa_density', 'linearize', 'paper_uav', 'trim', 'trim_residual']
+class AirframeParams:
+    """
+    Airframe parameter set (SI units, radians).
+    """
+    def __copy__(self) -> AirframeParams:
+        ...
+    def __deepcopy__(self, memo: dict) -> AirframeParams:
+        ...
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first invalid field.
+        """
+    @property
+    def C_D0(self) -> float:
+        """
+        zero-lift drag (informational; the polar uses C_Dp)
+        """
+    @C_D0.setter
+    def C_D0(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_D_alpha(self) -> float:
+        """
+        drag slope (informational; the polar is quadratic)
+        """
+    @C_D_alpha.setter
+    def C_D_alpha(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_D_delta_e(self) -> float:
+        """
+        drag due to elevator [1/rad]
+        """
+    @C_D_delta_e.setter
+    def C_D_delta_e(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_D_q(self) -> float:
+        """
+        drag due to pitch rate
+        """
+    @C_D_q.setter
+    def C_D_q(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_Dp(self) -> float:
+        """
+        parasite drag coefficient
+        """
+    @C_Dp.setter
+    def C_Dp(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_L0(self) -> float:
+        """
+        lift coefficient at zero alpha
+        """
+    @C_L0.setter
+    def C_L0(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_L_alpha(self) -> float:
+        """
+        lift slope [1/rad]
+        """
+    @C_L_alpha.setter
+    def C_L_alpha(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_L_delta_e(self) -> float:
+        """
+        lift due to elevator [1/rad]
+        """
+    @C_L_delta_e.setter
+    def C_L_delta_e(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_L_q(self) -> float:
+        """
+        lift due to pitch rate
+        """
+    @C_L_q.setter
+    def C_L_q(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_Y0(self) -> float:
+        """
+        side force at zero sideslip
+        """
+    @C_Y0.setter
+    def C_Y0(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_Y_beta(self) -> float:
+        """
+        side force due to sideslip [1/rad]
+        """
+    @C_Y_beta.setter
+    def C_Y_beta(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_Y_delta_a(self) -> float:
+        """
+        side force due to aileron [1/rad]
+        """
+    @C_Y_delta_a.setter
+    def C_Y_delta_a(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_Y_delta_r(self) -> float:
+        """
+        side force due to rudder [1/rad]
+        """
+    @C_Y_delta_r.setter
+    def C_Y_delta_r(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_Y_p(self) -> float:
+        """
+        side force due to roll rate
+        """
+    @C_Y_p.setter
+    def C_Y_p(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_Y_r(self) -> float:
+        """
+        side force due to yaw rate
+        """
+    @C_Y_r.setter
+    def C_Y_r(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_l0(self) -> float:
+        """
+        rolling moment at zero sideslip
+        """
+    @C_l0.setter
+    def C_l0(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_l_beta(self) -> float:
+        """
+        dihedral effect [1/rad]
+        """
+    @C_l_beta.setter
+    def C_l_beta(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_l_delta_a(self) -> float:
+        """
+        aileron effectiveness [1/rad]
+        """
+    @C_l_delta_a.setter
+    def C_l_delta_a(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_l_delta_r(self) -> float:
+        """
+        roll due to rudder [1/rad]
+        """
+    @C_l_delta_r.setter
+    def C_l_delta_r(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_l_p(self) -> float:
+        """
+        roll damping
+        """
+    @C_l_p.setter
+    def C_l_p(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_l_r(self) -> float:
+        """
+        roll due to yaw rate
+        """
+    @C_l_r.setter
+    def C_l_r(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_m0(self) -> float:
+        """
+        pitching moment at zero alpha
+        """
+    @C_m0.setter
+    def C_m0(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_m_alpha(self) -> float:
+        """
+        pitch stiffness [1/rad]
+        """
+    @C_m_alpha.setter
+    def C_m_alpha(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_m_delta_e(self) -> float:
+        """
+        elevator effectiveness [1/rad]
+        """
+    @C_m_delta_e.setter
+    def C_m_delta_e(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_m_q(self) -> float:
+        """
+        pitch damping
+        """
+    @C_m_q.setter
+    def C_m_q(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_n0(self) -> float:
+        """
+        yawing moment at zero sideslip
+        """
+    @C_n0.setter
+    def C_n0(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_n_beta(self) -> float:
+        """
+        weathercock stability [1/rad]
+        """
+    @C_n_beta.setter
+    def C_n_beta(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_n_delta_a(self) -> float:
+        """
+        adverse yaw [1/rad]
+        """
+    @C_n_delta_a.setter
+    def C_n_delta_a(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_n_delta_r(self) -> float:
+        """
+        rudder effectiveness [1/rad]
+        """
+    @C_n_delta_r.setter
+    def C_n_delta_r(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_n_p(self) -> float:
+        """
+        yaw due to roll rate
+        """
+    @C_n_p.setter
+    def C_n_p(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_n_r(self) -> float:
+        """
+        yaw damping
+        """
+    @C_n_r.setter
+    def C_n_r(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def C_prop(self) -> float:
+        """
+        propeller thrust coefficient [-]
+        """
+    @C_prop.setter
+    def C_prop(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def Jx(self) -> float:
+        """
+        roll moment of inertia [kg m^2]
+        """
+    @Jx.setter
+    def Jx(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def Jxz(self) -> float:
+        """
+        product of inertia [kg m^2]
+        """
+    @Jxz.setter
+    def Jxz(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def Jy(self) -> float:
+        """
+        pitch moment of inertia [kg m^2]
+        """
+    @Jy.setter
+    def Jy(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def Jz(self) -> float:
+        """
+        yaw moment of inertia [kg m^2]
+        """
+    @Jz.setter
+    def Jz(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def M(self) -> float:
+        """
+        stall blending sharpness [-]
+        """
+    @M.setter
+    def M(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def S(self) -> float:
+        """
+        wing area [m^2]
+        """
+    @S.setter
+    def S(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def S_prop(self) -> float:
+        """
+        propeller disc area [m^2]
+        """
+    @S_prop.setter
+    def S_prop(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def T_aileron(self) -> float:
+        """
+        aileron lag time constant [s]
+        """
+    @T_aileron.setter
+    def T_aileron(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def T_elevator(self) -> float:
+        """
+        elevator lag time constant [s]
+        """
+    @T_elevator.setter
+    def T_elevator(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def T_rudder(self) -> float:
+        """
+        rudder lag time constant [s]
+        """
+    @T_rudder.setter
+    def T_rudder(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def T_throttle(self) -> float:
+        """
+        throttle lag time constant [s]
+        """
+    @T_throttle.setter
+    def T_throttle(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def aileron_max(self) -> float:
+        """
+        aileron deflection limit, symmetric [rad]
+        """
+    @aileron_max.setter
+    def aileron_max(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def alpha0(self) -> float:
+        """
+        stall angle of attack [rad]
+        """
+    @alpha0.setter
+    def alpha0(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def b(self) -> float:
+        """
+        wing span [m]
+        """
+    @b.setter
+    def b(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def c(self) -> float:
+        """
+        mean aerodynamic chord [m]
+        """
+    @c.setter
+    def c(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def e(self) -> float:
+        """
+        Oswald efficiency [-]
+        """
+    @e.setter
+    def e(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def elevator_max(self) -> float:
+        """
+        elevator deflection limit, symmetric [rad]
+        """
+    @elevator_max.setter
+    def elevator_max(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def epsilon(self) -> float:
+        """
+        informational (unused by the model)
+        """
+    @epsilon.setter
+    def epsilon(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def k_motor(self) -> float:
+        """
+        motor constant: exit speed at full throttle [m/s]
+        """
+    @k_motor.setter
+    def k_motor(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def mass(self) -> float:
+        """
+        mass [kg]
+        """
+    @mass.setter
+    def mass(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rudder_max(self) -> float:
+        """
+        rudder deflection limit, symmetric [rad]
+        """
+    @rudder_max.setter
+    def rudder_max(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def throttle_max(self) -> float:
+        """
+        highest throttle [-]
+        """
+    @throttle_max.setter
+    def throttle_max(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def throttle_min(self) -> float:
+        """
+        lowest throttle [-]
+        """
+    @throttle_min.setter
+    def throttle_min(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class ModelOptions:
+    aerodynamics: bool
+    clip_commands: bool
+    gravity: bool
+    thrust: bool
+    def __init__(self) -> None:
+        ...
+class TrimError(ValueError):
+    pass
+class TrimPoint:
+    """
+    Straight-flight trim (SI units, radians).
+    """
+    def __init__(self) -> None:
+        ...
+    def controls(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 1]"]:
+        """
+        Actuator commands (elevator, aileron, rudder, throttle).
+        """
+    def state(self, heading: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[16, 1]"]:
+        """
+        16-element 6-DOF state at the trim, position (0, 0, -altitude).
+        """
+    @property
+    def aileron(self) -> float:
+        ...
+    @aileron.setter
+    def aileron(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def airspeed(self) -> float:
+        ...
+    @airspeed.setter
+    def airspeed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def alpha(self) -> float:
+        ...
+    @alpha.setter
+    def alpha(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def altitude(self) -> float:
+        ...
+    @altitude.setter
+    def altitude(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def beta(self) -> float:
+        ...
+    @beta.setter
+    def beta(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def elevator(self) -> float:
+        ...
+    @elevator.setter
+    def elevator(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def flight_path_angle(self) -> float:
+        ...
+    @flight_path_angle.setter
+    def flight_path_angle(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def iterations(self) -> int:
+        ...
+    @iterations.setter
+    def iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def residual(self) -> float:
+        ...
+    @residual.setter
+    def residual(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rudder(self) -> float:
+        ...
+    @rudder.setter
+    def rudder(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def theta(self) -> float:
+        ...
+    @theta.setter
+    def theta(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def throttle(self) -> float:
+        ...
+    @throttle.setter
+    def throttle(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class DiffMethod:
+    """
+    Members:
+    
+      five_point
+    
+      central
+    """
+    __members__: typing.ClassVar[dict[str, DiffMethod]]
+    central: typing.ClassVar[DiffMethod]
+    five_point: typing.ClassVar[DiffMethod]
+    @typing.overload
+    def __eq__(self, other: DiffMethod) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: DiffMethod) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class LinearModelData:
+    @property
+    def A(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[13, 13]"]:
+        ...
+    @property
+    def A_lat(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[7, 7]"]:
+        ...
+    @property
+    def A_lon(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 6]"]:
+        ...
+    @property
+    def B(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[13, 4]"]:
+        ...
+    @property
+    def B_lat(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[7, 2]"]:
+        ...
+    @property
+    def B_lon(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 2]"]:
+        ...
+    @property
+    def C_lat(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[1, 7]"]:
+        ...
+    @property
+    def C_lon(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 6]"]:
+        ...
+    @property
+    def max_cross_coupling(self) -> float:
+        ...
+def aero_state_derivative(params: AirframeParams, z: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[13, 1]"], controls: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 1]"], altitude: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[13, 1]"]:
+    """
+    d/dt of z = [V, alpha, beta, phi, theta, psi, p, q, r, de, da, dr, dt].
+    """
+def airframe_fields() -> list[tuple[str, str, str]]:
+    """
+    (name, group, description) of every airframe parameter, in declaration order.
+    """
+def derivative(params: AirframeParams, state: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[16, 1]"], controls: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 1]"], options: ModelOptions = ...) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[16, 1]"]:
+    """
+    Time derivative of the 16-element 6-DOF state under actuator commands.
+    """
+def fly_open_loop(params: AirframeParams, x0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[16, 1]"], u_trim: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 1]"], offsets: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 4]", "flags.c_contiguous"], dt: typing.SupportsFloat | typing.SupportsIndex, substeps: typing.SupportsInt | typing.SupportsIndex = 1, options: ModelOptions = ...) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 16]"], bool, float | None, str]:
+    """
+    Integrate one aircraft under held commands; returns (states, diverged, diverged_at, reason).
+    """
+def isa_density(altitude: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    """
+    ISA air density [kg/m^3].
+    """
+def linearize(params: AirframeParams, trim_point: TrimPoint, method: DiffMethod = ..., step: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> LinearModelData:
+    ...
+def paper_uav() -> AirframeParams:
+    """
+    The built-in paper UAV parameter set (SPEC 2.1).
+    """
+def trim(params: AirframeParams, airspeed: typing.SupportsFloat | typing.SupportsIndex, altitude: typing.SupportsFloat | typing.SupportsIndex, flight_path_angle: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> TrimPoint:
+    ...
+def trim_residual(params: AirframeParams, trim_point: TrimPoint) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+    ...
+CONTROL_NAMES: tuple = ('elevator', 'aileron', 'rudder', 'throttle')
+STATE_NAMES: tuple = ('north', 'east', 'down', 'u', 'v', 'w', 'roll', 'pitch', 'heading', 'p', 'q', 'r', 'elevator', 'aileron', 'rudder', 'throttle')
+__version__: str = '0.1.0'
