@@ -9,9 +9,9 @@ CMAKE_COMMON := -DPython_EXECUTABLE=$(abspath $(PY)) -DCMAKE_EXPORT_COMPILE_COMM
 APT_TEST_PKGS := libgtest-dev
 APT_DEV_PKGS := libbenchmark-dev clang-format clang-tidy
 CPP_SOURCES = $(shell find cpp tests/cpp bench examples -name '*.cpp' -o -name '*.hpp' 2>/dev/null)
-PY_SOURCES := python tests examples bench
+PY_SOURCES := $(wildcard python tests examples bench)
 
-.PHONY: demo test install install-test cpp-test cpp-asan pytest format lint bench clean apt-test apt-dev stubs
+.PHONY: format-check demo test install install-test cpp-test cpp-asan pytest format lint bench clean apt-test apt-dev stubs
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -68,9 +68,11 @@ format: apt-dev install-test
 	$(VENV)/bin/ruff format $(PY_SOURCES)
 	$(VENV)/bin/ruff check --fix $(PY_SOURCES)
 
-lint: apt-dev install-test
+format-check: apt-dev install-test
 	clang-format --dry-run -Werror $(CPP_SOURCES)
 	$(VENV)/bin/ruff format --check $(PY_SOURCES)
+
+lint: format-check
 	$(VENV)/bin/ruff check $(PY_SOURCES)
 	$(VENV)/bin/mypy
 	cmake -S . -B build/cpp -G Ninja -DUAVFORM_BUILD_TESTS=ON $(CMAKE_COMMON) >/dev/null
