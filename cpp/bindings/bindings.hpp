@@ -7,5 +7,6 @@ namespace uavform::bindings {
 
 void bind_airframe(pybind11::module_& m);
 void bind_trim(pybind11::module_& m);
+void bind_place(pybind11::module_& m);
 
 }  // namespace uavform::bindings

@@ -10,4 +10,5 @@ PYBIND11_MODULE(_core, m) {
   m.attr("__version__") = UAVFORM_VERSION;
   uavform::bindings::bind_airframe(m);
   uavform::bindings::bind_trim(m);
+  uavform::bindings::bind_place(m);
 }
