@@ -45,6 +45,8 @@ target_include_directories(uavform_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>)
 target_link_libraries(uavform_core PUBLIC Eigen3::Eigen)
 target_compile_options(uavform_core PRIVATE ${UAVFORM_WARNINGS})
+# errno is never read; without it GCC fuses sin/cos pairs into sincos (results unchanged).
+target_compile_options(uavform_core PRIVATE -fno-math-errno)
 find_package(Threads REQUIRED)
 target_link_libraries(uavform_core PUBLIC Threads::Threads)
 

@@ -24,7 +24,8 @@ install-test: $(PY)
 	$(PIP) install -q ".[test,dev]"
 
 demo: install
-	$(VENV)/bin/uavform airframe --plots out/
+	$(VENV)/bin/uavform airframe
+	$(VENV)/bin/uavform run paper --out out/paper.nc --plots out/
 
 # Debian packages the C++ tests need (installed only when missing; CI runs as root).
 apt-test:

@@ -8,5 +8,8 @@ namespace uavform::bindings {
 void bind_airframe(pybind11::module_& m);
 void bind_trim(pybind11::module_& m);
 void bind_place(pybind11::module_& m);
+void bind_servo(pybind11::module_& m);
+void bind_topology(pybind11::module_& m);
+void bind_simulator(pybind11::module_& m);
 
 }  // namespace uavform::bindings

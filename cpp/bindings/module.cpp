@@ -11,4 +11,7 @@ PYBIND11_MODULE(_core, m) {
   uavform::bindings::bind_airframe(m);
   uavform::bindings::bind_trim(m);
   uavform::bindings::bind_place(m);
+  uavform::bindings::bind_servo(m);
+  uavform::bindings::bind_topology(m);
+  uavform::bindings::bind_simulator(m);
 }

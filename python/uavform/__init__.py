@@ -8,14 +8,32 @@ from __future__ import annotations
 
 from . import _core
 from .airframe import Airframe
+from .control import ControllabilityError, controllability_report, is_controllable, lqr, place
 from .errors import ConfigError, TrimError
 from .flight import LinearModel, Mode, OpenLoopResult, TrimPoint, fly_open_loop, linearize, trim
+from .scenario import Scenario
+from .servo import ServoGains, ServoStepResponse, design_servo, servo_step_response
+from .simulation import SimulationResult, simulate
+from .topology import Topology
 
 __version__: str = _core.__version__
 
 __all__ = [
     "Airframe",
     "ConfigError",
+    "ControllabilityError",
+    "Scenario",
+    "ServoGains",
+    "ServoStepResponse",
+    "SimulationResult",
+    "Topology",
+    "controllability_report",
+    "design_servo",
+    "is_controllable",
+    "lqr",
+    "place",
+    "servo_step_response",
+    "simulate",
     "LinearModel",
     "Mode",
     "OpenLoopResult",

@@ -2,10 +2,11 @@
 uavform C++ core (6-DOF airframe, trim, linearization)
 """
 from __future__ import annotations
+import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AirframeParams', 'CONTROL_NAMES', 'DiffMethod', 'LinearModelData', 'ModelOptions', 'STATE_NAMES', 'TrimError', 'TrimPoint', 'aero_state_derivative', 'airframe_fields', 'derivative', 'fly_open_loop', 'isa_density', 'linearize', 'paper_uav', 'trim', 'trim_residual']
+__all__: list[str] = ['AirframeParams', 'CONTROL_NAMES', 'ControllabilityError', 'ControllabilityReport', 'Conversion', 'DiffMethod', 'FormationFrame', 'LinearModelData', 'ModelOptions', 'STATE_NAMES', 'ScenarioSpec', 'ServoConditionReport', 'ServoConfig', 'ServoGainsData', 'SimPlant', 'SyncMode', 'TopologyData', 'TrimError', 'TrimPoint', 'UavInit', 'aero_state_derivative', 'airframe_fields', 'augmented_pairs', 'check_servo_design', 'controllability_report', 'default_poles_lat', 'default_poles_lon', 'derivative', 'design_servo_lqr', 'design_servo_place', 'estimator_gains', 'fly_open_loop', 'is_controllable', 'isa_density', 'linear_model', 'linearize', 'lqr', 'paper_uav', 'place', 'servo_condition', 'servo_condition_report', 'servo_step_response', 'simulate', 'stream_normals', 'trim', 'trim_residual']
 class AirframeParams:
     """
     Airframe parameter set (SI units, radians).
@@ -628,6 +629,392 @@ class LinearModelData:
     @property
     def max_cross_coupling(self) -> float:
         ...
+class ControllabilityError(ValueError):
+    pass
+class ControllabilityReport:
+    """
+    Controllability of (A, B) from an orthogonal staircase reduction of the pair normalized by its Frobenius norms. tolerance is relative to those norms; rank is the dimension of the controllable subspace; uncontrollable_modes are the eigenvalues of the unreachable block (the values where the PBH test fails).
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def controllable(self) -> bool:
+        ...
+    @property
+    def n(self) -> int:
+        ...
+    @property
+    def rank(self) -> int:
+        ...
+    @property
+    def tolerance(self) -> float:
+        ...
+    @property
+    def uncontrollable_modes(self) -> typing.Annotated[numpy.typing.NDArray[numpy.complex128], "[m, 1]"]:
+        ...
+class ServoConditionReport:
+    """
+    rank [[A, B], [C, 0]] against the required n + p (A, B, C normalized).
+    """
+    @property
+    def min_singular_value(self) -> float:
+        ...
+    @property
+    def rank(self) -> int:
+        ...
+    @property
+    def required(self) -> int:
+        ...
+    @property
+    def satisfied(self) -> bool:
+        ...
+    @property
+    def tolerance(self) -> float:
+        ...
+class ServoGainsData:
+    @property
+    def K_lat(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 8]"]:
+        ...
+    @property
+    def K_lon(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 8]"]:
+        ...
+    @property
+    def method(self) -> str:
+        ...
+    @property
+    def poles_lat(self) -> typing.Annotated[numpy.typing.NDArray[numpy.complex128], "[m, 1]"]:
+        ...
+    @property
+    def poles_lon(self) -> typing.Annotated[numpy.typing.NDArray[numpy.complex128], "[m, 1]"]:
+        ...
+class TopologyData:
+    """
+    Weighted digraph; edge j -> i: i hears j.
+    """
+    @staticmethod
+    def from_adjacency(a: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"]) -> TopologyData:
+        ...
+    def __init__(self, n: typing.SupportsInt | typing.SupportsIndex, edges: collections.abc.Sequence[tuple[typing.SupportsInt | typing.SupportsIndex, typing.SupportsInt | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex]]) -> None:
+        """
+        edges: (j, i, weight) meaning i hears j
+        """
+    def adjacency(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    def edges(self) -> list[tuple[int, int, float]]:
+        ...
+    def has_spanning_tree(self) -> bool:
+        ...
+    def laplacian(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    def scaled(self, factor: typing.SupportsFloat | typing.SupportsIndex) -> TopologyData:
+        ...
+    def spanning_tree_roots(self) -> list[int]:
+        ...
+    @property
+    def n(self) -> int:
+        ...
+class SimPlant:
+    """
+    Members:
+    
+      linear
+    
+      nonlinear
+    
+      point_mass
+    """
+    __members__: typing.ClassVar[dict[str, SimPlant]]
+    linear: typing.ClassVar[SimPlant]
+    nonlinear: typing.ClassVar[SimPlant]
+    point_mass: typing.ClassVar[SimPlant]
+    @typing.overload
+    def __eq__(self, other: SimPlant) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: SimPlant) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class Conversion:
+    """
+    Members:
+    
+      kinematic
+    
+      integrated
+    """
+    __members__: typing.ClassVar[dict[str, Conversion]]
+    integrated: typing.ClassVar[Conversion]
+    kinematic: typing.ClassVar[Conversion]
+    @typing.overload
+    def __eq__(self, other: Conversion) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: Conversion) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class SyncMode:
+    """
+    Members:
+    
+      off
+    
+      estimator
+    
+      acceleration
+    """
+    __members__: typing.ClassVar[dict[str, SyncMode]]
+    acceleration: typing.ClassVar[SyncMode]
+    estimator: typing.ClassVar[SyncMode]
+    off: typing.ClassVar[SyncMode]
+    @typing.overload
+    def __eq__(self, other: SyncMode) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: SyncMode) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class FormationFrame:
+    """
+    Members:
+    
+      ground
+    
+      velocity
+    """
+    __members__: typing.ClassVar[dict[str, FormationFrame]]
+    ground: typing.ClassVar[FormationFrame]
+    velocity: typing.ClassVar[FormationFrame]
+    @typing.overload
+    def __eq__(self, other: FormationFrame) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: FormationFrame) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class UavInit:
+    def __init__(self) -> None:
+        ...
+    @property
+    def airspeed(self) -> float:
+        ...
+    @airspeed.setter
+    def airspeed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def course(self) -> float:
+        ...
+    @course.setter
+    def course(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def flight_path_angle(self) -> float:
+        ...
+    @flight_path_angle.setter
+    def flight_path_angle(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def position(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @position.setter
+    def position(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+class ServoConfig:
+    def __init__(self, params: AirframeParams, trim_point: TrimPoint, K_lon: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 8]"], K_lat: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 8]"], saturation: bool = True, anti_windup: bool = True) -> None:
+        ...
+class ScenarioSpec:
+    """
+    Validated run parameters (see uavform.Scenario).
+    """
+    conversion: Conversion
+    frame: FormationFrame
+    linear: LinearModelData
+    plant: SimPlant
+    servo: ServoConfig
+    topology: TopologyData
+    def __init__(self) -> None:
+        ...
+    def set_leader(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], arg2: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    def set_noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex, arg1: typing.SupportsFloat | typing.SupportsIndex, arg2: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, n]"]) -> None:
+        ...
+    def set_sync(self, arg0: SyncMode, arg1: typing.SupportsFloat | typing.SupportsIndex, arg2: typing.SupportsFloat | typing.SupportsIndex, arg3: typing.SupportsFloat | typing.SupportsIndex, arg4: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def dt(self) -> float:
+        ...
+    @dt.setter
+    def dt(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def duration(self) -> float:
+        ...
+    @duration.setter
+    def duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def gamma(self) -> float:
+        ...
+    @gamma.setter
+    def gamma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_slot_error(self) -> float:
+        ...
+    @max_slot_error.setter
+    def max_slot_error(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def offsets(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, n]"]:
+        ...
+    @offsets.setter
+    def offsets(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, n]"]) -> None:
+        ...
+    @property
+    def record_every(self) -> int:
+        ...
+    @record_every.setter
+    def record_every(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def settle_threshold(self) -> float:
+        ...
+    @settle_threshold.setter
+    def settle_threshold(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def speed_max(self) -> float:
+        ...
+    @speed_max.setter
+    def speed_max(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def speed_min(self) -> float:
+        ...
+    @speed_min.setter
+    def speed_min(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def substeps(self) -> int:
+        ...
+    @substeps.setter
+    def substeps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def uavs(self) -> list[UavInit]:
+        ...
+    @uavs.setter
+    def uavs(self, arg0: collections.abc.Sequence[UavInit]) -> None:
+        ...
 def aero_state_derivative(params: AirframeParams, z: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[13, 1]"], controls: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 1]"], altitude: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[13, 1]"]:
     """
     d/dt of z = [V, alpha, beta, phi, theta, psi, p, q, r, de, da, dr, dt].
@@ -636,23 +1023,73 @@ def airframe_fields() -> list[tuple[str, str, str]]:
     """
     (name, group, description) of every airframe parameter, in declaration order.
     """
+def augmented_pairs(linear_model: LinearModelData) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[8, 8]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[8, 2]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[8, 8]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[8, 2]"]]:
+    """
+    (A_lon_aug, B_lon_aug, A_lat_aug, B_lat_aug) of Eq. (17).
+    """
+def check_servo_design(linear_model: LinearModelData) -> None:
+    ...
+def controllability_report(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> ControllabilityReport:
+    ...
+def default_poles_lat() -> typing.Annotated[numpy.typing.NDArray[numpy.complex128], "[m, 1]"]:
+    ...
+def default_poles_lon() -> typing.Annotated[numpy.typing.NDArray[numpy.complex128], "[m, 1]"]:
+    ...
 def derivative(params: AirframeParams, state: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[16, 1]"], controls: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 1]"], options: ModelOptions = ...) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[16, 1]"]:
     """
     Time derivative of the 16-element 6-DOF state under actuator commands.
     """
+def design_servo_lqr(linear_model: LinearModelData, Q_lon: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], R_lon: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], Q_lat: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], R_lat: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> ServoGainsData:
+    ...
+def design_servo_place(linear_model: LinearModelData, poles_lon: typing.Annotated[numpy.typing.ArrayLike, numpy.complex128, "[m, 1]"], poles_lat: typing.Annotated[numpy.typing.ArrayLike, numpy.complex128, "[m, 1]"]) -> ServoGainsData:
+    ...
+def estimator_gains(pole1: typing.SupportsFloat | typing.SupportsIndex, pole2: typing.SupportsFloat | typing.SupportsIndex) -> tuple[float, float]:
+    ...
 def fly_open_loop(params: AirframeParams, x0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[16, 1]"], u_trim: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 1]"], offsets: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 4]", "flags.c_contiguous"], dt: typing.SupportsFloat | typing.SupportsIndex, substeps: typing.SupportsInt | typing.SupportsIndex = 1, options: ModelOptions = ...) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 16]"], bool, float | None, str]:
     """
     Integrate one aircraft under held commands; returns (states, diverged, diverged_at, reason).
     """
+def is_controllable(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> bool:
+    ...
 def isa_density(altitude: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """
     ISA air density [kg/m^3].
     """
+def linear_model(A_lon: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[6, 6]"], B_lon: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[6, 2]"], C_lon: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 6]"], A_lat: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[7, 7]"], B_lat: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[7, 2]"], C_lat: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[1, 7]"]) -> LinearModelData:
+    """
+    Build the C++ linear model from the channel matrices.
+    """
 def linearize(params: AirframeParams, trim_point: TrimPoint, method: DiffMethod = ..., step: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> LinearModelData:
     ...
+def lqr(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], Q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], R: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"], typing.Annotated[numpy.typing.NDArray[numpy.complex128], "[m, 1]"]]:
+    """
+    (K, S, E): continuous-time LQR, A^T S + S A - S B R^-1 B^T S + Q = 0, K = R^-1 B^T S.
+    """
 def paper_uav() -> AirframeParams:
     """
     The built-in paper UAV parameter set (SPEC 2.1).
+    """
+def place(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], poles: typing.Annotated[numpy.typing.ArrayLike, numpy.complex128, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+    """
+    Gain K (m x n) with eig(A - B K) = poles, robust eigenstructure assignment.
+    """
+def servo_condition(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], C: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> bool:
+    """
+    rank [[A, B], [C, 0]] == n + p (no transmission zero at the origin).
+    """
+def servo_condition_report(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], C: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> ServoConditionReport:
+    ...
+def servo_step_response(params: AirframeParams, trim_point: TrimPoint, linear_model: LinearModelData, K_lon: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 8]"], K_lat: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 8]"], nonlinear: bool, airspeed_step: typing.SupportsFloat | typing.SupportsIndex, flight_path_step: typing.SupportsFloat | typing.SupportsIndex, course_step: typing.SupportsFloat | typing.SupportsIndex, duration: typing.SupportsFloat | typing.SupportsIndex, dt: typing.SupportsFloat | typing.SupportsIndex, saturation: bool, anti_windup: bool) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 13]"], bool, float, str]:
+    """
+    One UAV under the inner loop after reference steps; returns (series, diverged, diverged_at, reason).
+    """
+def simulate(spec: ScenarioSpec, seed: typing.SupportsInt | typing.SupportsIndex = 0, run: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
+    """
+    Run one simulation (GIL released); returns a dict of arrays and metrics.
+    """
+def stream_normals(seed: typing.SupportsInt | typing.SupportsIndex, run: typing.SupportsInt | typing.SupportsIndex, uav: typing.SupportsInt | typing.SupportsIndex, count: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+    """
+    The first `count` normals of the noise stream of (seed, run, uav).
     """
 def trim(params: AirframeParams, airspeed: typing.SupportsFloat | typing.SupportsIndex, altitude: typing.SupportsFloat | typing.SupportsIndex, flight_path_angle: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> TrimPoint:
     ...

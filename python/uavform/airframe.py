@@ -107,6 +107,16 @@ class Airframe:
             setattr(params, key, float(value))
         return Airframe(params, name=self._name)
 
+    # Immutable: copies share the parameters; pickling goes through the TOML mapping.
+    def __copy__(self) -> Airframe:
+        return self
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> Airframe:
+        return self
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (Airframe.from_dict, (self.to_dict(),))
+
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Airframe):
             return NotImplemented

@@ -10,6 +10,8 @@ from pathlib import Path
 
 from .airframe import Airframe
 from .flight import fly_open_loop, linearize, trim
+from .scenario import Scenario
+from .simulation import SimulationResult, simulate
 
 
 def _load_airframe(spec: str) -> Airframe:
@@ -70,6 +72,63 @@ def cmd_airframe(args: argparse.Namespace) -> int:
     return 0
 
 
+def _load_scenario(spec: str) -> Scenario:
+    if spec == "paper":
+        return Scenario.paper()
+    return Scenario.from_toml(spec)
+
+
+def _print_summary(r: SimulationResult) -> None:
+    sc = r.scenario
+    print(
+        f"Scenario: {sc.n} UAVs, plant {sc.plant}, conversion {sc.guidance.conversion}, "
+        f"sync {sc.sync.mode}, position noise sigma {sc.noise.position_std:g} m, seed {r.seed}"
+    )
+    print(f"status              {r.status}" + (f" at t = {r.diverged_at:g} s: {r.reason}"
+                                                if r.status != "ok" else ""))  # fmt: skip
+    st = "not settled" if r.settling_time is None else f"{r.settling_time:.2f} s"
+    print(f"settling time       {st} (formation error below {sc.settle_threshold:g} m)")
+    print(f"steady-state error  {r.steady_state_error:.4f} m (RMS over the last quarter)")
+    print(f"final formation err {r.formation_error[-1]:.4f} m at t = {r.time[-1]:g} s")
+    print(
+        f"{'UAV':>4} {'V [m/s]':>9} {'gamma [deg]':>12} {'course [deg]':>13} {'slot err [m]':>13}"
+    )
+    for i in range(r.n):
+        print(
+            f"{'U' + str(i + 1):>4} {r.airspeed[-1, i]:9.3f} "
+            f"{math.degrees(r.flight_path_angle[-1, i]):12.3f} "
+            f"{math.degrees(r.course[-1, i]):13.3f} {r.slot_error[-1, i]:13.4f}"
+        )
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    sc = _load_scenario(args.scenario)
+    if args.sync is not None:
+        sc.sync.mode = args.sync
+    if args.noise is not None:
+        sc.noise.position_std = args.noise
+    if args.plant is not None:
+        sc.plant = args.plant
+    r = simulate(sc, seed=args.seed)
+    _print_summary(r)
+    if args.out:
+        out = Path(args.out)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        r.to_netcdf(out)
+        print(f"results written to {out}")
+    if args.plots:
+        from .plots import formation_error, trajectory_3d
+
+        d = Path(args.plots)
+        d.mkdir(parents=True, exist_ok=True)
+        trajectory_3d(r).savefig(d / "trajectory_3d.png", dpi=120)
+        formation_error(r, threshold=sc.settle_threshold).savefig(
+            d / "formation_error.png", dpi=120
+        )
+        print(f"figures written to {d}/ (trajectory_3d.png, formation_error.png)")
+    return 0 if r.status == "ok" else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="uavform", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -80,6 +139,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--modes-at", type=float, default=38.0, help="airspeed of the mode table")
     p.add_argument("--plots", metavar="DIR", help="write open-loop doublet figures here")
     p.set_defaults(func=cmd_airframe)
+
+    p = sub.add_parser("run", help="simulate a formation scenario and print a summary")
+    p.add_argument("scenario", nargs="?", default="paper", help="paper or a scenario TOML file")
+    p.add_argument("--seed", type=int, default=0, help="noise seed")
+    p.add_argument("--sync", choices=["off", "estimator", "acceleration"])
+    p.add_argument("--noise", type=float, metavar="SIGMA", help="position noise sigma [m]")
+    p.add_argument("--plant", choices=["linear", "nonlinear", "point_mass"])
+    p.add_argument("--out", metavar="FILE.nc", help="write the results as netCDF")
+    p.add_argument("--plots", metavar="DIR", help="write trajectory and error figures here")
+    p.set_defaults(func=cmd_run)
     return parser
 
 

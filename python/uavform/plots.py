@@ -65,4 +65,50 @@ def open_loop_response(
     return fig
 
 
-__all__ = ["open_loop_response"]
+def trajectory_3d(result: Any, ax: Any = None, title: str | None = None) -> Any:
+    """3-D trajectories of all UAVs (G frame: north, east, altitude) with start/end marks."""
+    plt = _pyplot()
+    if ax is None:
+        fig = plt.figure(figsize=(7, 6))
+        ax = fig.add_subplot(projection="3d")
+    else:
+        fig = ax.figure
+    pos = result.position
+    for i in range(pos.shape[1]):
+        (line,) = ax.plot(pos[:, i, 0], pos[:, i, 1], pos[:, i, 2], lw=1.2, label=f"U{i + 1}")
+        ax.scatter(*pos[0, i], color=line.get_color(), marker="o", s=12)
+        ax.scatter(*pos[-1, i], color=line.get_color(), marker="^", s=20)
+    ax.set_xlabel("north x [m]")
+    ax.set_ylabel("east y [m]")
+    ax.set_zlabel("altitude z [m]")
+    ax.legend(loc="upper left", fontsize="small")
+    ax.set_title(title or "trajectories (o start, ^ end)")
+    return fig
+
+
+def formation_error(results: Any, ax: Any = None, threshold: float | None = 1.0,
+                    log: bool = True) -> Any:  # fmt: skip
+    """Formation error (largest pairwise slot distance) over time, one line per result.
+
+    ``results`` is a SimulationResult or a mapping name → SimulationResult."""
+    plt = _pyplot()
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(7, 3.5))
+    else:
+        fig = ax.figure
+    items = results.items() if isinstance(results, dict) else [("formation error", results)]
+    for name, r in items:
+        ax.plot(r.time, r.formation_error, label=name)
+    if threshold is not None:
+        ax.axhline(threshold, color="k", ls=":", lw=0.8, label=f"{threshold:g} m")
+    if log:
+        ax.set_yscale("log")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("formation error [m]")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(loc="best", fontsize="small")
+    fig.tight_layout()
+    return fig
+
+
+__all__ = ["formation_error", "open_loop_response", "trajectory_3d"]

@@ -93,7 +93,7 @@ struct OpenLoopResult {
 };
 
 // Why a state can no longer be trusted, or an empty string: non-finite entries, airspeed
-// beyond `max_airspeed`, pitch within 0.06 deg of +/-90 deg (the Euler-angle singularity),
+// beyond `max_airspeed`, |pitch| beyond 89.9 deg (the Euler-angle singularity),
 // or altitude outside the ISA troposphere model.
 std::string divergence_reason(const State& x, double max_airspeed);
 

@@ -1,0 +1,62 @@
+// Cooperative guidance: second-order consensus, Eq. (2) with the sign of E1 corrected,
+// and the conversion of the desired acceleration into rate commands (Eqs. 3–6, E2/E3).
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+
+#include "uavform/topology.hpp"
+
+namespace uavform {
+
+// a_i = −Σ_j a_ij [(p_i − p_j) + γ (v_i − v_j)], p = ρ_F the position coordination
+// variables (Eq. 1), v the velocities. Columns of P and V are UAVs.
+inline Eigen::Vector3d consensus_acceleration(const Topology& g, int i, const Eigen::Matrix3Xd& P,
+                                              const Eigen::Matrix3Xd& V, double gamma) {
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();
+  const auto nb = g.neighbours(i);
+  const auto w = g.weights(i);
+  for (std::size_t k = 0; k < nb.size(); ++k) {
+    const int j = nb[k];
+    a -= w[k] * ((P.col(i) - P.col(j)) + gamma * (V.col(i) - V.col(j)));
+  }
+  return a;
+}
+
+// Virtual leader term −b [(p_i − ρ_L) + γ (v_i − v_L)].
+inline Eigen::Vector3d leader_acceleration(double b, const Eigen::Vector3d& p_i,
+                                           const Eigen::Vector3d& v_i, const Eigen::Vector3d& p_l,
+                                           const Eigen::Vector3d& v_l, double gamma) {
+  return -b * ((p_i - p_l) + gamma * (v_i - v_l));
+}
+
+struct RateCommand {
+  double airspeed_rate;     // V̇ [m/s^2]
+  double flight_path_rate;  // γ̇ [rad/s]
+  double course_rate;       // χ̇ [rad/s]
+};
+
+// Exact inverse of point-mass kinematics at velocity v (SPEC §4, `kinematic`; with the
+// desired velocity v_d it is also the derivative of `integrated`'s commands):
+//   V̇ = a·v̂,  γ̇ = (a_z cos γ − (a_x cos χ + a_y sin χ) sin γ)/V,
+//   χ̇ = (a_y cos χ − a_x sin χ)/(V cos γ).
+// Written with the velocity components, so no trigonometric calls are needed.
+inline RateCommand acceleration_to_rates(const Eigen::Vector3d& a, const Eigen::Vector3d& v) {
+  const double h2 = v.x() * v.x() + v.y() * v.y();
+  const double h = std::sqrt(h2);
+  const double speed2 = h2 + v.z() * v.z();
+  const double speed = std::sqrt(speed2);
+  RateCommand r{0.0, 0.0, 0.0};
+  if (speed <= 1e-9) return r;
+  r.airspeed_rate = a.dot(v) / speed;
+  if (h > 1e-9) {
+    // cos γ = h/V, sin γ = v_z/V, cos χ = v_x/h, sin χ = v_y/h.
+    r.flight_path_rate = (a.z() * h - (a.x() * v.x() + a.y() * v.y()) * v.z() / h) / speed2;
+    r.course_rate = (a.y() * v.x() - a.x() * v.y()) / h2;
+  } else {
+    r.flight_path_rate = 0.0;  // vertical flight: course undefined, γ at ±90°
+  }
+  return r;
+}
+
+}  // namespace uavform

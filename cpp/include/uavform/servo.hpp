@@ -1,0 +1,113 @@
+// Inner loop: integral-servo cooperative control, Eqs. (14)–(19), SPEC §3.
+//
+// Per channel the plant is augmented with the integral of the tracking error,
+// z = ∫ (y − r) dt, giving A_aug = [[A, 0], [C, 0]], B_aug = [[B], [0]] (8 states,
+// 2 inputs for both channels), and the law is u = −K1 (x − x_ref) − K2 z (Eq. 19) with the
+// state written in error coordinates: output entries relative to their references
+// (V − V_ref, θ − θ_ref, ψ − ψ_ref), every other entry its plain deviation from trim.
+// Feeding back absolute heading instead would let the lateral loop settle with ψ = ψ_ref
+// but with steady sideslip and bank (one output, two inputs: the steady state is not
+// unique); in error coordinates the steady state is coordinated flight.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+
+#include "uavform/airframe.hpp"
+#include "uavform/trim.hpp"
+
+namespace uavform {
+
+using LonVector = Eigen::Matrix<double, 6, 1>;
+using LatVector = Eigen::Matrix<double, 7, 1>;
+using ServoGain = Eigen::Matrix<double, 2, 8>;
+
+struct AugmentedPair {
+  Eigen::Matrix<double, 8, 8> A;
+  Eigen::Matrix<double, 8, 2> B;
+};
+AugmentedPair augmented_lon(const LinearModel& m);
+AugmentedPair augmented_lat(const LinearModel& m);
+
+// Default design poles (SPEC §3; the paper gives none).
+Eigen::VectorXcd default_poles_lon();
+Eigen::VectorXcd default_poles_lat();
+
+struct ServoGains {
+  ServoGain K_lon = ServoGain::Zero();
+  ServoGain K_lat = ServoGain::Zero();
+  Eigen::VectorXcd poles_lon;  // achieved: eig(A_aug − B_aug K)
+  Eigen::VectorXcd poles_lat;
+  std::string method;
+};
+
+// Checks controllability of both augmented pairs and the servo condition
+// rank [[A, B], [C, 0]] = n + p per channel (what the paper's Eq. (18) means, E4);
+// throws ControllabilityError naming the channel and the failed check.
+void check_servo_design(const LinearModel& m);
+
+// Pole placement on the augmented pairs (robust multi-input method, place.hpp).
+ServoGains design_servo_place(const LinearModel& m,
+                              const Eigen::Ref<const Eigen::VectorXcd>& poles_lon,
+                              const Eigen::Ref<const Eigen::VectorXcd>& poles_lat);
+// LQR on the augmented pairs.
+ServoGains design_servo_lqr(const LinearModel& m, const Eigen::Ref<const Eigen::MatrixXd>& Q_lon,
+                            const Eigen::Ref<const Eigen::MatrixXd>& R_lon,
+                            const Eigen::Ref<const Eigen::MatrixXd>& Q_lat,
+                            const Eigen::Ref<const Eigen::MatrixXd>& R_lat);
+
+// Everything the control law needs; shared and immutable during a run.
+struct ServoConfig {
+  AirframeParams params;
+  TrimPoint trim;
+  ServoGains gains;
+  bool saturation = true;   // clip commands to the airframe's limits
+  bool anti_windup = true;  // conditional integration while clipped (needs saturation)
+};
+
+// Absolute references of the servo outputs.
+struct ServoReference {
+  double airspeed;
+  double pitch;
+  double heading;
+};
+
+// Controller state (the integrators z of Eq. 19).
+struct ServoIntegrators {
+  Eigen::Vector2d z_lon = Eigen::Vector2d::Zero();
+  double z_lat = 0.0;
+};
+
+struct ServoCommand {
+  Control command;  // absolute actuator commands (elevator, aileron, rudder, throttle)
+  bool saturated;   // any command clipped
+};
+
+// One control update at the zero-order-hold instant: the command from the current
+// integrators, then z += dt (y − r), frozen per integrator while it would push a clipped
+// command further into its limit (anti-windup). x_lon / x_lat are deviations from trim in
+// the paper orderings except that x_lat's psi entry is the absolute heading.
+ServoCommand servo_update(const ServoConfig& cfg, const LonVector& x_lon, const LatVector& x_lat,
+                          const ServoReference& ref, ServoIntegrators& z, double dt);
+
+// Channel deviations of a 6-DOF state from the trim (psi: absolute heading).
+void channel_deviations(const State& x, const TrimPoint& trim, LonVector& x_lon, LatVector& x_lat);
+
+enum class PlantKind { kLinear, kNonlinear };
+
+// One UAV under the inner loop after reference steps at t = 0: airspeed (m/s), flight-path
+// angle and course (rad). Columns of `series`: see kServoSeriesColumns.
+inline constexpr int kServoSeriesColumns = 13;
+// time, airspeed, flight_path_angle, course, pitch, heading, sideslip, bank, elevator,
+// aileron, rudder, throttle, saturated
+struct ServoStepResult {
+  Eigen::Matrix<double, Eigen::Dynamic, kServoSeriesColumns, Eigen::RowMajor> series;
+  bool diverged = false;
+  double diverged_at = 0.0;
+  std::string reason;
+};
+ServoStepResult servo_step_response(const ServoConfig& cfg, const LinearModel& lin, PlantKind plant,
+                                    double airspeed_step, double flight_path_step,
+                                    double course_step, double duration, double dt);
+
+}  // namespace uavform

@@ -1,0 +1,323 @@
+// Integral-servo inner loop, Eqs. (14)–(19) (SPEC §3).
+#include "uavform/servo.hpp"
+
+#include <Eigen/Dense>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include "uavform/place.hpp"
+
+namespace uavform {
+namespace {
+
+std::string modes_to_string(const Eigen::VectorXcd& v) {
+  std::ostringstream os;
+  os.precision(6);
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    if (i) os << ", ";
+    os << v[i].real();
+    if (v[i].imag() != 0.0) os << (v[i].imag() > 0 ? "+" : "-") << std::abs(v[i].imag()) << "j";
+  }
+  return os.str();
+}
+
+Eigen::VectorXcd closed_loop_poles(const AugmentedPair& p, const ServoGain& K) {
+  const Eigen::Matrix<double, 8, 8> Acl = p.A - p.B * K;
+  return Acl.eigenvalues();
+}
+
+double wrap_pi(double a) {
+  constexpr double two_pi = 2.0 * std::numbers::pi;
+  if (a >= -std::numbers::pi && a < std::numbers::pi) return a;  // the common case, no fmod
+  a = std::fmod(a + std::numbers::pi, two_pi);
+  if (a < 0) a += two_pi;
+  return a - std::numbers::pi;
+}
+
+void check_poles(const Eigen::Ref<const Eigen::VectorXcd>& poles, const char* name) {
+  if (poles.size() != 8) {
+    throw std::invalid_argument(std::string(name) + ": expected 8 poles (augmented channel), got " +
+                                std::to_string(poles.size()));
+  }
+}
+
+}  // namespace
+
+AugmentedPair augmented_lon(const LinearModel& m) {
+  AugmentedPair p;
+  p.A.setZero();
+  p.B.setZero();
+  p.A.topLeftCorner<6, 6>() = m.A_lon;
+  p.A.bottomLeftCorner<2, 6>() = m.C_lon;
+  p.B.topRows<6>() = m.B_lon;
+  return p;
+}
+
+AugmentedPair augmented_lat(const LinearModel& m) {
+  AugmentedPair p;
+  p.A.setZero();
+  p.B.setZero();
+  p.A.topLeftCorner<7, 7>() = m.A_lat;
+  p.A.bottomLeftCorner<1, 7>() = m.C_lat;
+  p.B.topRows<7>() = m.B_lat;
+  return p;
+}
+
+Eigen::VectorXcd default_poles_lon() {
+  Eigen::VectorXcd p(8);
+  p << std::complex<double>(-6, 4), std::complex<double>(-6, -4), std::complex<double>(-1.5, 1),
+      std::complex<double>(-1.5, -1), -4.0, -20.0, -0.8, -1.0;
+  return p;
+}
+
+Eigen::VectorXcd default_poles_lat() {
+  Eigen::VectorXcd p(8);
+  p << -12.0, std::complex<double>(-2, 3), std::complex<double>(-2, -3), -1.2, -0.9, -0.7, -20.0,
+      -21.0;
+  return p;
+}
+
+void check_servo_design(const LinearModel& m) {
+  struct Channel {
+    const char* name;
+    AugmentedPair aug;
+    Eigen::MatrixXd A, B, C;
+  };
+  const Channel channels[] = {
+      {"longitudinal", augmented_lon(m), m.A_lon, m.B_lon, m.C_lon},
+      {"lateral", augmented_lat(m), m.A_lat, m.B_lat, m.C_lat},
+  };
+  for (const auto& ch : channels) {
+    const ServoConditionReport sc = servo_condition_report(ch.A, ch.B, ch.C);
+    if (!sc.satisfied) {
+      throw ControllabilityError(
+          std::string(ch.name) + " channel: servo condition rank [[A, B], [C, 0]] = " +
+          std::to_string(sc.rank) + " < n + p = " + std::to_string(sc.required) +
+          " (a transmission zero at the origin: the outputs cannot be held at constant "
+          "references)");
+    }
+    const ControllabilityReport cr = controllability_report(ch.aug.A, ch.aug.B);
+    if (!cr.controllable) {
+      throw ControllabilityError(
+          std::string(ch.name) + " channel: augmented pair not controllable (rank " +
+          std::to_string(cr.rank) + " < " + std::to_string(cr.n) +
+          "); uncontrollable modes: " + modes_to_string(cr.uncontrollable_modes));
+    }
+  }
+}
+
+ServoGains design_servo_place(const LinearModel& m,
+                              const Eigen::Ref<const Eigen::VectorXcd>& poles_lon,
+                              const Eigen::Ref<const Eigen::VectorXcd>& poles_lat) {
+  check_poles(poles_lon, "poles_lon");
+  check_poles(poles_lat, "poles_lat");
+  check_servo_design(m);
+  const AugmentedPair lon = augmented_lon(m), lat = augmented_lat(m);
+  ServoGains g;
+  g.K_lon = place(lon.A, lon.B, poles_lon);
+  g.K_lat = place(lat.A, lat.B, poles_lat);
+  g.poles_lon = closed_loop_poles(lon, g.K_lon);
+  g.poles_lat = closed_loop_poles(lat, g.K_lat);
+  g.method = "place";
+  return g;
+}
+
+ServoGains design_servo_lqr(const LinearModel& m, const Eigen::Ref<const Eigen::MatrixXd>& Q_lon,
+                            const Eigen::Ref<const Eigen::MatrixXd>& R_lon,
+                            const Eigen::Ref<const Eigen::MatrixXd>& Q_lat,
+                            const Eigen::Ref<const Eigen::MatrixXd>& R_lat) {
+  check_servo_design(m);
+  const AugmentedPair lon = augmented_lon(m), lat = augmented_lat(m);
+  ServoGains g;
+  g.K_lon = lqr(lon.A, lon.B, Q_lon, R_lon).K;
+  g.K_lat = lqr(lat.A, lat.B, Q_lat, R_lat).K;
+  g.poles_lon = closed_loop_poles(lon, g.K_lon);
+  g.poles_lat = closed_loop_poles(lat, g.K_lat);
+  g.method = "lqr";
+  return g;
+}
+
+void channel_deviations(const State& x, const TrimPoint& t, LonVector& x_lon, LatVector& x_lat) {
+  const AirData ad = air_data(x);
+  x_lon << ad.airspeed - t.airspeed, ad.alpha - t.alpha, x[kTheta] - t.theta, x[kQ],
+      x[kThrottle] - t.throttle, x[kElevator] - t.elevator;
+  x_lat << ad.beta - t.beta, x[kPhi], x[kPsi], x[kP], x[kR], x[kAileron] - t.aileron,
+      x[kRudder] - t.rudder;
+}
+
+ServoCommand servo_update(const ServoConfig& cfg, const LonVector& x_lon, const LatVector& x_lat,
+                          const ServoReference& ref, ServoIntegrators& z, double dt) {
+  const TrimPoint& t = cfg.trim;
+  const AirframeParams& p = cfg.params;
+  // Error coordinates: outputs relative to their references.
+  LonVector e_lon = x_lon;
+  e_lon[0] = x_lon[0] - (ref.airspeed - t.airspeed);
+  e_lon[2] = x_lon[2] - (ref.pitch - t.theta);
+  LatVector e_lat = x_lat;
+  e_lat[2] = wrap_pi(x_lat[2] - ref.heading);
+
+  const ServoGain& Kl = cfg.gains.K_lon;
+  const ServoGain& Kt = cfg.gains.K_lat;
+  const Eigen::Vector2d u_lon = -Kl.leftCols<6>() * e_lon - Kl.rightCols<2>() * z.z_lon;  // dt, de
+  const Eigen::Vector2d u_lat = -Kt.leftCols<7>() * e_lat - Kt.col(7) * z.z_lat;          // da, dr
+
+  // Absolute commands, ordered (elevator, aileron, rudder, throttle); lon inputs are
+  // (throttle, elevator), lat inputs (aileron, rudder).
+  Control raw;
+  raw << t.elevator + u_lon[1], t.aileron + u_lat[0], t.rudder + u_lat[1], t.throttle + u_lon[0];
+  ServoCommand out{raw, false};
+  Eigen::Vector4d dir = Eigen::Vector4d::Zero();  // +1 clipped at the upper limit, -1 lower
+  if (cfg.saturation) {
+    out.command = clip_controls(p, raw);
+    for (int i = 0; i < 4; ++i) {
+      if (out.command[i] < raw[i]) dir[i] = 1.0;
+      if (out.command[i] > raw[i]) dir[i] = -1.0;
+    }
+    out.saturated = dir.cwiseAbs().sum() > 0.0;
+  }
+
+  // Integrators: z' = y - r. Anti-windup: freeze an integrator whose increment would push
+  // a clipped command of its channel further into the limit.
+  const double ey_lon[2] = {e_lon[0], e_lon[2]};
+  const int lon_cmd[2] = {kCmdThrottle, kCmdElevator};
+  for (int j = 0; j < 2; ++j) {
+    const double dzj = ey_lon[j] * dt;
+    bool freeze = false;
+    if (cfg.saturation && cfg.anti_windup) {
+      for (int i = 0; i < 2; ++i) {
+        const double du = -Kl(i, 6 + j) * dzj;
+        if (dir[lon_cmd[i]] * du > 0.0) freeze = true;
+      }
+    }
+    if (!freeze) z.z_lon[j] += dzj;
+  }
+  {
+    const double dzj = e_lat[2] * dt;
+    const int lat_cmd[2] = {kCmdAileron, kCmdRudder};
+    bool freeze = false;
+    if (cfg.saturation && cfg.anti_windup) {
+      for (int i = 0; i < 2; ++i) {
+        const double du = -Kt(i, 7) * dzj;
+        if (dir[lat_cmd[i]] * du > 0.0) freeze = true;
+      }
+    }
+    if (!freeze) z.z_lat += dzj;
+  }
+  return out;
+}
+
+ServoStepResult servo_step_response(const ServoConfig& cfg, const LinearModel& lin, PlantKind plant,
+                                    double airspeed_step, double flight_path_step,
+                                    double course_step, double duration, double dt) {
+  validate(cfg.params);
+  for (const auto& [v, name] :
+       {std::pair{airspeed_step, "airspeed_step"}, std::pair{flight_path_step, "flight_path_step"},
+        std::pair{course_step, "course_step"}}) {
+    if (!std::isfinite(v)) throw std::invalid_argument(std::string(name) + " must be finite");
+  }
+  if (!(dt > 0.0) || !std::isfinite(dt)) throw std::invalid_argument("dt must be > 0");
+  if (!(duration > 0.0) || !std::isfinite(duration)) {
+    throw std::invalid_argument("duration must be > 0");
+  }
+  const auto steps = static_cast<Eigen::Index>(std::llround(duration / dt));
+  if (steps < 1) throw std::invalid_argument("duration must be at least one step dt");
+  const TrimPoint& t = cfg.trim;
+  const ServoReference ref{t.airspeed + airspeed_step, t.theta + flight_path_step, course_step};
+
+  ServoStepResult res;
+  res.series.resize(steps + 1, kServoSeriesColumns);
+  ServoIntegrators z;
+
+  // Linear plant: exact zero-order-hold transition of x' = A x + B u over dt.
+  Eigen::Matrix<double, 13, 13> Phi;
+  Eigen::Matrix<double, 13, 4> Gam;
+  if (plant == PlantKind::kLinear) {
+    Eigen::Matrix<double, 17, 17> M = Eigen::Matrix<double, 17, 17>::Zero();
+    M.block<6, 6>(0, 0) = lin.A_lon;
+    M.block<7, 7>(6, 6) = lin.A_lat;
+    M.block<6, 2>(0, 13) = lin.B_lon;
+    M.block<7, 2>(6, 15) = lin.B_lat;
+    const Eigen::Matrix<double, 17, 17> E = (M * dt).exp();
+    Phi = E.topLeftCorner<13, 13>();
+    Gam = E.topRightCorner<13, 4>();
+  }
+  Eigen::Matrix<double, 13, 1> xbar = Eigen::Matrix<double, 13, 1>::Zero();
+  State x = t.state(0.0);
+  ModelOptions opt;
+  opt.clip_commands = cfg.saturation;
+
+  LonVector x_lon;
+  LatVector x_lat;
+  auto record = [&](Eigen::Index k, const ServoCommand& cmd) {
+    double V, alpha, theta, beta, phi, psi, de, da, dr, dtr, gamma, chi;
+    if (plant == PlantKind::kLinear) {
+      V = t.airspeed + xbar[0];
+      alpha = t.alpha + xbar[1];
+      theta = t.theta + xbar[2];
+      dtr = t.throttle + xbar[4];
+      de = t.elevator + xbar[5];
+      beta = t.beta + xbar[6];
+      phi = xbar[7];
+      psi = xbar[8];
+      da = t.aileron + xbar[11];
+      dr = t.rudder + xbar[12];
+      gamma = theta - alpha;
+      chi = psi + beta;
+    } else {
+      const AirData ad = air_data(x);
+      V = ad.airspeed;
+      beta = ad.beta;
+      theta = x[kTheta];
+      phi = x[kPhi];
+      psi = x[kPsi];
+      de = x[kElevator];
+      da = x[kAileron];
+      dr = x[kRudder];
+      dtr = x[kThrottle];
+      const State dx = derivative(cfg.params, x, cmd.command, opt);
+      gamma = std::atan2(-dx[kPd], std::hypot(dx[kPn], dx[kPe]));
+      chi = std::atan2(dx[kPe], dx[kPn]);
+    }
+    res.series.row(k) << static_cast<double>(k) * dt, V, gamma, chi, theta, psi, beta, phi, de, da,
+        dr, dtr, cmd.saturated ? 1.0 : 0.0;
+  };
+
+  for (Eigen::Index k = 0; k <= steps; ++k) {
+    if (plant == PlantKind::kLinear) {
+      x_lon = xbar.head<6>();
+      x_lat = xbar.tail<7>();
+    } else {
+      channel_deviations(x, t, x_lon, x_lat);
+    }
+    const ServoCommand cmd = servo_update(cfg, x_lon, x_lat, ref, z, dt);
+    record(k, cmd);
+    if (k == steps) break;
+    if (plant == PlantKind::kLinear) {
+      Eigen::Vector4d du;  // (throttle, elevator, aileron, rudder) deviations
+      du << cmd.command[kCmdThrottle] - t.throttle, cmd.command[kCmdElevator] - t.elevator,
+          cmd.command[kCmdAileron] - t.aileron, cmd.command[kCmdRudder] - t.rudder;
+      xbar = Phi * xbar + Gam * du;
+      if (!xbar.allFinite() || xbar.cwiseAbs().maxCoeff() > 1e6) {
+        res.diverged = true;
+        res.reason = "linear state exploded";
+      }
+    } else {
+      rk4_step(cfg.params, x, cmd.command, dt, opt);
+      res.reason = divergence_reason(x, 10.0 * t.airspeed);
+      res.diverged = !res.reason.empty();
+    }
+    if (res.diverged) {
+      res.diverged_at = static_cast<double>(k + 1) * dt;
+      res.series.conservativeResize(k + 1, kServoSeriesColumns);
+      break;
+    }
+  }
+  return res;
+}
+
+}  // namespace uavform

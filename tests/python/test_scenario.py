@@ -1,0 +1,126 @@
+"""Scenario: the paper scenario, TOML round trips, validation messages."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import uavform
+from uavform._toml import read_toml
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def test_paper_scenario_matches_spec() -> None:
+    sc = uavform.Scenario.paper()
+    assert sc.n == 5 and sc.plant == "linear"
+    assert sc.duration == 200.0 and sc.dt == 0.02
+    assert sc.guidance.gamma == 6.0
+    assert (sc.guidance.speed_min, sc.guidance.speed_max) == (32.0, 46.0)
+    assert sc.noise.position_std == 1.0 and sc.sync.mode == "off"
+    assert (sc.sync.c, sc.sync.d) == (0.2, 0.3)
+    u3 = sc.uavs[2]
+    np.testing.assert_array_equal(u3.position, [30, -5, 494])
+    assert u3.airspeed == 40.8
+    assert u3.flight_path_angle == pytest.approx(math.radians(3.8))
+    assert u3.course == pytest.approx(math.radians(68.5))
+    # "U_i hears U_j" pairs of SPEC §9, 1-based.
+    pairs = {(2, 1), (3, 1), (1, 2), (2, 3), (3, 2), (4, 2), (5, 3), (4, 5), (5, 4)}
+    a = sc.topology.adjacency
+    for i in range(5):
+        for j in range(5):
+            assert a[i, j] == (0.02 if (i + 1, j + 1) in pairs else 0.0)
+    assert sc.topology.spanning_tree_roots() == [0, 1, 2]
+    # Formation: triangle of side 8 m, U2/U3 4 m lower, U4/U5 8 m lower, axes at 55.3°.
+    s = sc.formation.offsets
+    assert np.linalg.norm(s[3] - s[4]) == pytest.approx(8.0)
+    assert np.linalg.norm((s[3] - s[0])[:2]) == pytest.approx(8.0)
+    np.testing.assert_allclose(s[:, 2], [0, -4, -4, -8, -8])
+    fwd = np.array([math.cos(math.radians(55.3)), math.sin(math.radians(55.3))])
+    assert np.dot(s[1, :2], fwd) == pytest.approx(-4 * math.cos(math.radians(30)))
+
+
+def test_shipped_file_is_the_paper_scenario() -> None:
+    assert uavform.Scenario.from_toml(REPO / "python/uavform/data/paper.toml") == (
+        uavform.Scenario.paper()
+    )
+
+
+def test_toml_round_trip_is_exact(tmp_path: Path) -> None:
+    sc = uavform.Scenario.paper()
+    sc.noise.bias = np.arange(15.0).reshape(5, 3) * 0.1
+    sc.sync.mode, sc.sync.K3 = "estimator", 0.123456789012345
+    sc.guidance.leader = uavform.scenario.Leader([1, 2, 3.3], [30, 20, 0.1], [0.1, 0, 0, 0, 0])
+    sc.servo.poles_lon = [-6 + 4j, -6 - 4j, -1.5 + 1j, -1.5 - 1j, -4, -20, -0.8, -1.1]
+    sc.uavs[0].course = 0.1 + 0.2
+    p = tmp_path / "s.toml"
+    sc.to_toml(p)
+    back = uavform.Scenario.from_toml(p)
+    assert back == sc
+    assert back.to_dict() == sc.to_dict()
+    q = tmp_path / "t.toml"
+    back.to_toml(q)
+    assert p.read_bytes() == q.read_bytes()
+    assert back.uavs[0].course == 0.1 + 0.2
+
+
+def test_copy_is_independent() -> None:
+    sc = uavform.Scenario.paper()
+    cp = sc.copy()
+    cp.uavs[0].position[0] = 999.0
+    cp.guidance.gamma = 2.0
+    cp.formation.offsets[1, 1] = 7.0
+    assert sc.uavs[0].position[0] == 20.0 and sc.guidance.gamma == 6.0
+    assert sc.formation.offsets[1, 1] != 7.0
+
+
+def _paper_dict() -> dict:
+    return read_toml(REPO / "python/uavform/data/paper.toml")
+
+
+@pytest.mark.parametrize(
+    ("mutate", "match"),
+    [
+        (lambda d: d.update(bogus=1), "bogus: unknown key"),
+        (lambda d: d["guidance"].update(gama=6), r"guidance\.gama: unknown key"),
+        (lambda d: d["uavs"][3].update(position=[1, 2]), r"uavs\[3\]\.position: expected 3"),
+        (lambda d: d["uavs"][1].update(airspeed="fast"), r"uavs\[1\]\.airspeed: expected a number"),
+        (lambda d: d["uavs"].pop(), r"formation\.offsets: expected 4 rows"),
+        (lambda d: d["topology"].update(n=4), "topology.n = 4 but uavs has 5"),
+        (lambda d: d["formation"]["offsets"].pop(), r"formation\.offsets: expected 5 rows"),
+        (lambda d: d.update(dt=0.0), "dt = 0.0 must be > 0"),
+        (lambda d: d.update(duration=-1.0), "duration = -1.0 must be > 0"),
+        (lambda d: d.update(record_every=0), "record_every = 0 must be >= 1"),
+        (lambda d: d.update(record_every=1.5), "record_every: expected an integer"),
+        (
+            lambda d: d["noise"].update(position_std=-1.0),
+            r"noise\.position_std = -1.0 must be >= 0",
+        ),
+        (lambda d: d["topology"]["edges"].append([2, 2]), "self-loop"),
+        (lambda d: d["topology"]["edges"].append([0, 9]), "outside"),
+        (lambda d: d["topology"]["edges"].append([3, 0, -1.0]), "weight"),
+        (lambda d: d["sync"].update(mode="magic"), r"sync\.mode: expected one of"),
+        (lambda d: d.update(plant="jet"), "plant: expected one of"),
+        (lambda d: d["servo"].update(saturation=1), r"servo\.saturation: expected true or false"),
+        (lambda d: d["uavs"][0].update(course=1.0), "course or course_deg, not both"),
+        (lambda d: d.update(duration=0.03), "multiple of dt"),
+    ],
+)
+def test_bad_scenarios_name_the_field(mutate, match: str) -> None:
+    d = _paper_dict()
+    mutate(d)
+    with pytest.raises(ValueError, match=match):
+        uavform.Scenario.from_dict(d)
+
+
+def test_validate_catches_edits_in_python() -> None:
+    sc = uavform.Scenario.paper()
+    sc.noise.position_std = -0.5
+    with pytest.raises(ValueError, match="position_std"):
+        sc.validate()
+    sc = uavform.Scenario.paper()
+    sc.uavs.append(sc.uavs[0])
+    with pytest.raises(ValueError, match="expected 6 rows"):
+        uavform.simulate(sc)
