@@ -1,0 +1,210 @@
+// Monte Carlo batch runner (SPEC §10, §11): a pool of threads pulls (variant, run) tasks
+// from one atomic counter; every result lands in the slot of its (variant, run), so the
+// output never depends on which thread ran what, or in which order.
+#include "uavform/monte_carlo.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+namespace uavform {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+Eigen::Index record_count(const ScenarioSpec& s) {
+  const auto steps = static_cast<Eigen::Index>(std::llround(s.duration / s.dt));
+  return steps / s.record_every + 1;
+}
+
+}  // namespace
+
+RunMetrics reduce_run(const SimulationOutput& out) {
+  RunMetrics m;
+  const Eigen::Index N = out.records;
+  m.rms_slot_error = Eigen::VectorXd::Constant(out.n, kNaN);
+  m.status = out.diverged ? RunStatus::kDiverged : RunStatus::kOk;
+  m.diverged_at = out.diverged ? out.diverged_at : kNaN;
+  m.diverged_uav = out.diverged ? out.diverged_uav : -1;
+  m.peak_formation_error = N > 0 ? out.formation_error.head(N).maxCoeff() : kNaN;
+  m.final_formation_error = N > 0 ? out.formation_error[N - 1] : kNaN;
+  if (out.diverged || N == 0) {
+    m.settling_time = kNaN;
+    m.steady_state_error = kNaN;
+    return m;
+  }
+  m.settling_time = out.settling_time ? *out.settling_time : kNaN;
+  m.steady_state_error = out.steady_state_error;
+  // The window of steady_state_error (simulator.cpp): samples with t >= 0.75 t_end.
+  const double t_start = 0.75 * out.time[N - 1];
+  Eigen::VectorXd acc = Eigen::VectorXd::Zero(out.n);
+  int count = 0;
+  for (Eigen::Index r = 0; r < N; ++r) {
+    if (out.time[r] >= t_start) {
+      acc += out.slot_error.row(r).transpose().cwiseAbs2();
+      ++count;
+    }
+  }
+  if (count > 0) m.rms_slot_error = (acc / count).cwiseSqrt();
+  return m;
+}
+
+BatchResult run_batch(const std::vector<ScenarioSpec>& specs, std::uint64_t seed,
+                      std::uint64_t first_run, std::int64_t count, const BatchOptions& options) {
+  if (specs.empty()) throw std::invalid_argument("run_batch: specs must hold at least one spec");
+  if (count < 0) {
+    throw std::invalid_argument("run_batch: count = " + std::to_string(count) + " must be >= 0");
+  }
+  if (options.workers < 0) {
+    throw std::invalid_argument("run_batch: workers = " + std::to_string(options.workers) +
+                                " must be >= 0 (0: one per hardware thread)");
+  }
+  if (options.series_stride < 0) {
+    throw std::invalid_argument(
+        "run_batch: series_stride = " + std::to_string(options.series_stride) + " must be >= 0");
+  }
+  if (count > 0 && first_run > std::numeric_limits<std::uint64_t>::max() -
+                                   static_cast<std::uint64_t>(count - 1)) {
+    throw std::invalid_argument("run_batch: first_run + count overflows the run index");
+  }
+  const int V = static_cast<int>(specs.size());
+  for (int v = 0; v < V; ++v) {
+    try {
+      validate(specs[v]);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("specs[" + std::to_string(v) + "]: " + e.what());
+    }
+  }
+  const int n = static_cast<int>(specs[0].uavs.size());
+  for (int v = 1; v < V; ++v) {
+    if (static_cast<int>(specs[v].uavs.size()) != n) {
+      throw std::invalid_argument("specs[" + std::to_string(v) + "] has " +
+                                  std::to_string(specs[v].uavs.size()) + " UAVs but specs[0] has " +
+                                  std::to_string(n) + ": every variant needs the same UAV count");
+    }
+  }
+  const int stride = options.series_stride;
+  Eigen::Index T = 0;
+  if (stride > 0) {
+    const ScenarioSpec& s0 = specs[0];
+    for (int v = 1; v < V; ++v) {
+      const ScenarioSpec& s = specs[v];
+      if (record_count(s) != record_count(s0) || s.dt != s0.dt ||
+          s.record_every != s0.record_every) {
+        throw std::invalid_argument("specs[" + std::to_string(v) +
+                                    "]: series need the same duration, dt and record_every in "
+                                    "every variant");
+      }
+    }
+    const Eigen::Index nrec = record_count(s0);
+    T = (nrec - 1) / stride + 1;
+  }
+
+  BatchResult res;
+  res.variants = V;
+  res.runs = count;
+  res.n = n;
+  res.seed = seed;
+  res.first_run = first_run;
+  const Eigen::Index total = static_cast<Eigen::Index>(V) * count;
+  res.status.assign(static_cast<std::size_t>(total), static_cast<std::int8_t>(RunStatus::kNotRun));
+  res.diverged_uav.assign(static_cast<std::size_t>(total), -1);
+  for (auto* vec : {&res.diverged_at, &res.settling_time, &res.steady_state_error,
+                    &res.peak_formation_error, &res.final_formation_error}) {
+    vec->setConstant(total, kNaN);
+  }
+  res.rms_slot_error.setConstant(total, n, kNaN);
+  if (stride > 0) {
+    const ScenarioSpec& s0 = specs[0];
+    res.series_time.resize(T);
+    // The simulator's own time formula (t = k dt at step k), so the grids agree exactly.
+    for (Eigen::Index q = 0; q < T; ++q) {
+      res.series_time[q] = static_cast<double>(q * stride * s0.record_every) * s0.dt;
+    }
+    res.formation_error_series.setConstant(total, T, kNaN);
+    res.slot_error_series.setConstant(total, T * n, kNaN);
+  }
+  if (total == 0) return res;
+
+  unsigned workers = options.workers > 0 ? static_cast<unsigned>(options.workers)
+                                         : std::max(1u, std::thread::hardware_concurrency());
+  workers = static_cast<unsigned>(std::min<std::int64_t>(workers, total));
+
+  BatchControl* control = options.control;
+  std::atomic<std::int64_t> next{0};
+  std::atomic<std::int64_t> done{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+
+  auto worker = [&]() {
+    for (;;) {
+      if (failed.load(std::memory_order_relaxed)) return;
+      if (control && control->cancel.load(std::memory_order_relaxed)) return;
+      const std::int64_t task = next.fetch_add(1, std::memory_order_relaxed);
+      if (task >= total) return;
+      // Run-major order: a cancelled batch has finished about the same runs of every variant.
+      const int v = static_cast<int>(task % V);
+      const std::int64_t k = task / V;
+      const Eigen::Index slot = static_cast<Eigen::Index>(v) * count + k;
+      try {
+        const SimulationOutput out =
+            simulate(specs[v], seed, first_run + static_cast<std::uint64_t>(k));
+        const RunMetrics m = reduce_run(out);
+        res.status[slot] = static_cast<std::int8_t>(m.status);
+        res.diverged_uav[slot] = m.diverged_uav;
+        res.diverged_at[slot] = m.diverged_at;
+        res.settling_time[slot] = m.settling_time;
+        res.steady_state_error[slot] = m.steady_state_error;
+        res.peak_formation_error[slot] = m.peak_formation_error;
+        res.final_formation_error[slot] = m.final_formation_error;
+        res.rms_slot_error.row(slot) = m.rms_slot_error.transpose();
+        if (stride > 0) {
+          const Eigen::Index keep = std::min<Eigen::Index>(T, (out.records + stride - 1) / stride);
+          for (Eigen::Index q = 0; q < keep; ++q) {
+            const Eigen::Index r = q * stride;
+            res.formation_error_series(slot, q) = out.formation_error[r];
+            for (int i = 0; i < n; ++i)
+              res.slot_error_series(slot, q * n + i) = out.slot_error(r, i);
+          }
+        }
+        done.fetch_add(1, std::memory_order_relaxed);
+        if (control) control->completed.fetch_add(1, std::memory_order_relaxed);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) {
+          try {
+            throw;
+          } catch (const std::exception& e) {
+            error = std::make_exception_ptr(std::runtime_error(
+                "run " + std::to_string(first_run + static_cast<std::uint64_t>(k)) + " of specs[" +
+                std::to_string(v) + "]: " + e.what()));
+          } catch (...) {
+            error = std::current_exception();
+          }
+        }
+        failed.store(true, std::memory_order_relaxed);
+        return;
+      }
+    }
+  };
+
+  if (workers == 1) {
+    worker();
+  } else {
+    std::vector<std::jthread> pool;
+    pool.reserve(workers);
+    for (unsigned w = 0; w < workers; ++w) pool.emplace_back(worker);
+  }  // the jthreads join here
+  if (error) std::rethrow_exception(error);
+  res.completed = done.load();
+  res.cancelled = res.completed < total;
+  return res;
+}
+
+}  // namespace uavform
