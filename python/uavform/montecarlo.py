@@ -32,7 +32,6 @@ import os
 import re
 import signal
 import sys
-import tempfile
 import threading
 import time
 import uuid
@@ -489,9 +488,10 @@ class _Checkpoint:
             os.close(fd)
 
     def _atomic(self, final: Path, write: Callable[[Any], None]) -> None:
-        fd, tmp = tempfile.mkstemp(dir=self.path, prefix=".chunk-", suffix=".tmp")
+        # A fresh name opened exclusively (permissions from the umask, unlike mkstemp).
+        tmp = self.path / f".chunk-{uuid.uuid4().hex}.tmp"
         try:
-            with os.fdopen(fd, "wb") as fh:
+            with open(tmp, "xb") as fh:
                 write(fh)
                 fh.flush()
                 os.fsync(fh.fileno())
@@ -789,8 +789,7 @@ class MonteCarloResult:
         """Write :attr:`dataset` atomically (a temporary file renamed over ``path``)."""
         p = Path(path)
         p.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
-        os.close(fd)
+        tmp = p.with_name(f".{p.name}.{uuid.uuid4().hex}.tmp")
         try:
             self.dataset.to_netcdf(tmp)
             os.replace(tmp, p)

@@ -54,6 +54,9 @@ def monte_carlo_summary(
     colours = _pyplot().rcParams["axes.prop_cycle"].by_key()["color"]
     for a, metric in zip(axes, metrics, strict=True):
         label, unit = _LABELS.get(metric, (metric.replace("_", " "), "m"))
+        every = mc.runs[metric].to_numpy(dtype=float)
+        every = every[np.isfinite(every)]
+        edges = np.histogram_bin_edges(every, bins=bins) if every.size else bins
         for k, v in enumerate(mc.variant_names):
             colour = colours[k % len(colours)]
             values = mc.runs.loc[mc.runs["variant"] == v, metric].to_numpy(dtype=float)
@@ -62,7 +65,7 @@ def monte_carlo_summary(
             missing = values.size - finite.size
             note = f", {missing} without a value" if missing else ""
             if finite.size:
-                a.hist(finite, bins=bins, histtype="step", density=True, color=colour, lw=1.4)
+                a.hist(finite, bins=edges, histtype="step", density=True, color=colour, lw=1.4)
             if row["n"]:
                 ci = ""
                 if np.isfinite(row["ci_low"]):
@@ -76,7 +79,10 @@ def monte_carlo_summary(
         a.set_ylabel(f"probability density [1/{unit}]")
         a.grid(True, alpha=0.3)
         if a.get_legend_handles_labels()[0]:
-            a.legend(fontsize="small", title="variant: mean ± 95 % CI", title_fontsize="small")
+            a.legend(
+                fontsize="small", title="variant: mean ± 95 % CI", title_fontsize="small",
+                loc="best", framealpha=0.8,
+            )  # fmt: skip
         else:
             a.text(0.5, 0.5, f"no run has a {label}", ha="center", va="center",
                    transform=a.transAxes)  # fmt: skip
