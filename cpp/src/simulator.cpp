@@ -35,10 +35,10 @@ void require_finite(double v, const std::string& name) {
 // Zero-order-hold transition of the block-diagonal linear plant over h: x+ = Φ x + Γ u,
 // u = (δt, δe, δa, δr) deviations.
 struct LinearTransition {
-  Eigen::Matrix<double, 6, 6> Phi_lon;
-  Eigen::Matrix<double, 6, 2> Gam_lon;
-  Eigen::Matrix<double, 7, 7> Phi_lat;
-  Eigen::Matrix<double, 7, 2> Gam_lat;
+  Eigen::Matrix<double, 6, 6> Phi_lon = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 2> Gam_lon = Eigen::Matrix<double, 6, 2>::Zero();
+  Eigen::Matrix<double, 7, 7> Phi_lat = Eigen::Matrix<double, 7, 7>::Zero();
+  Eigen::Matrix<double, 7, 2> Gam_lat = Eigen::Matrix<double, 7, 2>::Zero();
 
   static LinearTransition make(const LinearModel& m, double h) {
     LinearTransition t;
@@ -61,6 +61,52 @@ struct LinearTransition {
     out.tail<7>().noalias() = Phi_lat * x.tail<7>() + Gam_lat * u.tail<2>();
   }
 };
+
+// Only the entries the position kinematics need at mid-step: V, α, θ (lon rows 0–2) and
+// β, ψ (lat rows 0, 2).
+struct MidRows {
+  Eigen::Matrix<double, 3, 6> Phi_lon;
+  Eigen::Matrix<double, 3, 2> Gam_lon;
+  Eigen::Matrix<double, 2, 7> Phi_lat;
+  Eigen::Matrix<double, 2, 2> Gam_lat;
+
+  MidRows()
+      : Phi_lon(Eigen::Matrix<double, 3, 6>::Zero()),
+        Gam_lon(Eigen::Matrix<double, 3, 2>::Zero()),
+        Phi_lat(Eigen::Matrix<double, 2, 7>::Zero()),
+        Gam_lat(Eigen::Matrix<double, 2, 2>::Zero()) {}
+  explicit MidRows(const LinearTransition& t) {
+    Phi_lon = t.Phi_lon.topRows<3>();
+    Gam_lon = t.Gam_lon.topRows<3>();
+    Phi_lat.row(0) = t.Phi_lat.row(0);
+    Phi_lat.row(1) = t.Phi_lat.row(2);
+    Gam_lat.row(0) = t.Gam_lat.row(0);
+    Gam_lat.row(1) = t.Gam_lat.row(2);
+  }
+};
+
+// sin and cos of a small angle by their Taylor series (|x| <= 0.5: truncation below
+// 1e-18, i.e. within rounding of the libm values); larger angles go to libm.
+inline void sincos_small(double x, double& s, double& c) {
+  if (!(std::abs(x) <= 0.5)) {
+    s = std::sin(x);
+    c = std::cos(x);
+    return;
+  }
+  const double x2 = x * x;
+  s = x * (1.0 + x2 * (-1.0 / 6 +
+                       x2 * (1.0 / 120 + x2 * (-1.0 / 5040 +
+                                               x2 * (1.0 / 362880 +
+                                                     x2 * (-1.0 / 39916800 +
+                                                           x2 * (1.0 / 6227020800 +
+                                                                 x2 * (-1.0 / 1307674368000))))))));
+  c = 1.0 +
+      x2 * (-0.5 + x2 * (1.0 / 24 +
+                         x2 * (-1.0 / 720 +
+                               x2 * (1.0 / 40320 +
+                                     x2 * (-1.0 / 3628800 +
+                                           x2 * (1.0 / 479001600 + x2 * (-1.0 / 87178291200)))))));
+}
 
 // Ground velocity of the linear plant: V (cos γ cos χ, cos γ sin χ, sin γ) with
 // γ = θ − α, χ = ψ + β in total values (SPEC §4).
@@ -106,6 +152,9 @@ struct UavWork {
   Eigen::Vector3d xi = Eigen::Vector3d::Zero();         // sync estimator state
   Eigen::Vector3d e_int = Eigen::Vector3d::Zero();      // ∫ e* dt
   NormalStream rng;
+  // Linear plant: course χ = ψ + β at the last step end and its exact cos/sin, from which
+  // the mid-step course's are obtained by a small rotation.
+  double chi = 0.0, cos_chi = 1.0, sin_chi = 0.0;
 };
 
 }  // namespace
@@ -226,10 +275,11 @@ SimulationOutput simulate(const ScenarioSpec& s, std::uint64_t seed, std::uint64
   Eigen::Matrix3Xd meas_pos(3, n), meas_vel(3, n), guide_pos(3, n), estar(3, n), accel(3, n);
   Eigen::Matrix3Xd slot(3, n), rel(3, n);
   Eigen::VectorXd cos_f(n), sin_f(n);
-  LinearTransition lt, lt_half;
+  LinearTransition lt;
+  MidRows mid;
   if (s.plant == SimPlant::kLinear) {
     lt = LinearTransition::make(s.linear, h);
-    lt_half = LinearTransition::make(s.linear, 0.5 * h);
+    mid = MidRows(LinearTransition::make(s.linear, 0.5 * h));
   }
   ModelOptions mopt;
   mopt.clip_commands = s.servo.saturation;
@@ -250,6 +300,9 @@ SimulationOutput simulate(const ScenarioSpec& s, std::uint64_t seed, std::uint64
       u.xbar[0] = in.airspeed - trim.airspeed;
       u.xbar[2] = in.flight_path_angle + trim.alpha - trim.theta;
       u.xbar[8] = in.course;
+      u.chi = in.course + trim.beta;
+      u.cos_chi = std::cos(u.chi);
+      u.sin_chi = std::sin(u.chi);
     } else if (s.plant == SimPlant::kNonlinear) {
       TrimPoint t0 = trim;
       t0.airspeed = in.airspeed;
@@ -501,11 +554,25 @@ SimulationOutput simulate(const ScenarioSpec& s, std::uint64_t seed, std::uint64
             cmd.command[kCmdAileron] - trim.aileron, cmd.command[kCmdRudder] - trim.rudder;
         Eigen::Vector3d v0 = u.vel;
         for (int q = 0; q < sub; ++q) {
-          Vec13 xm, x1;
-          lt_half.apply(u.xbar, du, xm);
+          // Mid-step state (only the rows the kinematics need) and the step-end state.
+          const Eigen::Vector3d lon_m = mid.Phi_lon * u.xbar.head<6>() + mid.Gam_lon * du.head<2>();
+          const Eigen::Vector2d lat_m = mid.Phi_lat * u.xbar.tail<7>() + mid.Gam_lat * du.tail<2>();
+          Vec13 x1;
           lt.apply(u.xbar, du, x1);
-          const Eigen::Vector3d vm = linear_velocity(xm, trim);
-          const Eigen::Vector3d v1 = linear_velocity(x1, trim);
+          double sg, cg, sd, cd;
+          // Mid-step: γ small, χ a small rotation away from the last step end.
+          sincos_small((trim.theta + lon_m[2]) - (trim.alpha + lon_m[1]), sg, cg);
+          sincos_small(lat_m[1] + trim.beta + lat_m[0] - u.chi, sd, cd);
+          const double Vm = trim.airspeed + lon_m[0];
+          const double cm = u.cos_chi * cd - u.sin_chi * sd, sm = u.sin_chi * cd + u.cos_chi * sd;
+          const Eigen::Vector3d vm(Vm * cg * cm, Vm * cg * sm, Vm * sg);
+          // Step end: exact course trigonometry (no drift across steps).
+          u.chi = x1[8] + trim.beta + x1[6];
+          u.cos_chi = std::cos(u.chi);
+          u.sin_chi = std::sin(u.chi);
+          sincos_small((trim.theta + x1[2]) - (trim.alpha + x1[1]), sg, cg);
+          const double V1 = trim.airspeed + x1[0];
+          const Eigen::Vector3d v1(V1 * cg * u.cos_chi, V1 * cg * u.sin_chi, V1 * sg);
           // RK4 on ρ̇ = v(x(t)) with x advanced exactly: Simpson's rule.
           u.pos += (h / 6.0) * (v0 + 4.0 * vm + v1);
           u.xbar = x1;

@@ -1,0 +1,89 @@
+// Google Benchmark of the formation simulator core (C++ only; the Python script
+// bench/bench_simulate.py measures the same through the bindings on the shipped scenario).
+// The 5-UAV case below restates the paper scenario of python/uavform/data/paper.toml.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "uavform/simulator.hpp"
+
+namespace {
+using namespace uavform;
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+ScenarioSpec base_spec() {
+  ScenarioSpec s;
+  const AirframeParams p = paper_uav();
+  s.servo.params = p;
+  s.servo.trim = trim(p, 38.0, 500.0);
+  s.linear = linearize(p, s.servo.trim);
+  s.servo.gains = design_servo_place(s.linear, default_poles_lon(), default_poles_lat());
+  s.noise.position_std = 1.0;
+  s.sync = SyncSpec{SyncMode::kEstimator, 0.2, 0.3, 0.2, 0.01};
+  return s;
+}
+
+ScenarioSpec paper_spec() {
+  ScenarioSpec s = base_spec();
+  const double table[5][6] = {{20, 5, 502, 38.0, -2.3, 48.8},
+                              {10, 10, 496, 39.0, 0.0, 57.4},
+                              {30, -5, 494, 40.8, 3.8, 68.5},
+                              {10, 5, 492, 39.0, 2.0, 62.8},
+                              {20, -10, 490, 40.0, -1.2, 53.0}};
+  for (const auto& r : table) {
+    s.uavs.push_back(UavInit{{r[0], r[1], r[2]}, r[3], r[4] * kDeg, r[5] * kDeg});
+  }
+  const double c30 = std::cos(30 * kDeg), h = 55.3 * kDeg;
+  const double fla[5][3] = {{0, 0, 0}, {-4 * c30, 2, -4}, {-4 * c30, -2, -4}, {-8 * c30, 4, -8},
+                            {-8 * c30, -4, -8}};
+  s.offsets.resize(3, 5);
+  for (int i = 0; i < 5; ++i) {
+    s.offsets.col(i) << fla[i][0] * std::cos(h) + fla[i][1] * std::sin(h),
+        fla[i][0] * std::sin(h) - fla[i][1] * std::cos(h), fla[i][2];
+  }
+  s.topology = Topology(5, {{0, 1, 0.02}, {0, 2, 0.02}, {1, 0, 0.02}, {2, 1, 0.02}, {1, 2, 0.02},
+                            {1, 3, 0.02}, {2, 4, 0.02}, {4, 3, 0.02}, {3, 4, 0.02}});
+  return s;
+}
+
+ScenarioSpec ring_spec(int n) {
+  ScenarioSpec s = base_spec();
+  std::vector<Edge> edges;
+  for (int i = 0; i < n; ++i) {
+    for (int k : {1, 2}) {
+      edges.push_back({(i + k) % n, i, 0.02});
+      edges.push_back({(i - k + n) % n, i, 0.02});
+    }
+  }
+  s.topology = Topology(n, edges);
+  s.offsets = Eigen::Matrix3Xd::Zero(3, n);
+  for (int i = 0; i < n; ++i) {
+    s.uavs.push_back(UavInit{{5.0 * (i % 10), 5.0 * (i / 10), 500.0}, 38.0 + 0.01 * (i % 7), 0.0,
+                             0.9 + 0.001 * (i % 11)});
+    s.offsets.col(i) << -10.0 * (i / 10), 10.0 * (i % 10), 0.0;
+  }
+  s.duration = 20.0;
+  s.record_every = 100;
+  s.max_slot_error = 1e9;
+  return s;
+}
+
+void BM_PaperRun(benchmark::State& st) {
+  const ScenarioSpec s = paper_spec();
+  std::uint64_t seed = 0;
+  for (auto _ : st) benchmark::DoNotOptimize(simulate(s, ++seed));
+  st.counters["ns_per_uav_step"] = benchmark::Counter(
+      5.0 * 10000, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_PaperRun)->Unit(benchmark::kMillisecond);
+
+void BM_Ring(benchmark::State& st) {
+  const int n = static_cast<int>(st.range(0));
+  const ScenarioSpec s = ring_spec(n);
+  for (auto _ : st) benchmark::DoNotOptimize(simulate(s, 1));
+  st.counters["ns_per_uav_step"] = benchmark::Counter(
+      static_cast<double>(n) * 1000, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_Ring)->Arg(1000)->Unit(benchmark::kMillisecond);
+}  // namespace
