@@ -111,4 +111,97 @@ def formation_error(results: Any, ax: Any = None, threshold: float | None = 1.0,
     return fig
 
 
-__all__ = ["formation_error", "open_loop_response", "trajectory_3d"]
+_DEG = 180.0 / np.pi
+
+
+def _uav_lines(ax: Any, t: Any, y: Any, ylabel: str, scale: float = 1.0) -> None:
+    for i in range(y.shape[1]):
+        ax.plot(t, y[:, i] * scale, lw=1.0, label=f"U{i + 1}")
+    ax.set_ylabel(ylabel)
+    ax.set_xlabel("time [s]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize="x-small", ncol=2)
+
+
+def paper_figures(result: Any, without_sync: Any = None) -> dict[str, Any]:
+    """The paper's §4 figures from a run (and, for Fig. 7, a run without synchronization).
+
+    Returns ``{"fig5": …, "fig6": …, "fig7": …}`` (Fig. 7 only when ``without_sync`` is
+    given): Fig. 5 (a) speed, (b) flight-path angle, (c) course, (d) 3-D trajectories,
+    (e) the last 0.1 s in 3-D; Fig. 6 consensus errors of speed, flight-path angle, course
+    and the 3-D slot error; Fig. 7 U1's errors with and without synchronization.
+    """
+    plt = _pyplot()
+    r = result
+    figs: dict[str, Any] = {}
+
+    fig = plt.figure(figsize=(12, 8))
+    ax = fig.add_subplot(2, 3, 1)
+    _uav_lines(ax, r.time, r.airspeed, "(a) airspeed V [m/s]")
+    ax = fig.add_subplot(2, 3, 2)
+    _uav_lines(ax, r.time, r.flight_path_angle, "(b) flight-path angle γ [deg]", _DEG)
+    ax = fig.add_subplot(2, 3, 3)
+    _uav_lines(ax, r.time, r.course, "(c) course χ [deg]", _DEG)
+    ax = fig.add_subplot(2, 3, 4, projection="3d")
+    trajectory_3d(r, ax=ax, title="(d) 3-D trajectories")
+    ax = fig.add_subplot(2, 3, 5, projection="3d")
+    dt = float(r.time[1] - r.time[0]) if len(r.time) > 1 else 0.1
+    k = max(2, int(round(0.1 / dt)) + 1)
+    tail = r.position[-k:]
+    for i in range(tail.shape[1]):
+        (line,) = ax.plot(
+            tail[:, i, 0], tail[:, i, 1], tail[:, i, 2], marker=".", label=f"U{i + 1}"
+        )
+    last = tail[-1]
+    order = list(range(last.shape[0])) + [0]
+    ax.plot(last[order, 0], last[order, 1], last[order, 2], "k:", lw=0.8, label="formation")
+    ax.set_xlabel("north x [m]")
+    ax.set_ylabel("east y [m]")
+    ax.set_zlabel("altitude z [m]")
+    ax.set_title(f"(e) last {(k - 1) * dt:.2f} s")
+    ax.legend(loc="upper left", fontsize="x-small")
+    fig.suptitle("Fig. 5 — position and attitude of the formation")
+    fig.tight_layout()
+    figs["fig5"] = fig
+
+    ce = r.consensus_errors()
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7))
+    _uav_lines(axes[0, 0], r.time, ce["airspeed"], "(a) V − mean V [m/s]")
+    _uav_lines(axes[0, 1], r.time, ce["flight_path_angle"], "(b) γ − mean γ [deg]", _DEG)
+    _uav_lines(axes[1, 0], r.time, ce["course"], "(c) χ − mean χ [deg]", _DEG)
+    _uav_lines(axes[1, 1], r.time, r.slot_error, "(d) 3-D slot error [m]")
+    axes[1, 1].set_yscale("log")
+    fig.suptitle(f"Fig. 6 — consensus errors (sync {r.scenario.sync.mode})")
+    fig.tight_layout()
+    figs["fig6"] = fig
+
+    if without_sync is not None:
+        w = without_sync
+        cw = w.consensus_errors()
+        fig, axes = plt.subplots(2, 2, figsize=(11, 7))
+        pairs = (
+            (axes[0, 0], "airspeed", "(a) U1: V − mean V [m/s]", 1.0),
+            (axes[0, 1], "flight_path_angle", "(b) U1: γ − mean γ [deg]", _DEG),
+            (axes[1, 0], "course", "(c) U1: χ − mean χ [deg]", _DEG),
+        )
+        for ax, key, label, sc in pairs:
+            ax.plot(w.time, cw[key][:, 0] * sc, lw=1.0, label="without sync")
+            ax.plot(r.time, ce[key][:, 0] * sc, lw=1.0, label=f"with sync ({r.scenario.sync.mode})")
+            ax.set_ylabel(label)
+        axes[1, 1].plot(w.time, w.slot_error[:, 0], lw=1.0, label="without sync")
+        axes[1, 1].plot(
+            r.time, r.slot_error[:, 0], lw=1.0, label=f"with sync ({r.scenario.sync.mode})"
+        )
+        axes[1, 1].set_ylabel("(d) U1: 3-D slot error [m]")
+        axes[1, 1].set_yscale("log")
+        for ax in axes.ravel():
+            ax.set_xlabel("time [s]")
+            ax.grid(True, alpha=0.3)
+            ax.legend(loc="best", fontsize="small")
+        fig.suptitle("Fig. 7 — U1's errors with and without synchronization")
+        fig.tight_layout()
+        figs["fig7"] = fig
+    return figs
+
+
+__all__ = ["formation_error", "open_loop_response", "paper_figures", "trajectory_3d"]
