@@ -83,16 +83,60 @@ def test_worker_count_does_not_change_the_runs(reference) -> None:
     )
 
 
-def test_dask_local_cluster_gives_identical_runs(reference) -> None:
+@pytest.fixture(scope="module")
+def dask_client():
     distributed = pytest.importorskip("distributed")
+    import dask
+
+    # No retries by the scheduler: a task whose worker dies fails at once (KilledWorker),
+    # so the study's own retry is what the kill test below sees.
     with (
+        dask.config.set({"distributed.scheduler.allowed-failures": 0}),
         distributed.LocalCluster(
             n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None
         ) as cluster,
         distributed.Client(cluster) as client,
     ):
-        mc = monte_carlo(short(), 8, seed=5, variants=SYNC, executor=client, progress=False)
+        yield client
+
+
+def test_dask_local_cluster_gives_identical_runs(reference, dask_client) -> None:
+    mc = monte_carlo(short(), 8, seed=5, variants=SYNC, executor=dask_client, progress=False)
     pd.testing.assert_frame_equal(mc.runs, reference.runs)
+
+
+class KillFirstAttempt(cf.Executor):
+    """Wraps a real executor; the first submission of the first chunk kills its worker
+    process (os._exit) instead of running it."""
+
+    def __init__(self, inner: cf.Executor) -> None:
+        self.inner = inner
+        self.killed = 0
+
+    def submit(self, fn, /, *args, **kwargs):  # type: ignore[override]
+        if not self.killed:
+            self.killed += 1
+            return self.inner.submit(os._exit, 3)
+        return self.inner.submit(fn, *args, **kwargs)
+
+
+def test_chunk_of_a_killed_dask_worker_is_retried(reference, dask_client) -> None:
+    killer = KillFirstAttempt(dask_client.get_executor(pure=False))
+    with pytest.warns(RuntimeWarning, match="retrying"):
+        mc = monte_carlo(short(), 8, seed=5, variants=SYNC, executor=killer, progress=False)
+    assert killer.killed == 1
+    pd.testing.assert_frame_equal(mc.runs, reference.runs)
+
+
+def test_broken_process_pool_gives_a_clear_error() -> None:
+    with cf.ProcessPoolExecutor(max_workers=2) as pool:
+        killer = KillFirstAttempt(pool)
+        with (
+            warnings.catch_warnings(),
+            pytest.raises(RuntimeError, match="broken for good"),
+        ):
+            warnings.simplefilter("ignore", RuntimeWarning)
+            monte_carlo(short(), 8, seed=5, variants=SYNC, executor=killer, progress=False)
 
 
 def test_process_pool_gives_identical_runs(reference) -> None:
