@@ -313,10 +313,6 @@ class _Chunk:
     first: int
     count: int
 
-    @property
-    def runs(self) -> int:
-        return len(self.variants) * self.count
-
     def label(self, names: Sequence[str]) -> str:
         vs = ", ".join(repr(names[v]) for v in self.variants)
         return f"runs {self.first}..{self.first + self.count - 1} of {vs}"
