@@ -11,6 +11,7 @@ void bind_place(pybind11::module_& m);
 void bind_servo(pybind11::module_& m);
 void bind_topology(pybind11::module_& m);
 void bind_simulator(pybind11::module_& m);
+void bind_stability(pybind11::module_& m);
 void bind_monte_carlo(pybind11::module_& m);
 
 }  // namespace uavform::bindings

@@ -14,5 +14,6 @@ PYBIND11_MODULE(_core, m) {
   uavform::bindings::bind_servo(m);
   uavform::bindings::bind_topology(m);
   uavform::bindings::bind_simulator(m);
+  uavform::bindings::bind_stability(m);
   uavform::bindings::bind_monte_carlo(m);
 }
