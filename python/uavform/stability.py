@@ -1,0 +1,417 @@
+"""Stability of the whole formation (paper §3.3, Eq. (26); SPEC §8; errata E1, E5).
+
+One UAV's closed loop is linearized about straight flight at the trim speed,
+``x' = A x + B_a a + B_e e``, and the formation matrix is
+``A_all = I_n ⊗ A − L ⊗ M(γ)`` with the in-degree Laplacian ``L``. Its spectrum is the
+union of ``spec(A − λ_k M)`` over the Laplacian eigenvalues ``λ_k`` (Fax & Murray, IEEE
+TAC 49(9), 2004), which is how ``method="decomposed"`` computes it; ``method="direct"``
+is the paper's dense eigen-analysis of ``A_all``. The six rigid-motion eigenvalues (per
+axis a position and a reference integrator of the λ = 0 block) are separated by
+structure, never by being small. The analysis is the continuous-time linearization; the
+simulator samples it with a zero-order hold at ``dt``. The difference is O(dt) but its
+coefficient can be large (high velocity gain γ·λ: a case predicted stable can be unstable
+at dt = 0.02 s); ``sampled=True`` analyses the sampled loop the simulator actually runs.
+
+``γ`` may be any real number: the paper's printed Eq. (2) is ``γ → −γ`` (E1). The
+derivation, the state ordering and measured numbers are in ``docs/stability.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from . import _core
+from .scenario import Scenario
+from .simulation import build_spec
+from .topology import Topology
+
+FloatArray = NDArray[np.float64]
+ComplexArray = NDArray[np.complex128]
+IntArray = NDArray[np.int64]
+
+METHODS = ("decomposed", "direct")
+_METHOD = {"decomposed": _core.StabilityMethod.decomposed, "direct": _core.StabilityMethod.direct}
+_PLANTS = ("linear", "point_mass")
+_SYNC_MODES = ("off", "estimator")
+
+#: Number of rigid-motion eigenvalues (translation and uniform velocity change per axis).
+RIGID_MOTION_COUNT: int = int(_core.RIGID_MOTION_COUNT)
+
+
+@dataclass(frozen=True)
+class StabilityReport:
+    """Result of :func:`analyze_stability`.
+
+    ``stable`` is True iff the graph has a directed spanning tree and every eigenvalue
+    outside the rigid-motion set has real part below ``−tolerance``. ``max_real_part`` is
+    the largest real part outside that set (the stability margin, 1/s; ``-inf`` when there
+    is nothing outside it). ``eigenvalues`` holds all ``n × states_per_uav`` eigenvalues,
+    the rigid-motion ones first; ``laplacian_index[k]`` is the index into
+    ``laplacian_eigenvalues`` of the block eigenvalue ``k`` came from (decomposed method;
+    −1 for the rigid ones and for the direct method)."""
+
+    stable: bool
+    max_real_part: float
+    eigenvalues: ComplexArray
+    rigid_motion_eigenvalues: ComplexArray
+    laplacian_eigenvalues: ComplexArray
+    has_spanning_tree: bool
+    reason: str
+    method: str
+    gamma: float
+    conversion: str
+    sync_mode: str
+    plant: str
+    n: int
+    states_per_uav: int
+    spanning_tree_roots: list[int]
+    marginal: bool
+    spectral_radius: float
+    tolerance: float
+    critical_eigenvalue: complex | None
+    critical_laplacian_eigenvalue: complex | None
+    laplacian_index: IntArray
+    course: float
+    deflation_residual: float
+    sampled: bool = False
+    dt: float | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready summary (complex numbers as ``[re, im]``; ``-inf`` as ``None``)."""
+
+        def cplx(z: complex | None) -> list[float] | None:
+            return None if z is None else [float(z.real), float(z.imag)]
+
+        return {
+            "stable": self.stable,
+            "max_real_part": None if math.isinf(self.max_real_part) else self.max_real_part,
+            "marginal": self.marginal,
+            "reason": self.reason,
+            "has_spanning_tree": self.has_spanning_tree,
+            "spanning_tree_roots": list(self.spanning_tree_roots),
+            "method": self.method,
+            "sampled": self.sampled,
+            "dt": self.dt,
+            "gamma": self.gamma,
+            "plant": self.plant,
+            "conversion": self.conversion,
+            "sync_mode": self.sync_mode,
+            "n": self.n,
+            "states_per_uav": self.states_per_uav,
+            "spectral_radius": self.spectral_radius,
+            "tolerance": self.tolerance,
+            "critical_eigenvalue": cplx(self.critical_eigenvalue),
+            "critical_laplacian_eigenvalue": cplx(self.critical_laplacian_eigenvalue),
+            "laplacian_eigenvalues": [cplx(z) for z in self.laplacian_eigenvalues],
+            "rigid_motion_eigenvalues": [cplx(z) for z in self.rigid_motion_eigenvalues],
+            "eigenvalues": [cplx(z) for z in self.eigenvalues],
+        }
+
+
+@dataclass(frozen=True)
+class UavClosedLoop:
+    """One UAV's linearized closed loop (``x' = A x + B_a a + B_e e``; see the module
+    docstring). ``M(γ) = M0 + γ M1``; ``H`` is the paper's H^a (Eq. 24), ``G = H⁻¹``;
+    ``rigid_basis`` spans the rigid-motion subspace (6 columns)."""
+
+    A: FloatArray
+    B_a: FloatArray
+    B_e: FloatArray
+    C_p: FloatArray
+    C_g: FloatArray
+    C_v: FloatArray
+    M0: FloatArray
+    M1: FloatArray
+    H: FloatArray
+    G: FloatArray
+    rigid_basis: FloatArray
+    state_names: list[str]
+    course: float
+
+    def M(self, gamma: float) -> FloatArray:
+        return self.M0 + float(gamma) * self.M1
+
+
+# --------------------------------------------------------------------------- inputs
+def _check(scenario: Any) -> Scenario:
+    if not isinstance(scenario, Scenario):
+        raise TypeError(f"scenario: expected uavform.Scenario, got {type(scenario).__name__}")
+    if scenario.plant not in _PLANTS:
+        raise ValueError(
+            f"plant = {scenario.plant!r} is not supported by the stability analysis "
+            f"(supported: {', '.join(_PLANTS)}); 'linear' is the linearization the inner loop "
+            "was designed on"
+        )
+    if scenario.sync.mode not in _SYNC_MODES:
+        raise ValueError(
+            f"sync.mode = {scenario.sync.mode!r} is not supported by the stability analysis "
+            f"(supported: {', '.join(_SYNC_MODES)}): its tracking error uses D⁻¹L, which does "
+            "not share the Laplacian's eigenvectors"
+        )
+    if scenario.formation.frame != "ground":
+        raise ValueError(
+            f"formation.frame = {scenario.formation.frame!r} is not supported by the stability "
+            "analysis (offsets that turn with the course add non-Laplacian coupling); use 'ground'"
+        )
+    if scenario.guidance.leader is not None:
+        raise ValueError("guidance.leader: a virtual leader is not supported by the analysis")
+    return scenario
+
+
+def _finite(value: Any, name: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f"{name}: expected a real number, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise ValueError(f"{name} = {v} must be finite")
+    return v
+
+
+def _spec(scenario: Scenario, gamma: float | None) -> Any:
+    sc = _check(scenario)
+    if gamma is not None:
+        sc = sc.copy()
+        sc.guidance.gamma = _finite(gamma, "gamma")
+    return build_spec(sc)
+
+
+def _weights_scale(values: Any, name: str) -> FloatArray:
+    arr = np.atleast_1d(np.asarray(values, dtype=np.float64))
+    if arr.ndim != 1 or arr.size == 0:
+        raise ValueError(f"{name}: expected a non-empty 1-D sequence of numbers")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name}: entries must be finite")
+    return arr
+
+
+# --------------------------------------------------------------------------- API
+def analyze_stability(
+    scenario: Scenario,
+    method: str = "decomposed",
+    *,
+    gamma: float | None = None,
+    course: float = 0.0,
+    tolerance: float = 1e-9,
+    sampled: bool = False,
+) -> StabilityReport:
+    """Eigen-analysis of the linearized formation (SPEC §8).
+
+    ``method``: ``"decomposed"`` (per Laplacian eigenvalue; scales to thousands of UAVs)
+    or ``"direct"`` (dense eigenvalues of ``A_all``, the paper's Eq. (26)). ``gamma``
+    overrides ``scenario.guidance.gamma`` (any real number; negative is the paper's printed
+    sign, E1). ``course`` is the course of the equilibrium [rad]; the eigenvalues do not
+    depend on it. A real part within ``±tolerance · max(1, spectral radius)`` of zero counts
+    as marginal, i.e. not stable. Noise and saturation are not part of the linearization.
+
+    ``sampled=True`` analyses the loop the simulator runs at ``scenario.dt`` (zero-order
+    hold, Euler integrators); its eigenvalues ``z`` are reported as rates ``log(z)/dt``, so
+    ``max_real_part`` keeps its meaning (1/s).
+    """
+    if method not in METHODS:
+        raise ValueError(f"method: expected one of {', '.join(METHODS)}, got {method!r}")
+    course = _finite(course, "course")
+    tolerance = _finite(tolerance, "tolerance")
+    if tolerance < 0:
+        raise ValueError(f"tolerance = {tolerance} must be >= 0")
+    spec = _spec(scenario, gamma)
+    r = _core.analyze_stability(spec, _METHOD[method], course, tolerance, bool(sampled))
+    lap = np.asarray(r.laplacian_eigenvalues, dtype=np.complex128)
+    has_crit = r.critical_laplacian_index >= 0
+    has_any = not math.isinf(r.max_real_part)
+    return StabilityReport(
+        stable=bool(r.stable),
+        max_real_part=float(r.max_real_part),
+        eigenvalues=np.asarray(r.eigenvalues, dtype=np.complex128),
+        rigid_motion_eigenvalues=np.asarray(r.rigid_motion_eigenvalues, dtype=np.complex128),
+        laplacian_eigenvalues=lap,
+        has_spanning_tree=bool(r.has_spanning_tree),
+        reason=str(r.reason),
+        method=method,
+        gamma=float(spec.gamma),
+        conversion=scenario.guidance.conversion,
+        sync_mode=scenario.sync.mode,
+        plant=scenario.plant,
+        n=scenario.n,
+        states_per_uav=int(r.states_per_uav),
+        spanning_tree_roots=[int(i) for i in r.spanning_tree_roots],
+        marginal=bool(r.marginal),
+        spectral_radius=float(r.spectral_radius),
+        tolerance=float(r.tolerance),
+        critical_eigenvalue=complex(r.critical_eigenvalue) if has_any else None,
+        critical_laplacian_eigenvalue=complex(lap[r.critical_laplacian_index])
+        if has_crit
+        else None,
+        laplacian_index=np.asarray(r.laplacian_index, dtype=np.int64),
+        course=course,
+        deflation_residual=float(r.deflation_residual),
+        sampled=bool(r.sampled),
+        dt=float(r.dt) if r.sampled else None,
+    )
+
+
+def critical_gamma(
+    scenario: Scenario,
+    low: float = 0.0,
+    high: float = 100.0,
+    *,
+    samples: int = 201,
+    xtol: float = 1e-6,
+    sampled: bool = False,
+) -> float | None:
+    """The smallest γ in ``[low, high]`` for which the formation is stable, or None.
+
+    The margin need not be monotone in γ (too much velocity gain reaches the inner loop's
+    bandwidth), so ``samples`` points are scanned and the first unstable→stable change is
+    bisected to ``xtol · max(1, high − low)``; a stable window narrower than the scan step
+    can be missed. Returns ``low`` itself when the formation is already stable there.
+    ``sampled=True``: for the sampled loop at ``scenario.dt`` (see :func:`analyze_stability`)."""
+    low, high = _finite(low, "low"), _finite(high, "high")
+    if not low < high:
+        raise ValueError(f"critical_gamma: need low < high, got low = {low}, high = {high}")
+    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 2:
+        raise ValueError(f"samples = {samples!r} must be an integer >= 2")
+    xtol = _finite(xtol, "xtol")
+    if xtol <= 0:
+        raise ValueError(f"xtol = {xtol} must be > 0")
+    spec = _spec(scenario, None)
+    out = _core.critical_gamma(spec, low, high, int(samples), xtol, 0.0, 1e-9, bool(sampled))
+    return None if out is None else float(out)
+
+
+def consensus_condition(topology: Topology) -> float:
+    """Yu, Chen & Cao (2010): double integrators ``ρ'' = a`` under the guidance law reach
+    consensus iff the graph has a directed spanning tree, ``γ > 0`` and
+    ``γ² > max_k Im(λ_k)² / (Re(λ_k) |λ_k|²)`` over the non-zero Laplacian eigenvalues.
+    Returns that bound on γ² (0 for a real spectrum, e.g. undirected graphs), ``inf``
+    without a spanning tree."""
+    if not isinstance(topology, Topology):
+        raise TypeError(f"topology: expected uavform.Topology, got {type(topology).__name__}")
+    return float(_core.consensus_condition(topology._core))
+
+
+def laplacian_eigenvalues(topology: Topology) -> ComplexArray:
+    """Laplacian eigenvalues, computed per strongly connected component with the zeros
+    (one per group that hears nobody outside it) exact and first."""
+    if not isinstance(topology, Topology):
+        raise TypeError(f"topology: expected uavform.Topology, got {type(topology).__name__}")
+    return np.asarray(_core.laplacian_spectrum(topology._core).eigenvalues, dtype=np.complex128)
+
+
+def stability_margins(
+    scenario: Scenario,
+    gammas: Sequence[float] | FloatArray,
+    weights_scale: Any,
+    *,
+    sampled: bool = False,
+) -> FloatArray:
+    """Stability margin (largest real part outside the rigid motion, 1/s) for every pair of
+    ``gammas`` (rows) and ``weights_scale`` (columns; factors on all weights ``a_ij``)."""
+    g = _weights_scale(gammas, "gammas")
+    s = _weights_scale(weights_scale, "weights_scale")
+    if np.any(s <= 0):
+        raise ValueError("weights_scale: entries must be > 0")
+    spec = _spec(scenario, None)
+    return np.asarray(_core.stability_margins(spec, g, s, 0.0, 1e-9, bool(sampled)))
+
+
+def closed_loop_model(scenario: Scenario, course: float = 0.0) -> UavClosedLoop:
+    """The per-UAV linearization the analysis uses (matrices as numpy arrays)."""
+    spec = _spec(scenario, None)
+    m = _core.linearize_uav(spec, _finite(course, "course"))
+    return UavClosedLoop(
+        A=np.asarray(m.A), B_a=np.asarray(m.B_a), B_e=np.asarray(m.B_e),
+        C_p=np.asarray(m.C_p), C_g=np.asarray(m.C_g), C_v=np.asarray(m.C_v),
+        M0=np.asarray(m.M0), M1=np.asarray(m.M1), H=np.asarray(m.H), G=np.asarray(m.G),
+        rigid_basis=np.asarray(m.rigid_basis), state_names=list(m.state_names),
+        course=float(m.course),
+    )  # fmt: skip
+
+
+def formation_matrix(scenario: Scenario, course: float = 0.0) -> FloatArray:
+    """``A_all = I_n ⊗ A − L ⊗ M(γ)`` (dense, ``n·states_per_uav`` square)."""
+    spec = _spec(scenario, None)
+    return np.asarray(_core.formation_matrix(spec, _finite(course, "course")))
+
+
+# --------------------------------------------------------------------------- CLI
+def _fmt(z: complex) -> str:
+    return f"{z.real:.6g}{'+' if z.imag >= 0 else '-'}{abs(z.imag):.6g}j"
+
+
+def cmd_stability(args: argparse.Namespace) -> int:
+    """``uavform stability``: exit 0 stable, 1 not stable, 2 bad input."""
+    try:
+        sc = Scenario.paper() if args.scenario == "paper" else Scenario.from_toml(args.scenario)
+        rep = analyze_stability(sc, args.method, gamma=args.gamma, sampled=args.sampled)
+        crit = critical_gamma(sc, args.low, args.high, sampled=args.sampled)
+    except (ValueError, TypeError, OSError) as exc:
+        print(f"uavform stability: error: {exc}", file=sys.stderr)
+        return 2
+    if args.json:
+        out = rep.to_dict()
+        out["critical_gamma"] = crit
+        out["critical_gamma_range"] = [args.low, args.high]
+        print(json.dumps(out, indent=2))
+    else:
+        print(
+            f"Scenario: {rep.n} UAVs, plant {rep.plant}, conversion {rep.conversion}, "
+            f"sync {rep.sync_mode}, gamma {rep.gamma:g} s, method {rep.method}"
+            + (f", sampled at dt = {rep.dt:g} s" if rep.sampled else ", continuous time")
+        )
+        print(f"verdict             {'stable' if rep.stable else 'NOT stable'}")
+        print(f"reason              {rep.reason}")
+        margin = "n/a" if math.isinf(rep.max_real_part) else f"{rep.max_real_part:.6g} 1/s"
+        print(f"stability margin    {margin} (largest real part outside the rigid motion)")
+        if rep.critical_eigenvalue is not None:
+            print(f"critical eigenvalue {_fmt(rep.critical_eigenvalue)}")
+        cg = "none" if crit is None else f"{crit:.6g} s"
+        print(f"critical gamma      {cg} (smallest stable gamma in [{args.low:g}, {args.high:g}])")
+        roots = ", ".join(map(str, rep.spanning_tree_roots)) or "none (no spanning tree)"
+        print(f"spanning-tree roots {roots}")
+        print(f"rigid-motion eigenvalues: {RIGID_MOTION_COUNT} at 0 (translation, velocity)")
+        print("Laplacian eigenvalues: " + ", ".join(_fmt(z) for z in rep.laplacian_eigenvalues))
+    return 0 if rep.stable else 1
+
+
+def add_stability_command(subparsers: Any) -> argparse.ArgumentParser:
+    """Register ``uavform stability [paper|FILE.toml] [--json]`` on ``subparsers``."""
+    p = subparsers.add_parser(
+        "stability",
+        help="eigen-analysis of the linearized formation (exit 0 stable, 1 not, 2 bad input)",
+    )
+    p.add_argument("scenario", nargs="?", default="paper", help="paper or a scenario TOML file")
+    p.add_argument("--json", action="store_true", help="print the report as JSON")
+    p.add_argument("--method", choices=METHODS, default="decomposed")
+    p.add_argument("--gamma", type=float, help="override the scenario's gamma [s]")
+    p.add_argument(
+        "--sampled", action="store_true", help="analyse the sampled loop at the scenario's dt"
+    )
+    p.add_argument("--low", type=float, default=0.0, help="critical-gamma search: low end")
+    p.add_argument("--high", type=float, default=100.0, help="critical-gamma search: high end")
+    p.set_defaults(func=cmd_stability)
+    return p
+
+
+__all__ = [
+    "METHODS",
+    "RIGID_MOTION_COUNT",
+    "StabilityReport",
+    "UavClosedLoop",
+    "add_stability_command",
+    "analyze_stability",
+    "closed_loop_model",
+    "consensus_condition",
+    "critical_gamma",
+    "formation_matrix",
+    "laplacian_eigenvalues",
+    "stability_margins",
+]
