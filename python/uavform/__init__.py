@@ -11,6 +11,7 @@ from .airframe import Airframe
 from .control import ControllabilityError, controllability_report, is_controllable, lqr, place
 from .errors import ConfigError, TrimError
 from .flight import LinearModel, Mode, OpenLoopResult, TrimPoint, fly_open_loop, linearize, trim
+from .montecarlo import MonteCarloResult, monte_carlo
 from .scenario import Scenario
 from .servo import ServoGains, ServoStepResponse, design_servo, servo_step_response
 from .simulation import SimulationResult, simulate
@@ -22,6 +23,7 @@ __all__ = [
     "Airframe",
     "ConfigError",
     "ControllabilityError",
+    "MonteCarloResult",
     "Scenario",
     "ServoGains",
     "ServoStepResponse",
@@ -31,6 +33,7 @@ __all__ = [
     "design_servo",
     "is_controllable",
     "lqr",
+    "monte_carlo",
     "place",
     "servo_step_response",
     "simulate",

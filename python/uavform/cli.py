@@ -149,6 +149,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="FILE.nc", help="write the results as netCDF")
     p.add_argument("--plots", metavar="DIR", help="write trajectory and error figures here")
     p.set_defaults(func=cmd_run)
+
+    from .montecarlo import add_montecarlo_commands
+
+    add_montecarlo_commands(sub)
     return parser
 
 

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from .flight import OpenLoopResult
+from .plots_montecarlo import monte_carlo_summary
 
 
 def _pyplot() -> Any:
@@ -204,4 +205,10 @@ def paper_figures(result: Any, without_sync: Any = None) -> dict[str, Any]:
     return figs
 
 
-__all__ = ["formation_error", "open_loop_response", "paper_figures", "trajectory_3d"]
+__all__ = [
+    "formation_error",
+    "monte_carlo_summary",
+    "open_loop_response",
+    "paper_figures",
+    "trajectory_3d",
+]
