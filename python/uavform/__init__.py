@@ -15,6 +15,7 @@ from .montecarlo import MonteCarloResult, monte_carlo
 from .scenario import Scenario
 from .servo import ServoGains, ServoStepResponse, design_servo, servo_step_response
 from .simulation import SimulationResult, simulate
+from .stability import StabilityReport, analyze_stability, consensus_condition, critical_gamma
 from .topology import Topology
 
 __version__: str = _core.__version__
@@ -28,6 +29,10 @@ __all__ = [
     "ServoGains",
     "ServoStepResponse",
     "SimulationResult",
+    "StabilityReport",
+    "analyze_stability",
+    "consensus_condition",
+    "critical_gamma",
     "Topology",
     "controllability_report",
     "design_servo",

@@ -151,7 +151,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_run)
 
     from .montecarlo import add_montecarlo_commands
+    from .stability import add_stability_command
 
+    add_stability_command(sub)
     add_montecarlo_commands(sub)
     return parser
 

@@ -10,6 +10,7 @@ import numpy as np
 
 from .flight import OpenLoopResult
 from .plots_montecarlo import monte_carlo_summary
+from .plots_stability import stability_map
 
 
 def _pyplot() -> Any:
@@ -210,5 +211,6 @@ __all__ = [
     "monte_carlo_summary",
     "open_loop_response",
     "paper_figures",
+    "stability_map",
     "trajectory_3d",
 ]
