@@ -13,6 +13,23 @@ namespace py = pybind11;
 
 namespace uavform::bindings {
 
+namespace {
+// LAPACK through numpy for the large dense eigenproblems (measured about 6× faster than
+// Eigen for a nonsymmetric 1000 × 1000 matrix, bench/bench_stability.py); small ones stay
+// in Eigen to avoid taking the GIL. Called with the GIL released.
+DenseEigenvalues lapack_solver(bool enabled) {
+  if (!enabled) return {};
+  return [](const Eigen::MatrixXd& a, bool symmetric) -> Eigen::VectorXcd {
+    if (a.rows() < 64) return dense_eigenvalues(a, symmetric);
+    py::gil_scoped_acquire gil;
+    const py::module_ np = py::module_::import("numpy");
+    const py::object la = np.attr("linalg");
+    const py::object e = la.attr(symmetric ? "eigvalsh" : "eigvals")(a);
+    return np.attr("asarray")(e, py::arg("dtype") = np.attr("complex128")).cast<Eigen::VectorXcd>();
+  };
+}
+}  // namespace
+
 void bind_stability(py::module_& m) {
   py::enum_<StabilityMethod>(m, "StabilityMethod")
       .value("decomposed", StabilityMethod::kDecomposed)
@@ -102,24 +119,27 @@ void bind_stability(py::module_& m) {
       py::arg("spec"), py::arg("course") = 0.0, "A_all = I ⊗ A − L ⊗ M(γ) (dense).");
   m.def(
       "laplacian_spectrum",
-      [](const Topology& g) {
+      [](const Topology& g, bool lapack) {
+        const DenseEigenvalues solver = lapack_solver(lapack);
         py::gil_scoped_release release;
-        return laplacian_spectrum(g);
+        return laplacian_spectrum(g, solver);
       },
-      py::arg("topology"));
+      py::arg("topology"), py::arg("lapack") = true);
   m.def(
       "analyze_stability",
       [](const ScenarioSpec& s, StabilityMethod method, double course, double tolerance,
-         bool sampled) {
+         bool sampled, bool lapack) {
         StabilityOptions o;
         o.course = course;
         o.tolerance = tolerance;
         o.sampled = sampled;
+        o.dense_solver = lapack_solver(lapack);
         py::gil_scoped_release release;
         return analyze_stability(s, method, o);
       },
       py::arg("spec"), py::arg("method") = StabilityMethod::kDecomposed, py::arg("course") = 0.0,
-      py::arg("tolerance") = 1e-9, py::arg("sampled") = false);
+      py::arg("tolerance") = 1e-9, py::arg("sampled") = false, py::arg("lapack") = true,
+      "lapack: large dense eigenproblems through numpy's LAPACK (else Eigen).");
   m.def(
       "stability_margins",
       [](const ScenarioSpec& s, const Eigen::VectorXd& gammas, const Eigen::VectorXd& scales,
@@ -128,6 +148,7 @@ void bind_stability(py::module_& m) {
         o.course = course;
         o.tolerance = tolerance;
         o.sampled = sampled;
+        o.dense_solver = lapack_solver(true);
         py::gil_scoped_release release;
         return stability_margins(s, gammas, scales, o);
       },
@@ -144,6 +165,7 @@ void bind_stability(py::module_& m) {
         o.stability.course = course;
         o.stability.tolerance = tolerance;
         o.stability.sampled = sampled;
+        o.stability.dense_solver = lapack_solver(true);
         py::gil_scoped_release release;
         return critical_gamma(s, low, high, o);
       },
@@ -153,8 +175,9 @@ void bind_stability(py::module_& m) {
   m.def(
       "consensus_condition",
       [](const Topology& g) {
+        const DenseEigenvalues solver = lapack_solver(true);
         py::gil_scoped_release release;
-        return consensus_condition(g);
+        return consensus_condition(g, solver);
       },
       py::arg("topology"));
 }

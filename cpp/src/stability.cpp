@@ -203,7 +203,11 @@ struct Prepared {
 Prepared prepare(const ScenarioSpec& s, const StabilityOptions& opt) {
   if (!std::isfinite(opt.course)) bad("course must be finite");
   if (!(opt.tolerance >= 0.0) || !std::isfinite(opt.tolerance)) bad("tolerance must be >= 0");
-  Prepared p{linearize_uav(s, opt.course), std::nullopt, laplacian_spectrum(s.topology), {}, {}};
+  Prepared p{linearize_uav(s, opt.course),
+             std::nullopt,
+             laplacian_spectrum(s.topology, opt.dense_solver),
+             {},
+             {}};
   if (opt.sampled) p.sampled = sample_uav(p.model, s);
   p.reduced0 = p.rates(reduced_eigenvalues(p.A(), p.model.rigid_basis));
   p.roots = s.topology.spanning_tree_roots();
@@ -502,7 +506,14 @@ SampledLinearization sample_uav(const UavLinearization& m, const ScenarioSpec& s
 }
 
 // ---------------------------------------------------------------------------- Laplacian
-LaplacianSpectrum laplacian_spectrum(const Topology& g) {
+Eigen::VectorXcd dense_eigenvalues(const Eigen::MatrixXd& a, bool symmetric) {
+  if (!symmetric) return eig_real(a);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(a, Eigen::EigenvaluesOnly);
+  if (es.info() != Eigen::Success) throw std::runtime_error("stability: eigensolver failed");
+  return es.eigenvalues().cast<Complex>();
+}
+
+LaplacianSpectrum laplacian_spectrum(const Topology& g, const DenseEigenvalues& solver) {
   const int n = g.n();
   int ncomp = 0;
   const std::vector<int> comp = components(g, ncomp);
@@ -545,16 +556,12 @@ LaplacianSpectrum laplacian_spectrum(const Topology& g) {
     } else {
       T = Lc;
     }
-    if (sym) {
-      // The reflector is symmetric, so T stays symmetric up to rounding; the solver reads
-      // the lower triangle.
-      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(T, Eigen::EigenvaluesOnly);
-      for (Eigen::Index k = 0; k < es.eigenvalues().size(); ++k)
-        rest.emplace_back(es.eigenvalues()[k], 0.0);
-    } else {
-      const Eigen::VectorXcd e = eig_real(T);
-      for (Eigen::Index k = 0; k < e.size(); ++k) rest.push_back(e[k]);
-    }
+    // The reflector is symmetric, so T stays symmetric up to rounding (a symmetric solver
+    // reads one triangle).
+    const Eigen::VectorXcd e = solver ? solver(T, sym) : dense_eigenvalues(T, sym);
+    if (e.size() != T.rows()) throw std::runtime_error("stability: eigensolver hook failed");
+    for (Eigen::Index k = 0; k < e.size(); ++k)
+      rest.push_back(sym ? Complex(e[k].real(), 0.0) : e[k]);
   }
   std::sort(rest.begin(), rest.end(), [](Complex a, Complex b) {
     return a.real() != b.real() ? a.real() < b.real() : a.imag() > b.imag();
@@ -631,7 +638,9 @@ StabilityResult analyze_stability(const ScenarioSpec& s, StabilityMethod method,
     T.applyOnTheRight(qr.householderQ());
     const double scale = std::max(A_all.norm(), std::numeric_limits<double>::min());
     r.deflation_residual = T.bottomLeftCorner(N - R, R).norm() / scale;
-    r.eigenvalues.tail(N - R) = p.rates(eig_real(T.bottomRightCorner(N - R, N - R)));
+    const Eigen::MatrixXd T22 = T.bottomRightCorner(N - R, N - R);
+    r.eigenvalues.tail(N - R) =
+        p.rates(opt.dense_solver ? opt.dense_solver(T22, false) : dense_eigenvalues(T22, false));
   }
   finish(r, p, opt);
   return r;
@@ -684,8 +693,8 @@ std::optional<double> critical_gamma(const ScenarioSpec& s, double low, double h
   return std::nullopt;
 }
 
-double consensus_condition(const Topology& g) {
-  const LaplacianSpectrum lap = laplacian_spectrum(g);
+double consensus_condition(const Topology& g, const DenseEigenvalues& solver) {
+  const LaplacianSpectrum lap = laplacian_spectrum(g, solver);
   if (lap.zero_count != 1) return std::numeric_limits<double>::infinity();
   double bound = 0.0;
   for (Eigen::Index k = 1; k < lap.eigenvalues.size(); ++k) {

@@ -16,6 +16,7 @@
 
 #include <Eigen/Core>
 #include <complex>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -106,16 +107,24 @@ struct LaplacianSpectrum {
   std::vector<std::vector<int>> source_components;  // UAVs of each source component
   bool symmetric = false;                           // L = Lᵀ (undirected weights)
 };
-LaplacianSpectrum laplacian_spectrum(const Topology& g);
+// Eigenvalues of a dense real matrix (`symmetric`: it is, read its lower triangle). The
+// large dense problems (the Laplacian's components, the direct method's A_all) go through
+// this hook; empty means dense_eigenvalues (Eigen). The Python layer passes LAPACK's
+// (numpy), about 6× faster for a nonsymmetric 1000 × 1000 matrix (bench_stability.py).
+using DenseEigenvalues = std::function<Eigen::VectorXcd(const Eigen::MatrixXd&, bool symmetric)>;
+Eigen::VectorXcd dense_eigenvalues(const Eigen::MatrixXd& a, bool symmetric);
+
+LaplacianSpectrum laplacian_spectrum(const Topology& g, const DenseEigenvalues& solver = {});
 
 enum class StabilityMethod { kDecomposed, kDirect };
 
 struct StabilityOptions {
-  double course = 0.0;      // course of the equilibrium [rad]
-  bool sampled = false;     // analyse the sampled loop at s.dt (SampledLinearization); the
-                            // eigenvalues are then reported as rates s = log(z)/dt
-  double tolerance = 1e-9;  // a real part within ±tolerance·max(1, spectral radius) of 0 is
-                            // "marginal" (not asymptotically stable)
+  double course = 0.0;            // course of the equilibrium [rad]
+  bool sampled = false;           // analyse the sampled loop at s.dt (SampledLinearization); the
+                                  // eigenvalues are then reported as rates s = log(z)/dt
+  double tolerance = 1e-9;        // a real part within ±tolerance·max(1, spectral radius) of 0 is
+                                  // "marginal" (not asymptotically stable)
+  DenseEigenvalues dense_solver;  // for the large dense problems; empty: Eigen
 };
 
 struct StabilityResult {
@@ -174,6 +183,6 @@ std::optional<double> critical_gamma(const ScenarioSpec& s, double low, double h
 // ρ'' = a with the guidance law reach consensus iff the graph has a directed spanning tree,
 // γ > 0 and γ² > max_k Im(λ_k)² / (Re(λ_k) |λ_k|²) over the non-zero Laplacian
 // eigenvalues. Returns that bound (0 when the spectrum is real), +inf without a tree.
-double consensus_condition(const Topology& g);
+double consensus_condition(const Topology& g, const DenseEigenvalues& solver = {});
 
 }  // namespace uavform
