@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AirframeParams', 'CONTROL_NAMES', 'ControllabilityError', 'ControllabilityReport', 'Conversion', 'DiffMethod', 'FormationFrame', 'LinearModelData', 'ModelOptions', 'STATE_NAMES', 'ScenarioSpec', 'ServoConditionReport', 'ServoConfig', 'ServoGainsData', 'SimPlant', 'SyncMode', 'TopologyData', 'TrimError', 'TrimPoint', 'UavInit', 'aero_state_derivative', 'airframe_fields', 'augmented_pairs', 'check_servo_design', 'controllability_report', 'default_poles_lat', 'default_poles_lon', 'derivative', 'design_servo_lqr', 'design_servo_place', 'estimator_gains', 'fly_open_loop', 'is_controllable', 'isa_density', 'linear_model', 'linearize', 'lqr', 'paper_uav', 'place', 'servo_condition', 'servo_condition_report', 'servo_step_response', 'simulate', 'stream_normals', 'trim', 'trim_residual']
+__all__: list[str] = ['AirframeParams', 'BatchControl', 'CONTROL_NAMES', 'ControllabilityError', 'ControllabilityReport', 'Conversion', 'DiffMethod', 'FormationFrame', 'LaplacianSpectrum', 'LinearModelData', 'ModelOptions', 'RIGID_MOTION_COUNT', 'STATE_NAMES', 'SampledLinearization', 'ScenarioSpec', 'ServoConditionReport', 'ServoConfig', 'ServoGainsData', 'SimPlant', 'StabilityMethod', 'StabilityResult', 'SyncMode', 'TopologyData', 'TrimError', 'TrimPoint', 'UavInit', 'UavLinearization', 'aero_state_derivative', 'airframe_fields', 'analyze_stability', 'augmented_pairs', 'check_servo_design', 'consensus_condition', 'controllability_report', 'critical_gamma', 'default_poles_lat', 'default_poles_lon', 'derivative', 'design_servo_lqr', 'design_servo_place', 'estimator_gains', 'fly_open_loop', 'formation_matrix', 'is_controllable', 'isa_density', 'laplacian_spectrum', 'linear_model', 'linearize', 'linearize_uav', 'lqr', 'paper_uav', 'place', 'run_batch', 'sample_uav', 'servo_condition', 'servo_condition_report', 'servo_step_response', 'simulate', 'stability_margins', 'stream_normals', 'trim', 'trim_residual']
 class AirframeParams:
     """
     Airframe parameter set (SI units, radians).
@@ -1015,6 +1015,226 @@ class ScenarioSpec:
     @uavs.setter
     def uavs(self, arg0: collections.abc.Sequence[UavInit]) -> None:
         ...
+class StabilityMethod:
+    """
+    Members:
+    
+      decomposed
+    
+      direct
+    """
+    __members__: typing.ClassVar[dict[str, StabilityMethod]]
+    decomposed: typing.ClassVar[StabilityMethod]
+    direct: typing.ClassVar[StabilityMethod]
+    @typing.overload
+    def __eq__(self, other: StabilityMethod) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: StabilityMethod) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class UavLinearization:
+    """
+    One UAV's linearized closed loop (see docs/stability.md).
+    """
+    def M(self, gamma: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        M(γ) = M0 + γ M1
+        """
+    @property
+    def A(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def B_a(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def B_e(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def C_g(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def C_p(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def C_v(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def G(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+        ...
+    @property
+    def H(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+        ...
+    @property
+    def K_u(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def M0(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def M1(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def course(self) -> float:
+        ...
+    @property
+    def gamma(self) -> float:
+        ...
+    @property
+    def position_offset(self) -> int:
+        ...
+    @property
+    def reference_offset(self) -> int:
+        ...
+    @property
+    def rigid_basis(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def state_names(self) -> list[str]:
+        ...
+class SampledLinearization:
+    """
+    The simulator's sampled loop x+ = F x + B_a a + B_e e.
+    """
+    def M(self, gamma: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def B_a(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def B_e(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def F(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def M0(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def M1(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def dt(self) -> float:
+        ...
+class LaplacianSpectrum:
+    @property
+    def eigenvalues(self) -> typing.Annotated[numpy.typing.NDArray[numpy.complex128], "[m, 1]"]:
+        ...
+    @property
+    def source_components(self) -> list[list[int]]:
+        ...
+    @property
+    def symmetric(self) -> bool:
+        ...
+    @property
+    def zero_count(self) -> int:
+        ...
+class StabilityResult:
+    @property
+    def critical_eigenvalue(self) -> complex:
+        ...
+    @property
+    def critical_laplacian_index(self) -> int:
+        ...
+    @property
+    def deflation_residual(self) -> float:
+        ...
+    @property
+    def dt(self) -> float:
+        ...
+    @property
+    def eigenvalues(self) -> typing.Annotated[numpy.typing.NDArray[numpy.complex128], "[m, 1]"]:
+        ...
+    @property
+    def has_spanning_tree(self) -> bool:
+        ...
+    @property
+    def laplacian_eigenvalues(self) -> typing.Annotated[numpy.typing.NDArray[numpy.complex128], "[m, 1]"]:
+        ...
+    @property
+    def laplacian_index(self) -> typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 1]"]:
+        ...
+    @property
+    def laplacian_zero_count(self) -> int:
+        ...
+    @property
+    def marginal(self) -> bool:
+        ...
+    @property
+    def max_real_part(self) -> float:
+        ...
+    @property
+    def method(self) -> StabilityMethod:
+        ...
+    @property
+    def reason(self) -> str:
+        ...
+    @property
+    def rigid_motion_eigenvalues(self) -> typing.Annotated[numpy.typing.NDArray[numpy.complex128], "[m, 1]"]:
+        ...
+    @property
+    def sampled(self) -> bool:
+        ...
+    @property
+    def spanning_tree_roots(self) -> list[int]:
+        ...
+    @property
+    def spectral_radius(self) -> float:
+        ...
+    @property
+    def stable(self) -> bool:
+        ...
+    @property
+    def states_per_uav(self) -> int:
+        ...
+    @property
+    def tolerance(self) -> float:
+        ...
+class BatchControl:
+    """
+    Cancellation flag and progress counter shared with a running batch.
+    """
+    def __init__(self) -> None:
+        ...
+    def cancel(self) -> None:
+        """
+        Ask the batch to stop before its next run (safe from any thread).
+        """
+    @property
+    def cancelled(self) -> bool:
+        ...
+    @property
+    def completed(self) -> int:
+        """
+        Runs finished so far.
+        """
 def aero_state_derivative(params: AirframeParams, z: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[13, 1]"], controls: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 1]"], altitude: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[13, 1]"]:
     """
     d/dt of z = [V, alpha, beta, phi, theta, psi, p, q, r, de, da, dr, dt].
@@ -1023,13 +1243,19 @@ def airframe_fields() -> list[tuple[str, str, str]]:
     """
     (name, group, description) of every airframe parameter, in declaration order.
     """
+def analyze_stability(spec: ScenarioSpec, method: StabilityMethod = ..., course: typing.SupportsFloat | typing.SupportsIndex = 0.0, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-09, sampled: bool = False) -> StabilityResult:
+    ...
 def augmented_pairs(linear_model: LinearModelData) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[8, 8]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[8, 2]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[8, 8]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[8, 2]"]]:
     """
     (A_lon_aug, B_lon_aug, A_lat_aug, B_lat_aug) of Eq. (17).
     """
 def check_servo_design(linear_model: LinearModelData) -> None:
     ...
+def consensus_condition(topology: TopologyData) -> float:
+    ...
 def controllability_report(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> ControllabilityReport:
+    ...
+def critical_gamma(spec: ScenarioSpec, low: typing.SupportsFloat | typing.SupportsIndex, high: typing.SupportsFloat | typing.SupportsIndex, samples: typing.SupportsInt | typing.SupportsIndex = 201, xtol: typing.SupportsFloat | typing.SupportsIndex = 1e-06, course: typing.SupportsFloat | typing.SupportsIndex = 0.0, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-09, sampled: bool = False) -> float | None:
     ...
 def default_poles_lat() -> typing.Annotated[numpy.typing.NDArray[numpy.complex128], "[m, 1]"]:
     ...
@@ -1049,17 +1275,25 @@ def fly_open_loop(params: AirframeParams, x0: typing.Annotated[numpy.typing.Arra
     """
     Integrate one aircraft under held commands; returns (states, diverged, diverged_at, reason).
     """
+def formation_matrix(spec: ScenarioSpec, course: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+    """
+    A_all = I ⊗ A − L ⊗ M(γ) (dense).
+    """
 def is_controllable(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> bool:
     ...
 def isa_density(altitude: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """
     ISA air density [kg/m^3].
     """
+def laplacian_spectrum(topology: TopologyData) -> LaplacianSpectrum:
+    ...
 def linear_model(A_lon: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[6, 6]"], B_lon: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[6, 2]"], C_lon: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 6]"], A_lat: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[7, 7]"], B_lat: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[7, 2]"], C_lat: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[1, 7]"]) -> LinearModelData:
     """
     Build the C++ linear model from the channel matrices.
     """
 def linearize(params: AirframeParams, trim_point: TrimPoint, method: DiffMethod = ..., step: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> LinearModelData:
+    ...
+def linearize_uav(spec: ScenarioSpec, course: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> UavLinearization:
     ...
 def lqr(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], Q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], R: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"], typing.Annotated[numpy.typing.NDArray[numpy.complex128], "[m, 1]"]]:
     """
@@ -1073,6 +1307,12 @@ def place(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], 
     """
     Gain K (m x n) with eig(A - B K) = poles, robust eigenstructure assignment.
     """
+def run_batch(specs: collections.abc.Sequence[ScenarioSpec], seed: typing.SupportsInt | typing.SupportsIndex, first_run: typing.SupportsInt | typing.SupportsIndex, count: typing.SupportsInt | typing.SupportsIndex, workers: typing.SupportsInt | typing.SupportsIndex = 0, series_stride: typing.SupportsInt | typing.SupportsIndex = 0, control: BatchControl | None = None) -> dict:
+    """
+    Runs first_run .. first_run + count - 1 of every spec on `workers` threads (0: one per hardware thread) with the GIL released; returns a dict of per-run metrics, arrays of shape (variants, count, ...). Status: 0 ok, 1 diverged, -1 not run (cancelled).
+    """
+def sample_uav(spec: ScenarioSpec, course: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> SampledLinearization:
+    ...
 def servo_condition(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], C: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> bool:
     """
     rank [[A, B], [C, 0]] == n + p (no transmission zero at the origin).
@@ -1087,6 +1327,10 @@ def simulate(spec: ScenarioSpec, seed: typing.SupportsInt | typing.SupportsIndex
     """
     Run one simulation (GIL released); returns a dict of arrays and metrics.
     """
+def stability_margins(spec: ScenarioSpec, gammas: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], scales: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], course: typing.SupportsFloat | typing.SupportsIndex = 0.0, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-09, sampled: bool = False) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+    """
+    Margins, rows = gammas, columns = weight scales.
+    """
 def stream_normals(seed: typing.SupportsInt | typing.SupportsIndex, run: typing.SupportsInt | typing.SupportsIndex, uav: typing.SupportsInt | typing.SupportsIndex, count: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
     """
     The first `count` normals of the noise stream of (seed, run, uav).
@@ -1096,5 +1340,6 @@ def trim(params: AirframeParams, airspeed: typing.SupportsFloat | typing.Support
 def trim_residual(params: AirframeParams, trim_point: TrimPoint) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
     ...
 CONTROL_NAMES: tuple = ('elevator', 'aileron', 'rudder', 'throttle')
+RIGID_MOTION_COUNT: int = 6
 STATE_NAMES: tuple = ('north', 'east', 'down', 'u', 'v', 'w', 'roll', 'pitch', 'heading', 'p', 'q', 'r', 'elevator', 'aileron', 'rudder', 'throttle')
 __version__: str = '0.1.0'
