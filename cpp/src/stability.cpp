@@ -10,7 +10,6 @@
 #include <cmath>
 #include <limits>
 #include <map>
-#include <numbers>
 #include <sstream>
 #include <stdexcept>
 #include <unsupported/Eigen/KroneckerProduct>
