@@ -1243,8 +1243,10 @@ def airframe_fields() -> list[tuple[str, str, str]]:
     """
     (name, group, description) of every airframe parameter, in declaration order.
     """
-def analyze_stability(spec: ScenarioSpec, method: StabilityMethod = ..., course: typing.SupportsFloat | typing.SupportsIndex = 0.0, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-09, sampled: bool = False) -> StabilityResult:
-    ...
+def analyze_stability(spec: ScenarioSpec, method: StabilityMethod = ..., course: typing.SupportsFloat | typing.SupportsIndex = 0.0, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-09, sampled: bool = False, lapack: bool = True) -> StabilityResult:
+    """
+    lapack: large dense eigenproblems through numpy's LAPACK (else Eigen).
+    """
 def augmented_pairs(linear_model: LinearModelData) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[8, 8]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[8, 2]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[8, 8]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[8, 2]"]]:
     """
     (A_lon_aug, B_lon_aug, A_lat_aug, B_lat_aug) of Eq. (17).
@@ -1285,7 +1287,7 @@ def isa_density(altitude: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """
     ISA air density [kg/m^3].
     """
-def laplacian_spectrum(topology: TopologyData) -> LaplacianSpectrum:
+def laplacian_spectrum(topology: TopologyData, lapack: bool = True) -> LaplacianSpectrum:
     ...
 def linear_model(A_lon: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[6, 6]"], B_lon: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[6, 2]"], C_lon: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 6]"], A_lat: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[7, 7]"], B_lat: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[7, 2]"], C_lat: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[1, 7]"]) -> LinearModelData:
     """
