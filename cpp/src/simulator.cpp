@@ -262,8 +262,8 @@ SimulationOutput simulate(const ScenarioSpec& s, std::uint64_t seed, std::uint64
   const Eigen::Index nrec = steps / s.record_every + 1;
   // Every recorded entry is written, so the buffers are not zero-filled.
   out.time.resize(nrec);
-  out.position.resize(nrec, 3 * n);
-  out.cross_coupled.resize(nrec, 3 * n);
+  out.position.resize(nrec, 3 * static_cast<Eigen::Index>(n));
+  out.cross_coupled.resize(nrec, 3 * static_cast<Eigen::Index>(n));
   for (auto* m : {&out.airspeed, &out.flight_path_angle, &out.course, &out.pitch, &out.heading,
                   &out.bank, &out.slot_error}) {
     m->resize(nrec, n);
@@ -425,7 +425,7 @@ SimulationOutput simulate(const ScenarioSpec& s, std::uint64_t seed, std::uint64
       double worst_slot = 0.0;
       for (int i = 0; i < n; ++i) worst_slot = std::max(worst_slot, rel.col(i).norm());
       if (k == 0) initial_max_slot = worst_slot;
-      if (rec) {
+      {  // the recorded sample
         const Eigen::Index r = k / s.record_every;
         out.time[r] = t;
         double fe = 0.0;
