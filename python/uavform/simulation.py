@@ -18,7 +18,7 @@ from . import _core
 from .errors import ConfigError
 from .flight import LinearModel, TrimPoint, linearize, trim
 from .scenario import Scenario
-from .servo import ServoGains, design_servo
+from .servo import ServoGains, augmented_pairs, design_servo
 
 FloatArray = NDArray[np.float64]
 
@@ -62,10 +62,11 @@ def _inner_loop_cached(key: tuple[Any, ...]) -> InnerLoop:
         return None if x is None else np.real(np.array(x, dtype=complex)).reshape(shape)
 
     if kl is not None:
+        a_lon, b_lon, a_lat, b_lat = augmented_pairs(lin)
         g = ServoGains(
             K_lon=mat(kl, (2, 8)), K_lat=mat(kt, (2, 8)),
-            poles_lon=np.linalg.eigvals(_aug(lin)[0] - _aug(lin)[1] @ mat(kl, (2, 8))),
-            poles_lat=np.linalg.eigvals(_aug(lin)[2] - _aug(lin)[3] @ mat(kt, (2, 8))),
+            poles_lon=np.linalg.eigvals(a_lon - b_lon @ mat(kl, (2, 8))),
+            poles_lat=np.linalg.eigvals(a_lat - b_lat @ mat(kt, (2, 8))),
             method="given", linear_model=lin,
         )  # fmt: skip
     elif method == "place":
@@ -80,12 +81,6 @@ def _inner_loop_cached(key: tuple[Any, ...]) -> InnerLoop:
             Q_lat=mat(qt, (8, 8)), R_lat=mat(rt, (2, 2)),
         )  # fmt: skip
     return InnerLoop(tp, lin, g)
-
-
-def _aug(lin: LinearModel) -> Any:
-    from .servo import augmented_pairs
-
-    return augmented_pairs(lin)
 
 
 def inner_loop(scenario: Scenario) -> InnerLoop:
