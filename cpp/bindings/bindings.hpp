@@ -13,5 +13,6 @@ void bind_topology(pybind11::module_& m);
 void bind_simulator(pybind11::module_& m);
 void bind_stability(pybind11::module_& m);
 void bind_monte_carlo(pybind11::module_& m);
+void bind_noise_covariance(pybind11::module_& m);
 
 }  // namespace uavform::bindings

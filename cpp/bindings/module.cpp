@@ -16,4 +16,5 @@ PYBIND11_MODULE(_core, m) {
   uavform::bindings::bind_simulator(m);
   uavform::bindings::bind_stability(m);
   uavform::bindings::bind_monte_carlo(m);
+  uavform::bindings::bind_noise_covariance(m);
 }

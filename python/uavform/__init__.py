@@ -9,6 +9,7 @@ from __future__ import annotations
 from . import _core
 from .airframe import Airframe
 from .control import ControllabilityError, controllability_report, is_controllable, lqr, place
+from .covariance import NotStableError, consensus_state, noise_covariance
 from .errors import ConfigError, TrimError
 from .flight import LinearModel, Mode, OpenLoopResult, TrimPoint, fly_open_loop, linearize, trim
 from .montecarlo import MonteCarloResult, monte_carlo
@@ -25,6 +26,7 @@ __all__ = [
     "ConfigError",
     "ControllabilityError",
     "MonteCarloResult",
+    "NotStableError",
     "Scenario",
     "ServoGains",
     "ServoStepResponse",
@@ -32,6 +34,7 @@ __all__ = [
     "StabilityReport",
     "analyze_stability",
     "consensus_condition",
+    "consensus_state",
     "critical_gamma",
     "Topology",
     "controllability_report",
@@ -39,6 +42,7 @@ __all__ = [
     "is_controllable",
     "lqr",
     "monte_carlo",
+    "noise_covariance",
     "place",
     "servo_step_response",
     "simulate",

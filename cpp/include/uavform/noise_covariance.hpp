@@ -1,0 +1,67 @@
+// Steady-state covariance of the slot errors under measurement noise (SPEC §11): the
+// analytic counterpart of a Monte Carlo noise study.
+//
+// The loop the simulator runs, linearized and sampled at dt (sample_uav in stability.hpp),
+// with the measurement noise w_i = [ñ_p (3), ñ_v (3)] of UAV i held over each step:
+//   x⁺ = Φ x + Γ w,  Φ = I_n ⊗ F − L ⊗ M^d(γ),  Γ = I_n ⊗ E_loc − L ⊗ E_cpl,
+// E_cpl the noise entering through the neighbour differences (guidance, Eq. (2), and the
+// sync error, Eq. (30)) and E_loc the noise entering UAV i's own estimator (the innovation
+// ρ*_i − ξ_i and the measured velocity, SPEC §7). W = blockdiag(σ_p² I₃, σ_v² I₃) per UAV.
+// The formation's rigid motion (common translation and common velocity change, 6
+// directions) is invariant under Φ and random-walks under noise, but the slot errors
+// y_i = Δρ_i − mean_j Δρ_j do not see it: on the quotient by the rigid subspace (an
+// orthonormal basis Z of its orthogonal complement, Φ̄ = Zᵀ Φ Z) the Stein equation
+//   P̄ = Φ̄ P̄ Φ̄ᵀ + Zᵀ Γ W Γᵀ Z
+// has a unique solution when the formation is (sampled-)stable, and the slot-error
+// covariance is C_y Z P̄ Zᵀ C_yᵀ. Derivation and the Monte Carlo check:
+// docs/synchronization.md and docs/paper_reproduction.md.
+#pragma once
+
+#include <Eigen/Core>
+#include <stdexcept>
+#include <string>
+
+#include "uavform/simulator.hpp"
+
+namespace uavform {
+
+// The formation has no steady state to compute a covariance of: the sampled closed loop
+// is not stable (or only marginally), or the graph has no directed spanning tree.
+class NotStableError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct NoiseCovarianceOptions {
+  double course = 0.0;       // course of the equilibrium [rad] (consensus_course() predicts it)
+  int max_iterations = 100;  // squarings of the doubling iteration (each doubles the horizon)
+};
+
+struct NoiseCovariance {
+  // Joint covariance of the slot errors [m²], 3n × 3n, UAV-major (x, y, z per UAV); the
+  // per-UAV 3 × 3 blocks are on the diagonal. Zero when there is no noise.
+  Eigen::MatrixXd slot;
+  double course = 0.0;           // the equilibrium course used [rad]
+  double spectral_radius = 0.0;  // of the reduced sampled map Φ̄ (< 1)
+  int iterations = 0;            // doubling steps taken
+  // ‖P̄ − Φ̄ P̄ Φ̄ᵀ − Q̄‖_F / max(‖P̄‖_F, tiny): how well the Stein equation is satisfied.
+  double residual = 0.0;
+  int states = 0;  // dimension of the reduced state (n · states per UAV − 6)
+};
+
+// The (V, γ, χ) the formation is predicted to agree on by the linear analysis: the
+// initial states weighted by the left null vector w of the Laplacian (wᵀL = 0, Σw = 1),
+// which is conserved by the linearized loop (Σ_i w_i a_i = 0). Courses are averaged as
+// deviations from the first UAV's course, wrapped to (−π, π]. Throws std::invalid_argument
+// when the graph has no directed spanning tree (the consensus then depends on more than
+// the initial states' weighted mean).
+Eigen::Vector3d consensus_state(const ScenarioSpec& s);
+
+// Steady-state slot-error covariance. Throws std::invalid_argument for unsupported
+// scenarios (the stability analysis' restrictions: plant linear or point_mass, sync off or
+// estimator, ground-frame offsets, no leader), and NotStableError when the sampled loop
+// has no steady state. Cost: O((n · nx)³) with nx = 22 (linear plant), 6 (point mass),
+// +6 with the estimator; n = 5 takes well under 0.1 s, n = 30 a few seconds.
+NoiseCovariance noise_covariance(const ScenarioSpec& s, const NoiseCovarianceOptions& opt = {});
+
+}  // namespace uavform
