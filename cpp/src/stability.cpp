@@ -121,56 +121,6 @@ Eigen::VectorXcd reduced_eigenvalues(const Eigen::MatrixXd& A, const Eigen::Matr
   return eig_real(t.bottomRightCorner(nx - kRigidMotionCount, nx - kRigidMotionCount));
 }
 
-// Strongly connected components (iterative Tarjan) of the digraph, any edge direction.
-std::vector<int> components(const Topology& g, int& count) {
-  const int n = g.n();
-  std::vector<int> index(n, -1), low(n, 0), comp(n, -1), stack;
-  std::vector<char> on_stack(n, 0);
-  std::vector<std::pair<int, std::size_t>> call;  // (vertex, next neighbour position)
-  int next = 0;
-  count = 0;
-  for (int s = 0; s < n; ++s) {
-    if (index[s] >= 0) continue;
-    call.push_back({s, 0});
-    index[s] = low[s] = next++;
-    stack.push_back(s);
-    on_stack[s] = 1;
-    while (!call.empty()) {
-      auto& [v, k] = call.back();
-      const auto nb = g.neighbours(v);
-      if (k < nb.size()) {
-        const int w = nb[k++];
-        if (index[w] < 0) {
-          index[w] = low[w] = next++;
-          stack.push_back(w);
-          on_stack[w] = 1;
-          call.push_back({w, 0});
-        } else if (on_stack[w]) {
-          low[v] = std::min(low[v], index[w]);
-        }
-      } else {
-        const int vv = v;
-        if (low[vv] == index[vv]) {
-          int w;
-          do {
-            w = stack.back();
-            stack.pop_back();
-            on_stack[w] = 0;
-            comp[w] = count;
-          } while (w != vv);
-          ++count;
-        }
-        call.pop_back();
-        if (!call.empty()) {
-          const int u = call.back().first;
-          low[u] = std::min(low[u], low[vv]);
-        }
-      }
-    }
-  }
-  return comp;
-}
-
 // Everything an analysis needs: the per-UAV matrices of the continuous or the sampled
 // loop (A − λM blocks either way), the Laplacian spectrum, the λ = 0 block's eigenvalues.
 struct Prepared {
@@ -514,16 +464,11 @@ Eigen::VectorXcd dense_eigenvalues(const Eigen::MatrixXd& a, bool symmetric) {
 
 LaplacianSpectrum laplacian_spectrum(const Topology& g, const DenseEigenvalues& solver) {
   const int n = g.n();
-  int ncomp = 0;
-  const std::vector<int> comp = components(g, ncomp);
+  const Topology::Components cc = g.strong_components();
+  const int ncomp = cc.count;
+  const std::vector<char>& source = cc.source;
   std::vector<std::vector<int>> members(ncomp);
-  for (int i = 0; i < n; ++i) members[comp[i]].push_back(i);
-  std::vector<char> source(ncomp, 1);
-  for (int i = 0; i < n; ++i) {
-    for (int j : g.neighbours(i)) {
-      if (comp[j] != comp[i]) source[comp[i]] = 0;  // i hears j from another component
-    }
-  }
+  for (int i = 0; i < n; ++i) members[cc.of[i]].push_back(i);
   LaplacianSpectrum out;
   const Eigen::MatrixXd Lfull = g.laplacian();
   out.symmetric = Lfull == Lfull.transpose();

@@ -108,81 +108,76 @@ Topology Topology::scaled(double factor) const {
   return {n_, e};
 }
 
-std::vector<int> Topology::spanning_tree_roots() const {
-  // Information flows j -> i. Kosaraju: strongly connected components, then the
-  // condensation; a spanning tree exists iff exactly one component has no incoming edge
-  // from another component, and its members are the roots.
+Topology::Components Topology::strong_components() const {
+  // Iterative Tarjan over the incoming lists (components do not depend on the direction).
   const int n = n_;
-  // Outgoing lists (j -> i) from the CSR of incoming lists.
-  std::vector<int> out_row(static_cast<std::size_t>(n) + 1, 0), out_col(col_.size());
-  for (int j : col_) ++out_row[static_cast<std::size_t>(j) + 1];
-  for (int i = 0; i < n; ++i) out_row[i + 1] += out_row[i];
-  {
-    std::vector<int> fill(out_row.begin(), out_row.end() - 1);
-    for (int i = 0; i < n; ++i) {
-      for (int k = row_[i]; k < row_[i + 1]; ++k) out_col[fill[col_[k]]++] = i;
-    }
-  }
-  // Pass 1: finishing order on the forward graph (iterative DFS).
-  std::vector<int> order;
-  order.reserve(n);
-  std::vector<char> seen(n, 0);
-  std::vector<std::pair<int, int>> stack;
+  Components out;
+  out.of.assign(static_cast<std::size_t>(n), -1);
+  std::vector<int> index(n, -1), low(n, 0), stack;
+  std::vector<char> on_stack(n, 0);
+  std::vector<std::pair<int, int>> call;  // (vertex, next position in its CSR row)
+  int next = 0;
   for (int s = 0; s < n; ++s) {
-    if (seen[s]) continue;
-    seen[s] = 1;
-    stack.push_back({s, out_row[s]});
-    while (!stack.empty()) {
-      auto& [v, k] = stack.back();
-      if (k < out_row[v + 1]) {
-        const int w = out_col[k++];
-        if (!seen[w]) {
-          seen[w] = 1;
-          stack.push_back({w, out_row[w]});
+    if (index[s] >= 0) continue;
+    call.push_back({s, row_[s]});
+    index[s] = low[s] = next++;
+    stack.push_back(s);
+    on_stack[s] = 1;
+    while (!call.empty()) {
+      auto& [v, k] = call.back();
+      if (k < row_[v + 1]) {
+        const int w = col_[k++];
+        if (index[w] < 0) {
+          index[w] = low[w] = next++;
+          stack.push_back(w);
+          on_stack[w] = 1;
+          call.push_back({w, row_[w]});
+        } else if (on_stack[w]) {
+          low[v] = std::min(low[v], index[w]);
         }
-      } else {
-        order.push_back(v);
-        stack.pop_back();
+        continue;
+      }
+      const int done = v;
+      if (low[done] == index[done]) {
+        int w = -1;
+        do {
+          w = stack.back();
+          stack.pop_back();
+          on_stack[w] = 0;
+          out.of[w] = out.count;
+        } while (w != done);
+        ++out.count;
+      }
+      call.pop_back();
+      if (!call.empty()) {
+        const int u = call.back().first;
+        low[u] = std::min(low[u], low[done]);
       }
     }
   }
-  // Pass 2: components on the reversed graph (incoming lists) in reverse finishing order.
-  std::vector<int> comp(n, -1);
-  int ncomp = 0;
-  std::vector<int> todo;
-  for (auto it = order.rbegin(); it != order.rend(); ++it) {
-    if (comp[*it] >= 0) continue;
-    todo.push_back(*it);
-    comp[*it] = ncomp;
-    while (!todo.empty()) {
-      const int v = todo.back();
-      todo.pop_back();
-      for (int k = row_[v]; k < row_[v + 1]; ++k) {
-        const int w = col_[k];
-        if (comp[w] < 0) {
-          comp[w] = ncomp;
-          todo.push_back(w);
-        }
-      }
-    }
-    ++ncomp;
-  }
-  std::vector<char> has_incoming(ncomp, 0);
+  out.source.assign(static_cast<std::size_t>(out.count), 1);
   for (int i = 0; i < n; ++i) {
     for (int k = row_[i]; k < row_[i + 1]; ++k) {
-      if (comp[col_[k]] != comp[i]) has_incoming[comp[i]] = 1;
+      if (out.of[col_[k]] != out.of[i]) out.source[out.of[i]] = 0;  // i hears another component
     }
   }
+  return out;
+}
+
+std::vector<int> Topology::spanning_tree_roots() const {
+  // Information flows j -> i: a spanning tree exists iff exactly one strongly connected
+  // component hears nobody outside it, and its members are the roots.
+  const Components c = strong_components();
   int source = -1;
-  for (int c = 0; c < ncomp; ++c) {
-    if (!has_incoming[c]) {
+  for (int k = 0; k < c.count; ++k) {
+    if (c.source[k]) {
       if (source >= 0) return {};  // two source components: no spanning tree
-      source = c;
+      source = k;
     }
   }
   std::vector<int> roots;
-  for (int i = 0; i < n; ++i) {
-    if (comp[i] == source) roots.push_back(i);
+  for (int i = 0; i < n_; ++i) {
+    if (c.of[i] == source) roots.push_back(i);
   }
   return roots;
 }

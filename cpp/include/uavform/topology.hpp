@@ -40,6 +40,15 @@ class Topology {
   [[nodiscard]] Eigen::MatrixXd laplacian() const;
   [[nodiscard]] Topology scaled(double factor) const;
 
+  // Strongly connected components (the same for either edge direction) and which of them
+  // are sources: a source component hears nobody outside it.
+  struct Components {
+    std::vector<int> of;       // component index of each UAV
+    std::vector<char> source;  // per component: 1 if it hears nobody outside it
+    int count = 0;
+  };
+  [[nodiscard]] Components strong_components() const;
+
   // The UAVs from which every UAV can be reached along edges (the roots of directed
   // spanning trees); empty when the graph has no directed spanning tree.
   [[nodiscard]] std::vector<int> spanning_tree_roots() const;
