@@ -8,23 +8,10 @@ from typing import Any
 
 import numpy as np
 
+from ._mpl import pyplot as _pyplot
 from .flight import OpenLoopResult
 from .plots_montecarlo import monte_carlo_summary
 from .plots_stability import stability_map
-
-
-def _pyplot() -> Any:
-    import matplotlib
-
-    if matplotlib.get_backend().lower() not in ("agg", "module://matplotlib_inline.backend_inline"):
-        try:
-            matplotlib.use("Agg")
-        except Exception:  # pragma: no cover - a GUI backend already in use
-            pass
-    import matplotlib.pyplot as plt
-
-    return plt
-
 
 _SERIES = {
     "airspeed": ("airspeed", "m/s", 1.0),

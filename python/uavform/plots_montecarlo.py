@@ -13,6 +13,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ._mpl import pyplot as _pyplot
+
 if TYPE_CHECKING:
     from .montecarlo import MonteCarloResult
 
@@ -22,12 +24,6 @@ _LABELS = {
     "peak_formation_error": ("peak formation error", "m"),
     "final_formation_error": ("final formation error", "m"),
 }
-
-
-def _pyplot() -> Any:
-    from .plots import _pyplot as get
-
-    return get()
 
 
 def _axes(ax: Any, count: int, figsize: tuple[float, float]) -> tuple[Any, list[Any]]:

@@ -8,21 +8,9 @@ from typing import Any
 
 import numpy as np
 
+from ._mpl import pyplot as _pyplot
 from .scenario import Scenario
 from .stability import analyze_stability, stability_margins
-
-
-def _pyplot() -> Any:
-    import matplotlib
-
-    if matplotlib.get_backend().lower() not in ("agg", "module://matplotlib_inline.backend_inline"):
-        try:
-            matplotlib.use("Agg")
-        except Exception:  # pragma: no cover - a GUI backend already in use
-            pass
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def stability_map(
