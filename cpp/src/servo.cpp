@@ -3,9 +3,7 @@
 
 #include <Eigen/Dense>
 #include <Eigen/Eigenvalues>
-#include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <sstream>
 #include <stdexcept>
 #include <unsupported/Eigen/MatrixFunctions>
@@ -29,14 +27,6 @@ std::string modes_to_string(const Eigen::VectorXcd& v) {
 Eigen::VectorXcd closed_loop_poles(const AugmentedPair& p, const ServoGain& K) {
   const Eigen::Matrix<double, 8, 8> Acl = p.A - p.B * K;
   return Acl.eigenvalues();
-}
-
-double wrap_pi(double a) {
-  constexpr double two_pi = 2.0 * std::numbers::pi;
-  if (a >= -std::numbers::pi && a < std::numbers::pi) return a;  // the common case, no fmod
-  a = std::fmod(a + std::numbers::pi, two_pi);
-  if (a < 0) a += two_pi;
-  return a - std::numbers::pi;
 }
 
 void check_poles(const Eigen::Ref<const Eigen::VectorXcd>& poles, const char* name) {
@@ -148,67 +138,6 @@ void channel_deviations(const State& x, const TrimPoint& t, LonVector& x_lon, La
       x[kThrottle] - t.throttle, x[kElevator] - t.elevator;
   x_lat << ad.beta - t.beta, x[kPhi], x[kPsi], x[kP], x[kR], x[kAileron] - t.aileron,
       x[kRudder] - t.rudder;
-}
-
-ServoCommand servo_update(const ServoConfig& cfg, const LonVector& x_lon, const LatVector& x_lat,
-                          const ServoReference& ref, ServoIntegrators& z, double dt) {
-  const TrimPoint& t = cfg.trim;
-  const AirframeParams& p = cfg.params;
-  // Error coordinates: outputs relative to their references.
-  LonVector e_lon = x_lon;
-  e_lon[0] = x_lon[0] - (ref.airspeed - t.airspeed);
-  e_lon[2] = x_lon[2] - (ref.pitch - t.theta);
-  LatVector e_lat = x_lat;
-  e_lat[2] = wrap_pi(x_lat[2] - ref.heading);
-
-  const ServoGain& Kl = cfg.gains.K_lon;
-  const ServoGain& Kt = cfg.gains.K_lat;
-  const Eigen::Vector2d u_lon = -Kl.leftCols<6>() * e_lon - Kl.rightCols<2>() * z.z_lon;  // dt, de
-  const Eigen::Vector2d u_lat = -Kt.leftCols<7>() * e_lat - Kt.col(7) * z.z_lat;          // da, dr
-
-  // Absolute commands, ordered (elevator, aileron, rudder, throttle); lon inputs are
-  // (throttle, elevator), lat inputs (aileron, rudder).
-  Control raw;
-  raw << t.elevator + u_lon[1], t.aileron + u_lat[0], t.rudder + u_lat[1], t.throttle + u_lon[0];
-  ServoCommand out{raw, false};
-  Eigen::Vector4d dir = Eigen::Vector4d::Zero();  // +1 clipped at the upper limit, -1 lower
-  if (cfg.saturation) {
-    out.command = clip_controls(p, raw);
-    for (int i = 0; i < 4; ++i) {
-      if (out.command[i] < raw[i]) dir[i] = 1.0;
-      if (out.command[i] > raw[i]) dir[i] = -1.0;
-    }
-    out.saturated = dir.cwiseAbs().sum() > 0.0;
-  }
-
-  // Integrators: z' = y - r. Anti-windup: freeze an integrator whose increment would push
-  // a clipped command of its channel further into the limit.
-  const double ey_lon[2] = {e_lon[0], e_lon[2]};
-  const int lon_cmd[2] = {kCmdThrottle, kCmdElevator};
-  for (int j = 0; j < 2; ++j) {
-    const double dzj = ey_lon[j] * dt;
-    bool freeze = false;
-    if (cfg.saturation && cfg.anti_windup) {
-      for (int i = 0; i < 2; ++i) {
-        const double du = -Kl(i, 6 + j) * dzj;
-        if (dir[lon_cmd[i]] * du > 0.0) freeze = true;
-      }
-    }
-    if (!freeze) z.z_lon[j] += dzj;
-  }
-  {
-    const double dzj = e_lat[2] * dt;
-    const int lat_cmd[2] = {kCmdAileron, kCmdRudder};
-    bool freeze = false;
-    if (cfg.saturation && cfg.anti_windup) {
-      for (int i = 0; i < 2; ++i) {
-        const double du = -Kt(i, 7) * dzj;
-        if (dir[lat_cmd[i]] * du > 0.0) freeze = true;
-      }
-    }
-    if (!freeze) z.z_lat += dzj;
-  }
-  return out;
 }
 
 ServoStepResult servo_step_response(const ServoConfig& cfg, const LinearModel& lin, PlantKind plant,

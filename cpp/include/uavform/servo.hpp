@@ -11,9 +11,12 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
+#include <numbers>
 #include <string>
 
 #include "uavform/airframe.hpp"
+#include "uavform/dynamics.hpp"
 #include "uavform/trim.hpp"
 
 namespace uavform {
@@ -83,12 +86,77 @@ struct ServoCommand {
   bool saturated;   // any command clipped
 };
 
+namespace detail {
+// a wrapped into [−π, π).
+inline double wrap_pi(double a) {
+  constexpr double two_pi = 2.0 * std::numbers::pi;
+  if (a >= -std::numbers::pi && a < std::numbers::pi) return a;  // the common case, no fmod
+  a = std::fmod(a + std::numbers::pi, two_pi);
+  if (a < 0) a += two_pi;
+  return a - std::numbers::pi;
+}
+}  // namespace detail
+
 // One control update at the zero-order-hold instant: the command from the current
 // integrators, then z += dt (y − r), frozen per integrator while it would push a clipped
 // command further into its limit (anti-windup). x_lon / x_lat are deviations from trim in
 // the paper orderings except that x_lat's psi entry is the absolute heading.
-ServoCommand servo_update(const ServoConfig& cfg, const LonVector& x_lon, const LatVector& x_lat,
-                          const ServoReference& ref, ServoIntegrators& z, double dt);
+// Defined here so that the simulator's step loop, which calls it per UAV and step, can
+// inline it.
+inline ServoCommand servo_update(const ServoConfig& cfg, const LonVector& x_lon,
+                                 const LatVector& x_lat, const ServoReference& ref,
+                                 ServoIntegrators& z, double dt) {
+  const TrimPoint& t = cfg.trim;
+  // Error coordinates: outputs relative to their references (V, θ; ψ wrapped).
+  const double e_V = x_lon[0] - (ref.airspeed - t.airspeed);
+  const double e_theta = x_lon[2] - (ref.pitch - t.theta);
+  const double e_psi = detail::wrap_pi(x_lat[2] - ref.heading);
+
+  // u = −K1 e − K2 z, summed column by column: a column of a 2 × 8 gain is the pair of
+  // inputs one state moves (lon: δt, δe; lat: δa, δr).
+  const ServoGain& Kl = cfg.gains.K_lon;
+  const ServoGain& Kt = cfg.gains.K_lat;
+  Eigen::Vector2d k_lon = Kl.col(0) * e_V;
+  k_lon += Kl.col(1) * x_lon[1];
+  k_lon += Kl.col(2) * e_theta;
+  for (int j = 3; j < 6; ++j) k_lon += Kl.col(j) * x_lon[j];
+  const Eigen::Vector2d u_lon = -k_lon - (Kl.col(6) * z.z_lon[0] + Kl.col(7) * z.z_lon[1]);
+  Eigen::Vector2d k_lat = Kt.col(0) * x_lat[0];
+  k_lat += Kt.col(1) * x_lat[1];
+  k_lat += Kt.col(2) * e_psi;
+  for (int j = 3; j < 7; ++j) k_lat += Kt.col(j) * x_lat[j];
+  const Eigen::Vector2d u_lat = -k_lat - Kt.col(7) * z.z_lat;
+
+  // Absolute commands, ordered (elevator, aileron, rudder, throttle).
+  Control raw;
+  raw << t.elevator + u_lon[1], t.aileron + u_lat[0], t.rudder + u_lat[1], t.throttle + u_lon[0];
+  ServoCommand out{raw, false};
+  double dir[4] = {0.0, 0.0, 0.0, 0.0};  // +1 clipped at the upper limit, −1 at the lower
+  if (cfg.saturation) {
+    out.command = clip_controls(cfg.params, raw);
+    for (int i = 0; i < 4; ++i) {
+      if (out.command[i] < raw[i]) dir[i] = 1.0;
+      if (out.command[i] > raw[i]) dir[i] = -1.0;
+      if (dir[i] != 0.0) out.saturated = true;
+    }
+  }
+
+  // Integrators: z' = y − r. Anti-windup: freeze an integrator whose increment would push
+  // a clipped command of its channel further into the limit.
+  const bool anti_windup = cfg.saturation && cfg.anti_windup;
+  // Whether the increment dz of the integrator behind gain column col would push a clipped
+  // command of the channel (inputs i0, i1) further.
+  auto pushes = [&](const ServoGain& K, int col, int i0, int i1, double dz) {
+    return dir[i0] * (-K(0, col) * dz) > 0.0 || dir[i1] * (-K(1, col) * dz) > 0.0;
+  };
+  const double dz_V = e_V * dt, dz_theta = e_theta * dt, dz_psi = e_psi * dt;
+  if (!(anti_windup && pushes(Kl, 6, kCmdThrottle, kCmdElevator, dz_V))) z.z_lon[0] += dz_V;
+  if (!(anti_windup && pushes(Kl, 7, kCmdThrottle, kCmdElevator, dz_theta))) {
+    z.z_lon[1] += dz_theta;
+  }
+  if (!(anti_windup && pushes(Kt, 7, kCmdAileron, kCmdRudder, dz_psi))) z.z_lat += dz_psi;
+  return out;
+}
 
 // Channel deviations of a 6-DOF state from the trim (psi: absolute heading).
 void channel_deviations(const State& x, const TrimPoint& trim, LonVector& x_lon, LatVector& x_lat);
