@@ -43,6 +43,87 @@ NoiseInputs noise_inputs(const UavLinearization& m, const SampledLinearization& 
   return e;
 }
 
+// Smith's doubling for P = A P Aᵀ + Q: P_{k+1} = P_k + A_k P_k A_kᵀ, A_{k+1} = A_k², so
+// that P_k = Σ_{j < 2^k} A^j Q A^jᵀ. Once ‖A^(2^k)‖ is at rounding level the tail,
+// A^(2^k) P∞ A^(2^k)ᵀ, is below rounding relative to P∞. Returns the squarings taken.
+int stein_doubling(const Eigen::MatrixXd& A0, const Eigen::MatrixXd& Q, int max_iterations,
+                   Eigen::MatrixXd& P) {
+  P = Q;
+  if (Q.squaredNorm() == 0.0) return 0;
+  Eigen::MatrixXd A = A0, AP(A0.rows(), A0.cols());
+  int k = 0;
+  while (A.norm() > 1e-15) {
+    if (k == max_iterations) {
+      throw NotStableError("noise covariance: the doubling iteration did not converge in " +
+                           std::to_string(max_iterations) + " squarings");
+    }
+    AP.noalias() = A * P;
+    P.noalias() += AP * A.transpose();
+    A = (A * A).eval();
+    ++k;
+  }
+  P = (0.5 * (P + P.transpose())).eval();
+  return k;
+}
+
+double stein_residual(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Q,
+                      const Eigen::MatrixXd& P) {
+  return (P - A * P * A.transpose() - Q).norm() /
+         std::max(P.norm(), std::numeric_limits<double>::min());
+}
+
+// Modal solution for symmetric weights (NoiseCovarianceMethod::kDecomposed).
+void decomposed(const ScenarioSpec& s, const UavLinearization& m, const SampledLinearization& d,
+                const NoiseInputs& e, const Eigen::Matrix<double, 6, 6>& W0, int max_iterations,
+                bool joint, NoiseCovariance& out) {
+  const int n = s.topology.n();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(s.topology.laplacian());
+  if (es.info() != Eigen::Success) throw std::runtime_error("noise covariance: eigensolver failed");
+  // With a spanning tree (checked) the undirected graph is connected: one zero eigenvalue,
+  // the smallest, with eigenvector 1/√n; the others' eigenvectors are orthogonal to 1, so
+  // (I − 11ᵀ/n) V drops exactly that column. The projection is applied anyway to remove
+  // rounding-level components along 1.
+  Eigen::MatrixXd V = es.eigenvectors();
+  V.rowwise() -= V.colwise().mean();
+  const Eigen::MatrixXd M = d.M(s.gamma);
+  // S_k = C_p P_k C_pᵀ (3 × 3) per mode, stored as 9 columns (row-major pairs a, b).
+  Eigen::MatrixXd S = Eigen::MatrixXd::Zero(n, 9);
+  Eigen::MatrixXd P;
+  for (int k = 1; k < n; ++k) {
+    const double lam = es.eigenvalues()[k];
+    const Eigen::MatrixXd A = d.F - lam * M;
+    const Eigen::MatrixXd G = e.local - lam * e.coupled;
+    const Eigen::MatrixXd Q = G * W0 * G.transpose();
+    out.iterations = std::max(out.iterations, stein_doubling(A, Q, max_iterations, P));
+    out.residual = std::max(out.residual, stein_residual(A, Q, P));
+    const Eigen::Matrix3d Sk = m.C_p * P * m.C_p.transpose();
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) S(k, 3 * a + b) = Sk(a, b);
+    }
+  }
+  // UAV i's block: Σ_k V_ik² S_k.
+  const Eigen::MatrixXd B = V.cwiseAbs2() * S;  // n × 9
+  out.uav.resize(3, 3 * static_cast<Eigen::Index>(n));
+  for (int i = 0; i < n; ++i) {
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) out.uav(a, 3 * i + b) = 0.5 * (B(i, 3 * a + b) + B(i, 3 * b + a));
+    }
+  }
+  if (joint) {
+    out.slot.resize(3 * static_cast<Eigen::Index>(n), 3 * static_cast<Eigen::Index>(n));
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) {
+        const Eigen::MatrixXd J = V * S.col(3 * a + b).asDiagonal() * V.transpose();
+        for (int i = 0; i < n; ++i) {
+          for (int j = 0; j < n; ++j) out.slot(3 * i + a, 3 * j + b) = J(i, j);
+        }
+      }
+    }
+    out.slot = (0.5 * (out.slot + out.slot.transpose())).eval();
+  }
+  out.states = static_cast<int>(m.states());
+}
+
 }  // namespace
 
 Eigen::Vector3d consensus_state(const ScenarioSpec& s) {
@@ -93,18 +174,39 @@ NoiseCovariance noise_covariance(const ScenarioSpec& s, const NoiseCovarianceOpt
   const NoiseInputs e = noise_inputs(m, d, s);
 
   const int n = s.topology.n();
+  const double sp = s.noise.position_std, sv = s.noise.velocity_std;
+  Eigen::Matrix<double, 6, 1> wvar;
+  wvar << sp * sp, sp * sp, sp * sp, sv * sv, sv * sv, sv * sv;
+  const Eigen::Matrix<double, 6, 6> W0 = wvar.asDiagonal();
+
+  NoiseCovariance out;
+  out.course = opt.course;
+  out.spectral_radius = std::exp(st.max_real_part * s.dt);
+  const Eigen::MatrixXd L = s.topology.laplacian();
+  const bool symmetric = L == L.transpose();
+  NoiseCovarianceMethod method = opt.method;
+  if (method == NoiseCovarianceMethod::kAuto) {
+    method = symmetric ? NoiseCovarianceMethod::kDecomposed : NoiseCovarianceMethod::kDense;
+  }
+  out.method = method;
+  if (method == NoiseCovarianceMethod::kDecomposed) {
+    if (!symmetric) {
+      throw std::invalid_argument(
+          "method = decomposed needs symmetric weights (a_ij = a_ji): with a directed graph the "
+          "modal coordinates are not orthogonal and the noise does not decouple; use dense");
+    }
+    decomposed(s, m, d, e, W0, opt.max_iterations, opt.joint, out);
+    return out;
+  }
+
   const Eigen::Index nx = m.states();
   const Eigen::Index N = n * nx;
   const Eigen::MatrixXd I_n = Eigen::MatrixXd::Identity(n, n);
-  const Eigen::MatrixXd L = s.topology.laplacian();
   const Eigen::MatrixXd Phi =
       Eigen::kroneckerProduct(I_n, d.F).eval() - Eigen::kroneckerProduct(L, d.M(s.gamma)).eval();
   const Eigen::MatrixXd Gam =
       Eigen::kroneckerProduct(I_n, e.local).eval() - Eigen::kroneckerProduct(L, e.coupled).eval();
-  Eigen::VectorXd wvar(6);
-  const double sp = s.noise.position_std, sv = s.noise.velocity_std;
-  wvar << sp * sp, sp * sp, sp * sp, sv * sv, sv * sv, sv * sv;
-  // Γ W Γᵀ with W = I_n ⊗ diag(wvar).
+  // Γ W Γᵀ with W = I_n ⊗ W₀ (diagonal).
   const Eigen::MatrixXd GamW = Gam * wvar.replicate(n, 1).cwiseSqrt().asDiagonal();
 
   // Orthonormal basis Z of the complement of the rigid motion 1_n ⊗ U.
@@ -116,40 +218,20 @@ NoiseCovariance noise_covariance(const ScenarioSpec& s, const NoiseCovarianceOpt
   const Eigen::MatrixXd A0 = Z.transpose() * Phi * Z;
   const Eigen::MatrixXd G0 = Z.transpose() * GamW;
   const Eigen::MatrixXd Q0 = G0 * G0.transpose();
-
-  // Smith's doubling: P_{k+1} = P_k + A_k P_k A_kᵀ, A_{k+1} = A_k², so that
-  // P_k = Σ_{j < 2^k} Φ̄^j Q̄ Φ̄^jᵀ. Once ‖Φ̄^(2^k)‖ is at rounding level the tail,
-  // Φ̄^(2^k) P∞ Φ̄^(2^k)ᵀ, is below rounding relative to P∞.
-  NoiseCovariance out;
-  out.course = opt.course;
-  out.spectral_radius = std::exp(st.max_real_part * s.dt);
+  Eigen::MatrixXd P;
+  out.iterations = stein_doubling(A0, Q0, opt.max_iterations, P);
+  out.residual = stein_residual(A0, Q0, P);
   out.states = static_cast<int>(A0.rows());
-  Eigen::MatrixXd P = Q0, A = A0, AP(A0.rows(), A0.cols());
-  const bool zero_noise = Q0.squaredNorm() == 0.0;
-  int k = 0;
-  while (!zero_noise && A.norm() > 1e-15) {
-    if (k == opt.max_iterations) {
-      throw NotStableError("noise covariance: the doubling iteration did not converge in " +
-                           std::to_string(opt.max_iterations) +
-                           " squarings (spectral radius of the sampled loop " +
-                           std::to_string(out.spectral_radius) + ")");
-    }
-    AP.noalias() = A * P;
-    P.noalias() += AP * A.transpose();
-    A = (A * A).eval();
-    ++k;
-  }
-  P = (0.5 * (P + P.transpose())).eval();
-  out.iterations = k;
-  const Eigen::MatrixXd R = P - A0 * P * A0.transpose() - Q0;
-  out.residual = R.norm() / std::max(P.norm(), std::numeric_limits<double>::min());
 
   // Slot errors y = ((I − 11ᵀ/n) ⊗ C_p) x = C_y Z z.
   const Eigen::MatrixXd center =
       I_n - Eigen::MatrixXd::Constant(n, n, 1.0 / static_cast<double>(n));
   const Eigen::MatrixXd CyZ = Eigen::kroneckerProduct(center, m.C_p).eval() * Z;
-  out.slot = CyZ * P * CyZ.transpose();
-  out.slot = (0.5 * (out.slot + out.slot.transpose())).eval();
+  Eigen::MatrixXd Y = CyZ * P * CyZ.transpose();
+  Y = (0.5 * (Y + Y.transpose())).eval();
+  out.uav.resize(3, 3 * static_cast<Eigen::Index>(n));
+  for (Eigen::Index i = 0; i < n; ++i) out.uav.middleCols(3 * i, 3) = Y.block(3 * i, 3 * i, 3, 3);
+  if (opt.joint) out.slot = std::move(Y);
   return out;
 }
 

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AirframeParams', 'BatchControl', 'CONTROL_NAMES', 'ControllabilityError', 'ControllabilityReport', 'Conversion', 'DiffMethod', 'FormationFrame', 'LaplacianSpectrum', 'LinearModelData', 'ModelOptions', 'NoiseCovariance', 'NotStableError', 'RIGID_MOTION_COUNT', 'STATE_NAMES', 'SampledLinearization', 'ScenarioSpec', 'ServoConditionReport', 'ServoConfig', 'ServoGainsData', 'SimPlant', 'StabilityMethod', 'StabilityResult', 'SyncMode', 'TopologyData', 'TrimError', 'TrimPoint', 'UavInit', 'UavLinearization', 'aero_state_derivative', 'airframe_fields', 'analyze_stability', 'augmented_pairs', 'check_servo_design', 'consensus_condition', 'consensus_state', 'controllability_report', 'critical_gamma', 'default_poles_lat', 'default_poles_lon', 'derivative', 'design_servo_lqr', 'design_servo_place', 'estimator_gains', 'fly_open_loop', 'formation_matrix', 'is_controllable', 'isa_density', 'laplacian_spectrum', 'linear_model', 'linearize', 'linearize_uav', 'lqr', 'noise_covariance', 'paper_uav', 'place', 'run_batch', 'sample_uav', 'servo_condition', 'servo_condition_report', 'servo_step_response', 'simulate', 'stability_margins', 'stream_normals', 'trim', 'trim_residual']
+__all__: list[str] = ['AirframeParams', 'BatchControl', 'CONTROL_NAMES', 'ControllabilityError', 'ControllabilityReport', 'Conversion', 'DiffMethod', 'FormationFrame', 'LaplacianSpectrum', 'LinearModelData', 'ModelOptions', 'NoiseCovariance', 'NoiseCovarianceMethod', 'NotStableError', 'RIGID_MOTION_COUNT', 'STATE_NAMES', 'SampledLinearization', 'ScenarioSpec', 'ServoConditionReport', 'ServoConfig', 'ServoGainsData', 'SimPlant', 'StabilityMethod', 'StabilityResult', 'SyncMode', 'TopologyData', 'TrimError', 'TrimPoint', 'UavInit', 'UavLinearization', 'aero_state_derivative', 'airframe_fields', 'analyze_stability', 'augmented_pairs', 'check_servo_design', 'consensus_condition', 'consensus_state', 'controllability_report', 'critical_gamma', 'default_poles_lat', 'default_poles_lon', 'derivative', 'design_servo_lqr', 'design_servo_place', 'estimator_gains', 'fly_open_loop', 'formation_matrix', 'is_controllable', 'isa_density', 'laplacian_spectrum', 'linear_model', 'linearize', 'linearize_uav', 'lqr', 'noise_covariance', 'paper_uav', 'place', 'run_batch', 'sample_uav', 'servo_condition', 'servo_condition_report', 'servo_step_response', 'simulate', 'stability_margins', 'stream_normals', 'trim', 'trim_residual']
 class AirframeParams:
     """
     Airframe parameter set (SI units, radians).
@@ -1237,6 +1237,54 @@ class BatchControl:
         """
 class NotStableError(ValueError):
     pass
+class NoiseCovarianceMethod:
+    """
+    Members:
+    
+      auto
+    
+      dense
+    
+      decomposed
+    """
+    __members__: typing.ClassVar[dict[str, NoiseCovarianceMethod]]
+    auto: typing.ClassVar[NoiseCovarianceMethod]
+    decomposed: typing.ClassVar[NoiseCovarianceMethod]
+    dense: typing.ClassVar[NoiseCovarianceMethod]
+    @typing.overload
+    def __eq__(self, other: NoiseCovarianceMethod) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: NoiseCovarianceMethod) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
 class NoiseCovariance:
     """
     Steady-state slot-error covariance (noise_covariance.hpp).
@@ -1246,6 +1294,9 @@ class NoiseCovariance:
         ...
     @property
     def iterations(self) -> int:
+        ...
+    @property
+    def method(self) -> NoiseCovarianceMethod:
         ...
     @property
     def residual(self) -> float:
@@ -1258,6 +1309,9 @@ class NoiseCovariance:
         ...
     @property
     def states(self) -> int:
+        ...
+    @property
+    def uav(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
         ...
 def aero_state_derivative(params: AirframeParams, z: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[13, 1]"], controls: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 1]"], altitude: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[13, 1]"]:
     """
@@ -1329,7 +1383,7 @@ def lqr(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B:
     """
     (K, S, E): continuous-time LQR, A^T S + S A - S B R^-1 B^T S + Q = 0, K = R^-1 B^T S.
     """
-def noise_covariance(spec: ScenarioSpec, course: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_iterations: typing.SupportsInt | typing.SupportsIndex = 100) -> NoiseCovariance:
+def noise_covariance(spec: ScenarioSpec, course: typing.SupportsFloat | typing.SupportsIndex = 0.0, method: NoiseCovarianceMethod = ..., joint: bool = True, max_iterations: typing.SupportsInt | typing.SupportsIndex = 100) -> NoiseCovariance:
     ...
 def paper_uav() -> AirframeParams:
     """

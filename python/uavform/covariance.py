@@ -51,8 +51,15 @@ def consensus_state(scenario: Scenario) -> tuple[float, float, float]:
     return float(v[0]), float(v[1]), float(v[2])
 
 
+METHODS = ("auto", "dense", "decomposed")
+
+
 def noise_covariance(
-    scenario: Scenario, *, course: float | None = None, joint: bool = False
+    scenario: Scenario,
+    *,
+    course: float | None = None,
+    joint: bool = False,
+    method: str = "auto",
 ) -> FloatArray:
     """Steady-state covariance [m²] of the slot errors ``(ρ_i − s_i) − mean_j (ρ_j − s_j)``.
 
@@ -65,8 +72,14 @@ def noise_covariance(
     default the consensus course predicted by :func:`consensus_state`. Supported: the
     stability analysis' scenarios (plant ``linear`` or ``point_mass``, sync ``off`` or
     ``estimator``, ground-frame offsets, no leader; ``ValueError`` naming the field
-    otherwise). :class:`NotStableError` when the sampled loop has no steady state. Cost
-    O((n·nx)³), nx = 22 (linear plant) or 6 (point mass), +6 with the estimator.
+    otherwise). :class:`NotStableError` when the sampled loop has no steady state.
+
+    ``method``: ``"dense"`` solves the whole formation's equation, O((n·nx)³) with nx = 22
+    (linear plant) or 6 (point mass), +6 with the estimator — any graph, a few seconds at
+    n = 30. ``"decomposed"`` needs symmetric weights (``a_ij = a_ji``): the Laplacian's
+    orthogonal eigenvectors decouple the dynamics and the noise into one small equation per
+    eigenvalue, O(n³ + n·nx³), thousands of UAVs. ``"auto"``: decomposed when the weights
+    are symmetric, else dense.
     """
     sc = _check(scenario)
     spec = build_spec(sc)
@@ -74,16 +87,18 @@ def noise_covariance(
         chi = float(np.asarray(_core.consensus_state(spec))[2])
     else:
         chi = _finite(course, "course")
+    if method not in METHODS:
+        raise ValueError(f"method: expected one of {', '.join(METHODS)}, got {method!r}")
     if not isinstance(joint, bool):
         raise TypeError(f"joint: expected a bool, got {type(joint).__name__}")
-    r = _core.noise_covariance(spec, chi)
-    slot = np.asarray(r.slot, dtype=np.float64)
-    if not np.all(np.isfinite(slot)) or not math.isfinite(r.residual):
+    r = _core.noise_covariance(spec, chi, getattr(_core.NoiseCovarianceMethod, method), joint)
+    out = np.asarray(r.slot if joint else r.uav, dtype=np.float64)
+    if not np.all(np.isfinite(out)) or not math.isfinite(r.residual):
         raise NotStableError("noise covariance: the Stein equation produced non-finite values")
     if joint:
-        return slot
-    n = sc.n
-    return np.stack([slot[3 * i : 3 * i + 3, 3 * i : 3 * i + 3] for i in range(n)])
+        return out
+    # (3, 3n) → (n, 3, 3): UAV i's block is columns 3i … 3i + 2.
+    return np.ascontiguousarray(out.reshape(3, sc.n, 3).transpose(1, 0, 2))
 
 
-__all__ = ["NotStableError", "consensus_state", "noise_covariance"]
+__all__ = ["METHODS", "NotStableError", "consensus_state", "noise_covariance"]

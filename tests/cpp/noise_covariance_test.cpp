@@ -33,7 +33,6 @@ ScenarioSpec point_mass_pair(double weight, double gamma, double sigma) {
 TEST(NoiseCovariance, TwoPointMassesMatchTheDifferenceRecursion) {
   const double a = 0.05, gamma = 3.0, sigma = 0.7;
   const ScenarioSpec s = point_mass_pair(a, gamma, sigma);
-  const NoiseCovariance r = noise_covariance(s);
   const double dt = s.dt;
   Eigen::Matrix2d F;
   F << 1.0 - a * dt * dt, dt - a * gamma * dt * dt, -2.0 * a * dt, 1.0 - 2.0 * a * gamma * dt;
@@ -42,19 +41,46 @@ TEST(NoiseCovariance, TwoPointMassesMatchTheDifferenceRecursion) {
   Eigen::Matrix2d P = Eigen::Matrix2d::Zero();
   for (int k = 0; k < 400000; ++k) P = F * P * F.transpose() + Q;
   const double var = P(0, 0) / 4.0;
-  ASSERT_EQ(r.slot.rows(), 6);
-  for (int i = 0; i < 2; ++i) {
-    for (int x = 0; x < 3; ++x) {
-      for (int y = 0; y < 3; ++y) {
-        EXPECT_NEAR(r.slot(3 * i + x, 3 * i + y), x == y ? var : 0.0, 1e-9 * var);
-        // UAV 2's slot error is minus UAV 1's.
-        EXPECT_NEAR(r.slot(x, 3 + y), x == y ? -var : 0.0, 1e-9 * var);
+  // The pair's weights are symmetric: both methods apply.
+  for (const auto method : {NoiseCovarianceMethod::kDense, NoiseCovarianceMethod::kDecomposed}) {
+    NoiseCovarianceOptions opt;
+    opt.method = method;
+    const NoiseCovariance r = noise_covariance(s, opt);
+    EXPECT_EQ(r.method, method);
+    ASSERT_EQ(r.slot.rows(), 6);
+    ASSERT_EQ(r.uav.rows(), 3);
+    ASSERT_EQ(r.uav.cols(), 6);
+    for (int i = 0; i < 2; ++i) {
+      for (int x = 0; x < 3; ++x) {
+        for (int y = 0; y < 3; ++y) {
+          EXPECT_NEAR(r.slot(3 * i + x, 3 * i + y), x == y ? var : 0.0, 1e-9 * var);
+          EXPECT_NEAR(r.uav(x, 3 * i + y), x == y ? var : 0.0, 1e-9 * var);
+          // UAV 2's slot error is minus UAV 1's.
+          EXPECT_NEAR(r.slot(x, 3 + y), x == y ? -var : 0.0, 1e-9 * var);
+        }
       }
     }
+    EXPECT_LT(r.residual, 1e-12);
+    EXPECT_LT(r.spectral_radius, 1.0);
   }
-  EXPECT_LT(r.residual, 1e-12);
-  EXPECT_LT(r.spectral_radius, 1.0);
-  EXPECT_EQ(r.states, 2 * 6 - kRigidMotionCount);
+  NoiseCovarianceOptions dense;
+  dense.method = NoiseCovarianceMethod::kDense;
+  EXPECT_EQ(noise_covariance(s, dense).states, 2 * 6 - kRigidMotionCount);
+  // Without the joint covariance only the per-UAV blocks are returned.
+  dense.joint = false;
+  const NoiseCovariance r = noise_covariance(s, dense);
+  EXPECT_EQ(r.slot.size(), 0);
+  EXPECT_NEAR(r.uav(0, 0), var, 1e-9 * var);
+  EXPECT_EQ(noise_covariance(s).method, NoiseCovarianceMethod::kDecomposed);  // auto
+}
+
+TEST(NoiseCovariance, DecomposedNeedsSymmetricWeights) {
+  ScenarioSpec s = point_mass_pair(0.05, 3.0, 1.0);
+  s.topology = Topology(2, {{0, 1, 0.05}, {1, 0, 0.04}});
+  NoiseCovarianceOptions opt;
+  opt.method = NoiseCovarianceMethod::kDecomposed;
+  EXPECT_THROW(noise_covariance(s, opt), std::invalid_argument);
+  EXPECT_EQ(noise_covariance(s).method, NoiseCovarianceMethod::kDense);  // auto
 }
 
 TEST(NoiseCovariance, ScalesWithTheVarianceAndZeroNoiseIsZero) {

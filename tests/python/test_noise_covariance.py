@@ -254,3 +254,61 @@ def test_no_spanning_tree_has_no_steady_state() -> None:
         uavform.noise_covariance(sc, course=CHI)
     with pytest.raises(ValueError, match="spanning tree"):
         uavform.consensus_state(sc)
+
+
+# ------------------------------------------------------------------ decomposed method
+def _undirected(n: int, plant: str, mode: str) -> Scenario:
+    """n UAVs on a ring with chords, symmetric random weights, in formation along 55.3°."""
+    rng = np.random.default_rng(n)
+    a = np.zeros((n, n))
+    for i in range(n):
+        for k in (1, 2):
+            w = rng.uniform(0.01, 0.03)
+            a[i, (i + k) % n] = a[(i + k) % n, i] = w
+    sc = Scenario.paper()
+    sc.topology = uavform.Topology.from_adjacency(a)
+    base = sc.uavs[0]
+    sc.uavs = [type(base)(**vars(base)) for _ in range(n)]
+    offsets = np.column_stack([np.zeros(n), 6.0 * np.arange(n), np.zeros(n)])
+    sc.formation.offsets = offsets
+    for i, u in enumerate(sc.uavs):
+        u.position = np.array([0.0, 0.0, 500.0]) + offsets[i]
+        u.airspeed, u.flight_path_angle, u.course = sc.trim_airspeed, 0.0, CHI
+    sc.plant, sc.sync.mode = plant, mode
+    sc.noise.velocity_std = 0.05
+    return sc
+
+
+@pytest.mark.parametrize("plant", ["linear", "point_mass"])
+@pytest.mark.parametrize("mode", ["off", "estimator"])
+def test_decomposed_equals_dense_for_symmetric_weights(plant: str, mode: str) -> None:
+    sc = _undirected(9, plant, mode)
+    dense = uavform.noise_covariance(sc, course=CHI, joint=True, method="dense")
+    dec = uavform.noise_covariance(sc, course=CHI, joint=True, method="decomposed")
+    np.testing.assert_allclose(dec, dense, rtol=1e-7, atol=1e-9 * np.abs(dense).max())
+    auto = uavform.noise_covariance(sc, course=CHI, joint=True)
+    np.testing.assert_array_equal(auto, dec)  # auto picks the decomposition
+
+
+def test_decomposed_scales_to_many_uavs() -> None:
+    """500 UAVs (11,000 states with the linear plant): the per-UAV variances are positive,
+    and the ring's UAVs, statistically alike, have similar variances."""
+    sc = _undirected(500, "linear", "off")
+    P = uavform.noise_covariance(sc, course=CHI)
+    tr = np.trace(P, axis1=1, axis2=2)
+    assert P.shape == (500, 3, 3)
+    assert (tr > 0).all()
+    assert tr.max() < 3.0 * tr.min()
+
+
+def test_decomposed_refuses_directed_graphs() -> None:
+    sc = in_formation("point_mass", "off", 0.1)  # the paper's directed topology
+    with pytest.raises(ValueError, match="symmetric"):
+        uavform.noise_covariance(sc, course=CHI, method="decomposed")
+    with pytest.raises(ValueError, match="method"):
+        uavform.noise_covariance(sc, course=CHI, method="fast")
+    # auto falls back to the dense method for a directed graph
+    np.testing.assert_array_equal(
+        uavform.noise_covariance(sc, course=CHI),
+        uavform.noise_covariance(sc, course=CHI, method="dense"),
+    )

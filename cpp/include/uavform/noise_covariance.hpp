@@ -32,21 +32,37 @@ class NotStableError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// kDense: the Stein equation of the whole formation on the quotient by the rigid motion,
+// O((n·nx)³), any graph. kDecomposed: undirected weights only (L = Lᵀ = V Λ Vᵀ, V
+// orthogonal): the modal coordinates (Vᵀ ⊗ I) x decouple the dynamics *and* the noise
+// (W = I ⊗ W₀ is invariant under an orthogonal change of UAV coordinates), so each
+// non-zero Laplacian eigenvalue λ_k has its own Stein equation of size nx,
+//   P_k = (F − λ_k M) P_k (F − λ_k M)ᵀ + (E_loc − λ_k E_cpl) W₀ (E_loc − λ_k E_cpl)ᵀ,
+// and Cov(y_i, y_j) = Σ_{k≠0} V_ik V_jk C_p P_k C_pᵀ; O(n³ + n·nx³), thousands of UAVs.
+// kAuto: kDecomposed when the weights are symmetric, else kDense.
+enum class NoiseCovarianceMethod { kAuto, kDense, kDecomposed };
+
 struct NoiseCovarianceOptions {
-  double course = 0.0;       // course of the equilibrium [rad] (consensus_course() predicts it)
+  double course = 0.0;       // course of the equilibrium [rad] (consensus_state() predicts it)
   int max_iterations = 100;  // squarings of the doubling iteration (each doubles the horizon)
+  NoiseCovarianceMethod method = NoiseCovarianceMethod::kAuto;
+  bool joint = true;  // also the 3n × 3n joint covariance (decomposed: O(n³) more work)
 };
 
 struct NoiseCovariance {
-  // Joint covariance of the slot errors [m²], 3n × 3n, UAV-major (x, y, z per UAV); the
-  // per-UAV 3 × 3 blocks are on the diagonal. Zero when there is no noise.
+  // Per-UAV covariance of the slot errors [m²]: 3 × 3n, UAV i's 3 × 3 block in columns
+  // 3i … 3i + 2 (x, y, z). Zero when there is no noise.
+  Eigen::MatrixXd uav;
+  // Joint covariance, 3n × 3n, UAV-major, with `uav`'s blocks on its diagonal (empty
+  // unless NoiseCovarianceOptions::joint).
   Eigen::MatrixXd slot;
   double course = 0.0;           // the equilibrium course used [rad]
   double spectral_radius = 0.0;  // of the reduced sampled map Φ̄ (< 1)
   int iterations = 0;            // doubling steps taken
   // ‖P̄ − Φ̄ P̄ Φ̄ᵀ − Q̄‖_F / max(‖P̄‖_F, tiny): how well the Stein equation is satisfied.
   double residual = 0.0;
-  int states = 0;  // dimension of the reduced state (n · states per UAV − 6)
+  int states = 0;  // dense: dimension of the reduced state (n · nx − 6); decomposed: nx
+  NoiseCovarianceMethod method = NoiseCovarianceMethod::kDense;  // the method used
 };
 
 // The (V, γ, χ) the formation is predicted to agree on by the linear analysis: the
@@ -60,8 +76,8 @@ Eigen::Vector3d consensus_state(const ScenarioSpec& s);
 // Steady-state slot-error covariance. Throws std::invalid_argument for unsupported
 // scenarios (the stability analysis' restrictions: plant linear or point_mass, sync off or
 // estimator, ground-frame offsets, no leader), and NotStableError when the sampled loop
-// has no steady state. Cost: O((n · nx)³) with nx = 22 (linear plant), 6 (point mass),
-// +6 with the estimator; n = 5 takes well under 0.1 s, n = 30 a few seconds.
+// has no steady state. nx = 22 (linear plant), 6 (point mass), +6 with the estimator;
+// dense: n = 5 takes under 0.02 s, n = 30 a few seconds (bench/bench_noise_covariance.py).
 NoiseCovariance noise_covariance(const ScenarioSpec& s, const NoiseCovarianceOptions& opt = {});
 
 }  // namespace uavform
