@@ -150,10 +150,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plots", metavar="DIR", help="write trajectory and error figures here")
     p.set_defaults(func=cmd_run)
 
+    from .covariance import add_covariance_command
     from .montecarlo import add_montecarlo_commands
     from .stability import add_stability_command
 
     add_stability_command(sub)
+    add_covariance_command(sub)
     add_montecarlo_commands(sub)
     return parser
 

@@ -5,6 +5,7 @@ Monte Carlo studies of the simulator, and for its invariances and bad input."""
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -312,3 +313,35 @@ def test_decomposed_refuses_directed_graphs() -> None:
         uavform.noise_covariance(sc, course=CHI),
         uavform.noise_covariance(sc, course=CHI, method="dense"),
     )
+
+
+# ------------------------------------------------------------------------------- CLI
+def test_cli_covariance(capsys: pytest.CaptureFixture[str], tmp_path: Any) -> None:
+    import json
+
+    from uavform.cli import main
+
+    assert main(["covariance", "paper", "--sync", "estimator"]) == 0
+    out = capsys.readouterr().out
+    P = uavform.noise_covariance(_paper_with("estimator"))
+    rms = np.sqrt(np.trace(P, axis1=1, axis2=2))
+    assert f"{rms[0]:9.4f}" in out and "U5" in out
+    assert main(["covariance", "paper", "--json", "--noise", "2"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    off = uavform.noise_covariance(Scenario.paper())
+    np.testing.assert_allclose(np.asarray(data["covariance"]), 4.0 * off, rtol=1e-12)
+    # No steady state: exit 1 with the reason; bad input: exit 2 naming the problem.
+    bad = Scenario.paper()
+    bad.guidance.gamma = -6.0
+    path = tmp_path / "unstable.toml"
+    bad.to_toml(path)
+    assert main(["covariance", str(path)]) == 1
+    assert "no steady-state covariance" in capsys.readouterr().err
+    assert main(["covariance", "paper", "--noise", "-1"]) == 2
+    assert "position_std" in capsys.readouterr().err
+
+
+def _paper_with(mode: str) -> Scenario:
+    sc = Scenario.paper()
+    sc.sync.mode = mode
+    return sc
