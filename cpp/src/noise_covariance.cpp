@@ -3,8 +3,11 @@
 #include "uavform/noise_covariance.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
+#include <string>
 #include <unsupported/Eigen/KroneckerProduct>
 
 #include "uavform/stability.hpp"
