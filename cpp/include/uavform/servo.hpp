@@ -11,6 +11,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -103,9 +104,11 @@ inline double wrap_pi(double a) {
 // the paper orderings except that x_lat's psi entry is the absolute heading.
 // Defined here so that the simulator's step loop, which calls it per UAV and step, can
 // inline it.
-inline ServoCommand servo_update(const ServoConfig& cfg, const LonVector& x_lon,
-                                 const LatVector& x_lat, const ServoReference& ref,
-                                 ServoIntegrators& z, double dt) {
+[[gnu::always_inline]] inline ServoCommand servo_update(const ServoConfig& cfg,
+                                                        const LonVector& x_lon,
+                                                        const LatVector& x_lat,
+                                                        const ServoReference& ref,
+                                                        ServoIntegrators& z, double dt) {
   const TrimPoint& t = cfg.trim;
   // Error coordinates: outputs relative to their references (V, θ; ψ wrapped).
   const double e_V = x_lon[0] - (ref.airspeed - t.airspeed);
@@ -133,8 +136,12 @@ inline ServoCommand servo_update(const ServoConfig& cfg, const LonVector& x_lon,
   ServoCommand out{raw, false};
   double dir[4] = {0.0, 0.0, 0.0, 0.0};  // +1 clipped at the upper limit, −1 at the lower
   if (cfg.saturation) {
-    out.command = clip_controls(cfg.params, raw);
+    // clip_controls, written out so that it inlines (the limits in ControlIndex order).
+    const AirframeParams& p = cfg.params;
+    const double lo[4] = {-p.elevator_max, -p.aileron_max, -p.rudder_max, p.throttle_min};
+    const double hi[4] = {p.elevator_max, p.aileron_max, p.rudder_max, p.throttle_max};
     for (int i = 0; i < 4; ++i) {
+      out.command[i] = std::clamp(raw[i], lo[i], hi[i]);
       if (out.command[i] < raw[i]) dir[i] = 1.0;
       if (out.command[i] > raw[i]) dir[i] = -1.0;
       if (dir[i] != 0.0) out.saturated = true;
