@@ -541,7 +541,7 @@ SimulationOutput simulate(const ScenarioSpec& s, std::uint64_t seed, std::uint64
         const Eigen::Vector3d dp = pi_f - pj_f, dv = m.v - b[nb[q]].v;
         if (sync_on) {
           e -= wt[q] * (dp + c_sync * dv);
-          mean_nb += wt[q] * pj_f;
+          if (!estimator) mean_nb += wt[q] * pj_f;  // acceleration sync's x̃
         }
         a -= wt[q] * (dp + gamma * dv);
       }

@@ -150,7 +150,8 @@ inline double wrap_pi(double a) {
 
   // Integrators: z' = y − r. Anti-windup: freeze an integrator whose increment would push
   // a clipped command of its channel further into the limit.
-  const bool anti_windup = cfg.saturation && cfg.anti_windup;
+  // With no command clipped nothing can freeze (dir = 0), the common case.
+  const bool anti_windup = cfg.anti_windup && out.saturated;
   // Whether the increment dz of the integrator behind gain column col would push a clipped
   // command of the channel (inputs i0, i1) further.
   auto pushes = [&](const ServoGain& K, int col, int i0, int i1, double dz) {
