@@ -35,15 +35,22 @@ ScenarioSpec paper_spec() {
     s.uavs.push_back(UavInit{{r[0], r[1], r[2]}, r[3], r[4] * kDeg, r[5] * kDeg});
   }
   const double c30 = std::cos(30 * kDeg), h = 55.3 * kDeg;
-  const double fla[5][3] = {{0, 0, 0}, {-4 * c30, 2, -4}, {-4 * c30, -2, -4}, {-8 * c30, 4, -8},
-                            {-8 * c30, -4, -8}};
+  const double fla[5][3] = {
+      {0, 0, 0}, {-4 * c30, 2, -4}, {-4 * c30, -2, -4}, {-8 * c30, 4, -8}, {-8 * c30, -4, -8}};
   s.offsets.resize(3, 5);
   for (int i = 0; i < 5; ++i) {
     s.offsets.col(i) << fla[i][0] * std::cos(h) + fla[i][1] * std::sin(h),
         fla[i][0] * std::sin(h) - fla[i][1] * std::cos(h), fla[i][2];
   }
-  s.topology = Topology(5, {{0, 1, 0.02}, {0, 2, 0.02}, {1, 0, 0.02}, {2, 1, 0.02}, {1, 2, 0.02},
-                            {1, 3, 0.02}, {2, 4, 0.02}, {4, 3, 0.02}, {3, 4, 0.02}});
+  s.topology = Topology(5, {{0, 1, 0.02},
+                            {0, 2, 0.02},
+                            {1, 0, 0.02},
+                            {2, 1, 0.02},
+                            {1, 2, 0.02},
+                            {1, 3, 0.02},
+                            {2, 4, 0.02},
+                            {4, 3, 0.02},
+                            {3, 4, 0.02}});
   return s;
 }
 
@@ -59,7 +66,9 @@ ScenarioSpec ring_spec(int n) {
   s.topology = Topology(n, edges);
   s.offsets = Eigen::Matrix3Xd::Zero(3, n);
   for (int i = 0; i < n; ++i) {
-    s.uavs.push_back(UavInit{{5.0 * (i % 10), 5.0 * (i / 10), 500.0}, 38.0 + 0.01 * (i % 7), 0.0,
+    s.uavs.push_back(UavInit{{5.0 * (i % 10), 5.0 * (i / 10), 500.0},
+                             38.0 + 0.01 * (i % 7),
+                             0.0,
                              0.9 + 0.001 * (i % 11)});
     s.offsets.col(i) << -10.0 * (i / 10), 10.0 * (i % 10), 0.0;
   }
@@ -83,7 +92,8 @@ void BM_Ring(benchmark::State& st) {
   const ScenarioSpec s = ring_spec(n);
   for (auto _ : st) benchmark::DoNotOptimize(simulate(s, 1));
   st.counters["ns_per_uav_step"] = benchmark::Counter(
-      static_cast<double>(n) * 1000, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+      static_cast<double>(n) * 1000,
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_Ring)->Arg(1000)->Unit(benchmark::kMillisecond);
 }  // namespace
