@@ -1,10 +1,10 @@
 // Simulator step invariants: a hand-computed point-mass step, determinism, recording
 // stride, divergence reporting (SPEC §5, §6, §10).
+#include "uavform/simulator.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
-
-#include "uavform/simulator.hpp"
 
 using namespace uavform;
 
@@ -31,7 +31,8 @@ ScenarioSpec linear_formation(double gamma, double sigma) {
   s.servo.gains = design_servo_place(s.linear, default_poles_lon(), default_poles_lat());
   const double chi = 0.9;
   for (int i = 0; i < 4; ++i) {
-    s.uavs.push_back(UavInit{{10.0 * i, -5.0 * i, 500.0 + i}, 38.0 + 0.5 * i, 0.01 * i, chi + 0.05 * i});
+    s.uavs.push_back(
+        UavInit{{10.0 * i, -5.0 * i, 500.0 + i}, 38.0 + 0.5 * i, 0.01 * i, chi + 0.05 * i});
   }
   s.offsets = Eigen::Matrix3Xd::Zero(3, 4);
   s.offsets.col(1) << -5, 5, 0;
