@@ -3,7 +3,7 @@
 Run: `.venv/bin/python examples/reproduce_paper.py [--runs 1000] [--out docs/figures]`.
 Writes fig5.png, fig6.png, fig7.png, monte_carlo_summary.png, monte_carlo.md (the table) and
 noise_covariance.md (analytic versus Monte Carlo slot-error variance) into the output
-directory. About a minute on a 2-core machine with 1,000 runs per variant.
+directory. About 20 s on a 2-core machine with 1,000 runs per variant.
 """
 
 from __future__ import annotations
