@@ -51,6 +51,20 @@ ScenarioSpec make_spec(const Topology& g, SimPlant plant, Conversion conv, SyncM
   return s;
 }
 
+// The paper scenario's assumed topology (data/paper.toml): weight 0.02, roots U1–U3.
+Topology paper_topology() {
+  const double w = 0.02;
+  return Topology(5, {{0, 1, w},
+                      {0, 2, w},
+                      {1, 0, w},
+                      {2, 1, w},
+                      {1, 2, w},
+                      {1, 3, w},
+                      {2, 4, w},
+                      {4, 3, w},
+                      {3, 4, w}});
+}
+
 // Random digraph with a directed spanning tree: node order[k] hears a random earlier node,
 // plus random extra edges; weights uniform in [0.5, 1.5] times `scale`.
 Topology random_tree_graph(int n, double p_extra, double scale, std::mt19937& rng) {
@@ -454,16 +468,7 @@ TEST(StabilityAnalysis, SpectrumDoesNotDependOnCourseOrConversion) {
 }
 
 TEST(StabilityAnalysis, PaperTopologySignOfGammaAndMissingTree) {
-  const double w = 0.02;
-  const Topology paper(5, {{0, 1, w},
-                           {0, 2, w},
-                           {1, 0, w},
-                           {2, 1, w},
-                           {1, 2, w},
-                           {1, 3, w},
-                           {2, 4, w},
-                           {4, 3, w},
-                           {3, 4, w}});
+  const Topology paper = paper_topology();
   ScenarioSpec s = make_spec(paper, SimPlant::kLinear, Conversion::kKinematic, SyncMode::kOff, 6);
   const StabilityResult ok = analyze_stability(s, StabilityMethod::kDecomposed);
   EXPECT_TRUE(ok.stable) << ok.reason;
@@ -476,6 +481,7 @@ TEST(StabilityAnalysis, PaperTopologySignOfGammaAndMissingTree) {
   EXPECT_GT(e1.max_real_part, 0.0);
   EXPECT_NE(e1.reason.find("positive real part"), std::string::npos) << e1.reason;
   // {0, 1} hear only each other and 2 hears nobody: two source groups, no spanning tree.
+  const double w = 0.02;
   const Topology split(5, {{0, 1, w}, {1, 0, w}, {2, 4, w}, {4, 3, w}, {3, 4, w}});
   s.topology = split;
   s.gamma = 6.0;
@@ -515,16 +521,7 @@ TEST(StabilityAnalysis, PointMassAgreesWithYuChenCao) {
 }
 
 TEST(StabilityAnalysis, CriticalGammaBracketsTheSignChange) {
-  const double w = 0.02;
-  const Topology paper(5, {{0, 1, w},
-                           {0, 2, w},
-                           {1, 0, w},
-                           {2, 1, w},
-                           {1, 2, w},
-                           {1, 3, w},
-                           {2, 4, w},
-                           {4, 3, w},
-                           {3, 4, w}});
+  const Topology paper = paper_topology();
   ScenarioSpec s = make_spec(paper, SimPlant::kLinear, Conversion::kKinematic, SyncMode::kOff, 6);
   const std::optional<double> crit = critical_gamma(s, -10.0, 30.0);
   ASSERT_TRUE(crit.has_value());
