@@ -18,7 +18,7 @@ import time
 import uavform
 from uavform import _core
 from uavform.montecarlo import monte_carlo
-from uavform.simulation import build_spec
+from uavform.spec import build_spec
 
 
 def main() -> None:

@@ -20,7 +20,7 @@ import numpy as np
 import uavform
 from uavform import _core
 from uavform.scenario import Formation, UavInitial
-from uavform.simulation import build_spec
+from uavform.spec import build_spec
 
 
 def best_of(fn, repeat: int) -> float:

@@ -27,7 +27,7 @@ import numpy as np
 import uavform
 from uavform import _core
 from uavform.scenario import Formation, UavInitial
-from uavform.simulation import build_spec
+from uavform.spec import build_spec
 from uavform.stability import analyze_stability
 from uavform.topology import Topology
 

@@ -30,7 +30,7 @@ from numpy.typing import NDArray
 
 from . import _core
 from .scenario import Scenario
-from .simulation import build_spec
+from .spec import build_spec
 from .stability import _check, _finite
 
 FloatArray = NDArray[np.float64]

@@ -50,7 +50,7 @@ from . import _core
 from .airframe import FIELDS as _AIRFRAME_FIELDS
 from .airframe import Airframe
 from .scenario import Scenario
-from .simulation import build_spec
+from .spec import build_spec
 
 FloatArray = NDArray[np.float64]
 

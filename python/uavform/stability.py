@@ -31,7 +31,7 @@ from numpy.typing import NDArray
 
 from . import _core
 from .scenario import Scenario
-from .simulation import build_spec
+from .spec import build_spec
 from .topology import Topology
 
 FloatArray = NDArray[np.float64]

@@ -11,7 +11,6 @@ import sys
 from pathlib import Path
 
 import numpy as np
-
 import uavform
 
 DATA = Path(__file__).parent / "data" / "part1_hashes.json"
@@ -48,13 +47,22 @@ def variants() -> dict[str, dict[str, object]]:
         "nonlinear_estimator": {"plant": "nonlinear", "sync.mode": "estimator", "duration": 40.0},
         "point_mass": {"plant": "point_mass"},
         "integrated": {"guidance.conversion": "integrated", "duration": 60.0},
-        "velocity_frame_substeps": {"formation.frame": "velocity", "substeps": 3,
-                                    "duration": 60.0, "record_every": 7},  # fmt: skip
+        "velocity_frame_substeps": {
+            "formation.frame": "velocity",
+            "substeps": 3,
+            "duration": 60.0,
+            "record_every": 7,
+        },  # fmt: skip
         "velocity_noise": {"noise.velocity_std": 0.2, "duration": 50.0},
-        "leader_bias": {"noise.bias": [[0.5, 0.0, 0.0]] + [[0.0, 0.0, 0.0]] * 4,
-                        "duration": 60.0},  # fmt: skip
-        "leader_bias_point_mass": {"noise.bias": [[0.5, 0.0, 0.0]] + [[0.0, 0.0, 0.0]] * 4,
-                                   "plant": "point_mass", "duration": 60.0},  # fmt: skip
+        "leader_bias": {
+            "noise.bias": [[0.5, 0.0, 0.0]] + [[0.0, 0.0, 0.0]] * 4,
+            "duration": 60.0,
+        },  # fmt: skip
+        "leader_bias_point_mass": {
+            "noise.bias": [[0.5, 0.0, 0.0]] + [[0.0, 0.0, 0.0]] * 4,
+            "plant": "point_mass",
+            "duration": 60.0,
+        },  # fmt: skip
         "diverging_e1": {"guidance.gamma": -6.0},
         "nonlinear_diverging": {"plant": "nonlinear", "guidance.gamma": -6.0, "duration": 80.0},
     }
@@ -84,9 +92,7 @@ def compute() -> dict[str, object]:
     s = mc.summary
     out["montecarlo/summary"] = _digest([s[c].to_numpy(dtype=float) for c in s.columns
                                          if s[c].dtype.kind == "f"])  # fmt: skip
-    out["montecarlo/steady_state_error"] = _digest(
-        [mc.metric("steady_state_error")]
-    )
+    out["montecarlo/steady_state_error"] = _digest([mc.metric("steady_state_error")])
     out["noise_covariance/paper"] = _digest([uavform.noise_covariance(uavform.Scenario.paper())])
     rep = uavform.analyze_stability(uavform.Scenario.paper())
     out["stability/report"] = hashlib.sha256(

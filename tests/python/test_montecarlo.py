@@ -26,7 +26,7 @@ from uavform.montecarlo import (
     monte_carlo,
     t_quantile,
 )
-from uavform.simulation import build_spec
+from uavform.spec import build_spec
 
 SYNC = {"off": {"sync.mode": "off"}, "estimator": {"sync.mode": "estimator"}}
 

@@ -12,7 +12,7 @@ import pytest
 import uavform
 from scipy import stats
 from uavform import NotStableError, Scenario, _core
-from uavform.simulation import build_spec
+from uavform.spec import build_spec
 
 CHI = math.radians(55.3)  # the paper formation's axes heading
 

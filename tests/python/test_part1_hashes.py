@@ -6,9 +6,8 @@ from __future__ import annotations
 
 import json
 
-import pytest
-
 import part1_fingerprint as fp
+import pytest
 
 
 @pytest.fixture(scope="module")
