@@ -1,0 +1,91 @@
+// Bindings for scenario_spec.hpp: the enums and the parameter structs of a scenario, and
+// their validation.
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include "bindings.hpp"
+#include "uavform/scenario_spec.hpp"
+
+namespace py = pybind11;
+
+namespace uavform::bindings {
+
+void bind_scenario_spec(py::module_& m) {
+  py::enum_<SimPlant>(m, "SimPlant")
+      .value("linear", SimPlant::kLinear)
+      .value("nonlinear", SimPlant::kNonlinear)
+      .value("point_mass", SimPlant::kPointMass);
+  py::enum_<Conversion>(m, "Conversion")
+      .value("kinematic", Conversion::kKinematic)
+      .value("integrated", Conversion::kIntegrated);
+  py::enum_<SyncMode>(m, "SyncMode")
+      .value("off", SyncMode::kOff)
+      .value("estimator", SyncMode::kEstimator)
+      .value("acceleration", SyncMode::kAcceleration);
+  py::enum_<FormationFrame>(m, "FormationFrame")
+      .value("ground", FormationFrame::kGround)
+      .value("velocity", FormationFrame::kVelocity);
+
+  py::class_<UavInit>(m, "UavInit")
+      .def(py::init<>())
+      .def_readwrite("position", &UavInit::position)
+      .def_readwrite("airspeed", &UavInit::airspeed)
+      .def_readwrite("flight_path_angle", &UavInit::flight_path_angle)
+      .def_readwrite("course", &UavInit::course);
+
+  py::class_<ServoConfig>(m, "ServoConfig")
+      .def(py::init([](const AirframeParams& p, const TrimPoint& t, const ServoGain& K_lon,
+                       const ServoGain& K_lat, bool saturation, bool anti_windup) {
+             ServoConfig c;
+             c.params = p;
+             c.trim = t;
+             c.gains.K_lon = K_lon;
+             c.gains.K_lat = K_lat;
+             c.saturation = saturation;
+             c.anti_windup = anti_windup;
+             return c;
+           }),
+           py::arg("params"), py::arg("trim_point"), py::arg("K_lon"), py::arg("K_lat"),
+           py::arg("saturation") = true, py::arg("anti_windup") = true);
+
+  py::class_<ScenarioSpec>(m, "ScenarioSpec", "Validated run parameters (see uavform.Scenario).")
+      .def(py::init<>())
+      .def_readwrite("uavs", &ScenarioSpec::uavs)
+      .def_readwrite("offsets", &ScenarioSpec::offsets)
+      .def_readwrite("frame", &ScenarioSpec::frame)
+      .def_readwrite("topology", &ScenarioSpec::topology)
+      .def_readwrite("gamma", &ScenarioSpec::gamma)
+      .def_readwrite("conversion", &ScenarioSpec::conversion)
+      .def_readwrite("speed_min", &ScenarioSpec::speed_min)
+      .def_readwrite("speed_max", &ScenarioSpec::speed_max)
+      .def("set_leader",
+           [](ScenarioSpec& s, const Eigen::Vector3d& p0, const Eigen::Vector3d& v,
+              const std::vector<double>& weights) {
+             s.leader.enabled = true;
+             s.leader.position0 = p0;
+             s.leader.velocity = v;
+             s.leader.weights = weights;
+           })
+      .def("set_noise",
+           [](ScenarioSpec& s, double sp, double sv, const Eigen::Matrix3Xd& bias) {
+             s.noise.position_std = sp;
+             s.noise.velocity_std = sv;
+             s.noise.bias = bias;
+           })
+      .def("set_sync",
+           [](ScenarioSpec& s, SyncMode mode, double c, double d, double K3, double K4) {
+             s.sync = SyncSpec{mode, c, d, K3, K4};
+           })
+      .def_readwrite("plant", &ScenarioSpec::plant)
+      .def_readwrite("servo", &ScenarioSpec::servo)
+      .def_readwrite("linear", &ScenarioSpec::linear)
+      .def_readwrite("duration", &ScenarioSpec::duration)
+      .def_readwrite("dt", &ScenarioSpec::dt)
+      .def_readwrite("substeps", &ScenarioSpec::substeps)
+      .def_readwrite("record_every", &ScenarioSpec::record_every)
+      .def_readwrite("settle_threshold", &ScenarioSpec::settle_threshold)
+      .def_readwrite("max_slot_error", &ScenarioSpec::max_slot_error)
+      .def("validate", [](const ScenarioSpec& s) { validate(s); });
+}
+
+}  // namespace uavform::bindings
