@@ -1,4 +1,4 @@
-// Nonlinear 6-DOF fixed-wing model (SPEC §2.2–2.3).
+// Nonlinear 6-DOF fixed-wing model (docs/airframe.md).
 #include "uavform/dynamics.hpp"
 
 #include <algorithm>

@@ -1,4 +1,5 @@
-// Steady-state slot-error covariance of the sampled, linearized formation loop (SPEC §11).
+// Steady-state slot-error covariance of the sampled, linearized formation loop
+// (docs/synchronization.md, "Noise propagation").
 // The model and the reduction by the rigid motion are described in noise_covariance.hpp.
 #include "uavform/noise_covariance.hpp"
 

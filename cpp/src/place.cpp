@@ -1,5 +1,5 @@
 // Controllability and servo-condition checks, robust pole placement and LQR for the
-// inner-loop design of SPEC §3 (paper Eqs. (18)–(19)). References in place.hpp.
+// inner-loop design of docs/inner_loop.md (paper Eqs. (18)–(19)). References in place.hpp.
 #include "uavform/place.hpp"
 
 #include <Eigen/Dense>

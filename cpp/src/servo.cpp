@@ -1,4 +1,4 @@
-// Integral-servo inner loop, Eqs. (14)–(19) (SPEC §3).
+// Integral-servo inner loop, Eqs. (14)–(19) (docs/inner_loop.md).
 #include "uavform/servo.hpp"
 
 #include <Eigen/Dense>

@@ -1,4 +1,4 @@
-// Stability of the whole formation (paper §3.3, Eq. (26); SPEC §8; errata E1, E5): the
+// Stability of the whole formation (paper §3.3, Eq. (26); docs/stability.md; errata E1, E5): the
 // per-UAV linearization, the formation matrix, its direct eigen-analysis and the
 // decomposition over the Laplacian eigenvalues (Fax & Murray 2004), the double-integrator
 // condition of Yu, Chen & Cao (2010). Derivation: docs/stability.md.
@@ -335,7 +335,7 @@ UavLinearization linearize_uav(const ScenarioSpec& s, double course) {
     m.A.row(13) = e_lon.row(0);  // z' = y − r
     m.A.row(14) = e_lon.row(2);
     m.A.row(15) = e_lat.row(2);
-    // Ground velocity v = V (cos γ cos χ, …) with γ = θ − α, χ = ψ + β (SPEC §4).
+    // Ground velocity v = V (cos γ cos χ, …) with γ = θ − α, χ = ψ + β (docs/guidance.md).
     Eigen::MatrixXd vgc = Eigen::MatrixXd::Zero(3, nx);
     vgc(0, 0) = 1.0;
     vgc(1, 2) = 1.0;
@@ -362,7 +362,8 @@ UavLinearization linearize_uav(const ScenarioSpec& s, double course) {
   }
 
   if (est) {
-    // ξ' = v + K3 e* + K4 ∫e*, e* = (ρ − ξ) + d e (Eqs. 30–31, SPEC §7 `estimator`).
+    // ξ' = v + K3 e* + K4 ∫e*, e* = (ρ − ξ) + d e (Eqs. 30–31; `estimator`,
+    // docs/synchronization.md).
     const double K3 = s.sync.K3, K4 = s.sync.K4, d = s.sync.d;
     Eigen::MatrixXd S_xi = Eigen::MatrixXd::Zero(3, nx), S_w = Eigen::MatrixXd::Zero(3, nx);
     S_xi.middleCols(xi, 3).setIdentity();

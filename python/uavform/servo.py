@@ -1,4 +1,5 @@
-"""Inner loop: integral-servo cooperative control with pole placement or LQR (SPEC §3).
+"""Inner loop: integral-servo cooperative control with pole placement or LQR
+(docs/inner_loop.md).
 
 Per channel the linear model is augmented with the integral of the tracking error
 (Eq. 17) and the gains ``K = [K1 K2]`` place the closed-loop poles of the 8-state
@@ -21,7 +22,7 @@ from .flight import LinearModel, _finite
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
 
-#: Default design poles (SPEC §3; the paper gives none).
+#: Default design poles (docs/inner_loop.md; the paper gives none).
 DEFAULT_POLES_LON: ComplexArray = np.asarray(_core.default_poles_lon(), dtype=np.complex128)
 DEFAULT_POLES_LAT: ComplexArray = np.asarray(_core.default_poles_lat(), dtype=np.complex128)
 
@@ -96,9 +97,9 @@ def design_servo(
 ) -> ServoGains:
     """Design the inner-loop gains on the augmented pairs of ``linear_model``.
 
-    ``method="place"`` (default) places ``poles_lon``/``poles_lat`` (8 each; default SPEC
-    §3's poles). ``method="lqr"`` solves the Riccati equation with ``Q_*`` (8×8, PSD) and
-    ``R_*`` (2×2, PD), identity by default. Before designing, controllability of each
+    ``method="place"`` (default) places ``poles_lon``/``poles_lat`` (8 each; default: the
+    poles of docs/inner_loop.md). ``method="lqr"`` solves the Riccati equation with ``Q_*``
+    (8×8, PSD) and ``R_*`` (2×2, PD), identity by default. Before designing, controllability of each
     augmented pair and the servo condition rank [[A, B], [C, 0]] = n + p are checked;
     failures raise :class:`uavform.ControllabilityError` naming the channel.
     """

@@ -1,4 +1,4 @@
-// Physics invariants of the 6-DOF model (SPEC §2.3): torque-free body, free fall, ISA.
+// Physics invariants of the 6-DOF model (docs/airframe.md): torque-free body, free fall, ISA.
 #include "uavform/dynamics.hpp"
 
 #include <gtest/gtest.h>

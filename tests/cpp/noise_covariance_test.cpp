@@ -1,5 +1,5 @@
-// Steady-state slot-error covariance (SPEC §11): against an independent recursion of a
-// two-UAV difference system, invariances, the consensus prediction, errors.
+// Steady-state slot-error covariance (docs/synchronization.md): against an independent recursion of
+// a two-UAV difference system, invariances, the consensus prediction, errors.
 #include "uavform/noise_covariance.hpp"
 
 #include <gtest/gtest.h>

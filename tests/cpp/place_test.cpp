@@ -1,4 +1,5 @@
-// Controllability / servo checks, robust pole placement and LQR (SPEC §3, Eqs. (18)–(19)).
+// Controllability / servo checks, robust pole placement and LQR, Eqs. (18)–(19)
+// (docs/inner_loop.md).
 #include "uavform/place.hpp"
 
 #include <gtest/gtest.h>

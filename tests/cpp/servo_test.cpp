@@ -1,4 +1,4 @@
-// Inner-loop design and tracking on the linear and nonlinear plants (SPEC §3).
+// Inner-loop design and tracking on the linear and nonlinear plants (docs/inner_loop.md).
 #include "uavform/servo.hpp"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Stability analysis (SPEC §8): the per-UAV linearization against the simulator's own
+// Stability analysis (docs/stability.md): the per-UAV linearization against the simulator's own
 // equations, the rigid-motion subspace, the Laplacian spectrum by components, direct versus
 // decomposed spectra, the Yu–Chen–Cao condition, critical γ, input validation.
 #include "uavform/stability.hpp"
@@ -529,7 +529,7 @@ TEST(StabilityAnalysis, CriticalGammaBracketsTheSignChange) {
   EXPECT_TRUE(analyze_stability(s, StabilityMethod::kDecomposed).stable);
   s.gamma = *crit - 1e-3;
   EXPECT_FALSE(analyze_stability(s, StabilityMethod::kDecomposed).stable);
-  EXPECT_GT(*crit, 1.5);  // SPEC §9: γ = 1.5 is unstable with these weights
+  EXPECT_GT(*crit, 1.5);  // docs/scenarios.md: γ = 1.5 is unstable with these weights
   EXPECT_LT(*crit, 6.0);
   // The margin grid agrees with the point analyses.
   Eigen::VectorXd gammas(3), scales(2);

@@ -1,4 +1,4 @@
-// Trim and linearization of the paper UAV (SPEC §2.4).
+// Trim and linearization of the paper UAV (docs/airframe.md).
 #include "uavform/trim.hpp"
 
 #include <gtest/gtest.h>

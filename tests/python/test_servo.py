@@ -1,4 +1,4 @@
-"""Inner-loop design and step responses (SPEC §3, Eqs. 14–19)."""
+"""Inner-loop design and step responses (docs/inner_loop.md, Eqs. 14–19)."""
 
 from __future__ import annotations
 

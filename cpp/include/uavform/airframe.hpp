@@ -1,4 +1,4 @@
-// Fixed-wing airframe parameters (SPEC §2.1) and their validation.
+// Fixed-wing airframe parameters (docs/airframe.md) and their validation.
 //
 // The parameter list is written once, in UAVFORM_AIRFRAME_FIELDS, and expanded into
 // the struct members, the name table used by the TOML loader and the bindings, and
@@ -95,7 +95,7 @@ struct AirframeField {
 // Every parameter, in declaration order.
 const std::array<AirframeField, kAirframeFieldCount>& airframe_fields();
 
-// The built-in paper UAV (SPEC §2.1).
+// The built-in paper UAV; docs/airframe.md says where each number comes from.
 AirframeParams paper_uav();
 
 // Throws std::invalid_argument naming the offending field when a value is non-finite,

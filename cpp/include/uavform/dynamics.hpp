@@ -1,4 +1,4 @@
-// Nonlinear 6-DOF fixed-wing dynamics (SPEC §2.2–2.3): Beard & McLain aerodynamics,
+// Nonlinear 6-DOF fixed-wing dynamics (docs/airframe.md): Beard & McLain aerodynamics,
 // rigid-body equations in NED with 3-2-1 Euler angles, first-order actuator lags, RK4.
 #pragma once
 
@@ -56,7 +56,7 @@ struct AirData {
 };
 AirData air_data(const State& x);
 
-// Lift coefficient with the flat-plate blend past stall (SPEC §2.2).
+// Lift coefficient with the flat-plate blend past stall (docs/airframe.md).
 double lift_coefficient(const AirframeParams& p, double alpha);
 
 // Forces and moments in body axes at state x (deflections from the actuator states),

@@ -1,4 +1,4 @@
-// Deterministic random streams for the measurement noise, Eqs. (27)–(29) (SPEC §6).
+// Deterministic random streams for the measurement noise, Eqs. (27)–(29) (docs/synchronization.md).
 //
 // One stream per (seed, run index, UAV index): the key is
 //   key = splitmix64(splitmix64(splitmix64(seed) ^ run) ^ uav)        (stream_key)

@@ -1,12 +1,13 @@
-// Steady-state covariance of the slot errors under measurement noise (SPEC §11): the
-// analytic counterpart of a Monte Carlo noise study.
+// Steady-state covariance of the slot errors under measurement noise: the analytic
+// counterpart of a Monte Carlo noise study (docs/synchronization.md, "Noise propagation").
 //
 // The loop the simulator runs, linearized and sampled at dt (sample_uav in stability.hpp),
 // with the measurement noise w_i = [ñ_p (3), ñ_v (3)] of UAV i held over each step:
 //   x⁺ = Φ x + Γ w,  Φ = I_n ⊗ F − L ⊗ M^d(γ),  Γ = I_n ⊗ E_loc − L ⊗ E_cpl,
 // E_cpl the noise entering through the neighbour differences (guidance, Eq. (2), and the
 // sync error, Eq. (30)) and E_loc the noise entering UAV i's own estimator (the innovation
-// ρ*_i − ξ_i and the measured velocity, SPEC §7). W = blockdiag(σ_p² I₃, σ_v² I₃) per UAV.
+// ρ*_i − ξ_i and the measured velocity; the `estimator` of docs/synchronization.md).
+// W = blockdiag(σ_p² I₃, σ_v² I₃) per UAV.
 // The formation's rigid motion (common translation and common velocity change, 6
 // directions) is invariant under Φ and random-walks under noise, but the slot errors
 // y_i = Δρ_i − mean_j Δρ_j do not see it: on the quotient by the rigid subspace (an

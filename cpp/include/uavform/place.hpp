@@ -1,7 +1,7 @@
-// Linear-algebra tools for the inner-loop servo design of SPEC §3 (paper Eqs. (18)–(19)):
-// the controllability and servo-condition checks that Eq. (18) is meant to state
-// (the paper prints rank [[A, 0], [C, 0]]; the condition that makes sense is
-// rank [[A, B], [C, 0]] = n + p), robust pole placement for the gains K = [K1 K2] of
+// Linear-algebra tools for the inner-loop servo design, paper Eqs. (18)–(19)
+// (docs/inner_loop.md): the controllability and servo-condition checks that Eq. (18) is
+// meant to state (the paper prints rank [[A, 0], [C, 0]]; the condition that makes sense
+// is rank [[A, B], [C, 0]] = n + p), robust pole placement for the gains K = [K1 K2] of
 // Eq. (19), and LQR as the alternative design.
 //
 // Methods and references (details next to the code in place.cpp):

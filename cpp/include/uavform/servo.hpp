@@ -1,4 +1,4 @@
-// Inner loop: integral-servo cooperative control, Eqs. (14)–(19), SPEC §3.
+// Inner loop: integral-servo cooperative control, Eqs. (14)–(19), docs/inner_loop.md.
 //
 // Per channel the plant is augmented with the integral of the tracking error,
 // z = ∫ (y − r) dt, giving A_aug = [[A, 0], [C, 0]], B_aug = [[B], [0]] (8 states,
@@ -33,7 +33,7 @@ struct AugmentedPair {
 AugmentedPair augmented_lon(const LinearModel& m);
 AugmentedPair augmented_lat(const LinearModel& m);
 
-// Default design poles (SPEC §3; the paper gives none).
+// Default design poles (docs/inner_loop.md; the paper gives none).
 Eigen::VectorXcd default_poles_lon();
 Eigen::VectorXcd default_poles_lat();
 

@@ -1,4 +1,4 @@
-// Stability of the whole formation: the paper's §3.3, Eq. (26), replaced by SPEC §8 (the
+// Stability of the whole formation: the paper's §3.3, Eq. (26), replaced by docs/stability.md (the
 // printed construction, Eqs. (20)–(22), is garbled: erratum E5).
 //
 // One UAV's closed loop (plant, servo integrators, reference integrators, position

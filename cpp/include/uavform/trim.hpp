@@ -1,4 +1,4 @@
-// Trim for straight wings-level flight and numerical linearization (SPEC §2.4) into the
+// Trim for straight wings-level flight and numerical linearization (docs/airframe.md) into the
 // paper's longitudinal (Eqs. 7–9) and lateral (Eqs. 10–12) orderings, in deviation
 // variables.
 #pragma once
