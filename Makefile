@@ -23,7 +23,8 @@ install: $(PY)
 install-test: $(PY)
 	$(PIP) install -q ".[test,dev]"
 
-demo: install
+demo: $(PY)
+	$(PIP) install -q ".[all]"
 	$(VENV)/bin/uavform airframe
 	$(VENV)/bin/uavform run paper --out out/paper.nc --plots out/
 

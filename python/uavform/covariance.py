@@ -1,4 +1,5 @@
-"""Analytic steady-state covariance of the slot errors under measurement noise (SPEC §11).
+"""Analytic steady-state covariance of the slot errors under measurement noise
+(docs/synchronization.md).
 
 The loop the simulator runs is linearized about straight flight at the trim speed and
 sampled at ``dt`` with the noise held over each step (zero-order hold, as the simulator
@@ -19,11 +20,7 @@ is ignored here.
 
 from __future__ import annotations
 
-import argparse
-import json
 import math
-import sys
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -105,65 +102,9 @@ def noise_covariance(
     return np.ascontiguousarray(out.reshape(3, sc.n, 3).transpose(1, 0, 2))
 
 
-def cmd_covariance(args: argparse.Namespace) -> int:
-    """``uavform covariance``: exit 0 ok, 1 no steady state, 2 bad input."""
-    try:
-        sc = Scenario.paper() if args.scenario == "paper" else Scenario.from_toml(args.scenario)
-        if args.sync is not None:
-            sc.sync.mode = args.sync
-        if args.noise is not None:
-            sc.noise.position_std = args.noise
-        course = None if args.course is None else math.radians(args.course)
-        P = noise_covariance(sc, course=course, method=args.method)
-    except NotStableError as exc:
-        print(f"uavform covariance: {exc}", file=sys.stderr)
-        return 1
-    except (ValueError, TypeError, OSError) as exc:
-        print(f"uavform covariance: error: {exc}", file=sys.stderr)
-        return 2
-    rms = np.sqrt(np.trace(P, axis1=1, axis2=2))
-    if args.json:
-        print(json.dumps({"covariance": P.tolist(), "rms_slot_error": rms.tolist()}, indent=2))
-        return 0
-    print(
-        f"Scenario: {sc.n} UAVs, plant {sc.plant}, sync {sc.sync.mode}, position noise sigma "
-        f"{sc.noise.position_std:g} m, velocity noise sigma {sc.noise.velocity_std:g} m/s"
-    )
-    print("Steady-state slot-error covariance (discrete Lyapunov, sampled linearized loop)")
-    print(f"{'UAV':>4} {'RMS [m]':>9} {'std x':>8} {'std y':>8} {'std z':>8} {'corr xy':>8}")
-    for i in range(sc.n):
-        sd = np.sqrt(np.diag(P[i]))
-        corr = P[i, 0, 1] / (sd[0] * sd[1]) if sd[0] * sd[1] > 0 else 0.0
-        print(
-            f"{'U' + str(i + 1):>4} {rms[i]:9.4f} {sd[0]:8.4f} {sd[1]:8.4f} {sd[2]:8.4f} "
-            f"{corr:8.3f}"
-        )
-    print(f"formation mean-square slot error {np.mean(rms**2):.6g} m^2")
-    return 0
-
-
-def add_covariance_command(subparsers: Any) -> argparse.ArgumentParser:
-    """Register ``uavform covariance [paper|FILE.toml]`` on ``subparsers``."""
-    p = subparsers.add_parser(
-        "covariance",
-        help="analytic steady-state slot-error covariance under noise "
-        "(exit 0 ok, 1 no steady state, 2 bad input)",
-    )
-    p.add_argument("scenario", nargs="?", default="paper", help="paper or a scenario TOML file")
-    p.add_argument("--sync", choices=["off", "estimator"])
-    p.add_argument("--noise", type=float, metavar="SIGMA", help="position noise sigma [m]")
-    p.add_argument("--course", type=float, metavar="DEG", help="equilibrium course [deg]")
-    p.add_argument("--method", choices=METHODS, default="auto")
-    p.add_argument("--json", action="store_true", help="print the covariance as JSON")
-    p.set_defaults(func=cmd_covariance)
-    return p
-
-
 __all__ = [
     "METHODS",
     "NotStableError",
-    "add_covariance_command",
-    "cmd_covariance",
     "consensus_state",
     "noise_covariance",
 ]

@@ -1,4 +1,4 @@
-"""Trim, linearization and open-loop flight of one aircraft (SPEC §2.4).
+"""Trim, linearization and open-loop flight of one aircraft (docs/airframe.md).
 
 The computations run in the C++ core; this module validates arguments, converts to
 and from numpy, and names things.

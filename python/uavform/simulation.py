@@ -63,9 +63,10 @@ class SimulationResult:
         }
 
     def to_xarray(self) -> Any:
-        import xarray as xr
-
         from . import __version__
+        from ._extras import require
+
+        xr = require("xarray", "io", "to_xarray needs xarray")
 
         coords = {"time": self.time, "uav": np.arange(self.n), "axis": ["x", "y", "z"]}
         data = {

@@ -1,4 +1,5 @@
-"""Stability of the whole formation (paper §3.3, Eq. (26); SPEC §8; errata E1, E5).
+"""Stability of the whole formation (paper §3.3, Eq. (26); docs/stability.md; errata E1,
+E5 in docs/errata.md).
 
 One UAV's closed loop is linearized about straight flight at the trim speed,
 ``x' = A x + B_a a + B_e e``, and the formation matrix is
@@ -18,10 +19,7 @@ derivation, the state ordering and measured numbers are in ``docs/stability.md``
 
 from __future__ import annotations
 
-import argparse
-import json
 import math
-import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -116,6 +114,13 @@ class StabilityReport:
             "eigenvalues": [cplx(z) for z in self.eigenvalues],
         }
 
+    def plot(self, ax: Any = None) -> Any:
+        """The eigenvalues in the complex plane with the verdict (the ``[plot]`` extra;
+        :func:`uavform.plots.stability_eigenvalues`). Returns the figure."""
+        from .plots import stability_eigenvalues
+
+        return stability_eigenvalues(self, ax=ax)
+
 
 @dataclass(frozen=True)
 class UavClosedLoop:
@@ -203,7 +208,7 @@ def analyze_stability(
     tolerance: float = 1e-9,
     sampled: bool = False,
 ) -> StabilityReport:
-    """Eigen-analysis of the linearized formation (SPEC §8).
+    """Eigen-analysis of the linearized formation (docs/stability.md).
 
     ``method``: ``"decomposed"`` (per Laplacian eigenvalue; scales to thousands of UAVs)
     or ``"direct"`` (dense eigenvalues of ``A_all``, the paper's Eq. (26)). ``gamma``
@@ -342,71 +347,11 @@ def formation_matrix(scenario: Scenario, course: float = 0.0) -> FloatArray:
     return np.asarray(_core.formation_matrix(spec, _finite(course, "course")))
 
 
-# --------------------------------------------------------------------------- CLI
-def _fmt(z: complex) -> str:
-    return f"{z.real:.6g}{'+' if z.imag >= 0 else '-'}{abs(z.imag):.6g}j"
-
-
-def cmd_stability(args: argparse.Namespace) -> int:
-    """``uavform stability``: exit 0 stable, 1 not stable, 2 bad input."""
-    try:
-        sc = Scenario.paper() if args.scenario == "paper" else Scenario.from_toml(args.scenario)
-        rep = analyze_stability(sc, args.method, gamma=args.gamma, sampled=args.sampled)
-        crit = critical_gamma(sc, args.low, args.high, sampled=args.sampled)
-    except (ValueError, TypeError, OSError) as exc:
-        print(f"uavform stability: error: {exc}", file=sys.stderr)
-        return 2
-    if args.json:
-        out = rep.to_dict()
-        out["critical_gamma"] = crit
-        out["critical_gamma_range"] = [args.low, args.high]
-        print(json.dumps(out, indent=2))
-    else:
-        print(
-            f"Scenario: {rep.n} UAVs, plant {rep.plant}, conversion {rep.conversion}, "
-            f"sync {rep.sync_mode}, gamma {rep.gamma:g} s, method {rep.method}"
-            + (f", sampled at dt = {rep.dt:g} s" if rep.sampled else ", continuous time")
-        )
-        print(f"verdict             {'stable' if rep.stable else 'NOT stable'}")
-        print(f"reason              {rep.reason}")
-        margin = "n/a" if math.isinf(rep.max_real_part) else f"{rep.max_real_part:.6g} 1/s"
-        print(f"stability margin    {margin} (largest real part outside the rigid motion)")
-        if rep.critical_eigenvalue is not None:
-            print(f"critical eigenvalue {_fmt(rep.critical_eigenvalue)}")
-        cg = "none" if crit is None else f"{crit:.6g} s"
-        print(f"critical gamma      {cg} (smallest stable gamma in [{args.low:g}, {args.high:g}])")
-        roots = ", ".join(map(str, rep.spanning_tree_roots)) or "none (no spanning tree)"
-        print(f"spanning-tree roots {roots}")
-        print(f"rigid-motion eigenvalues: {RIGID_MOTION_COUNT} at 0 (translation, velocity)")
-        print("Laplacian eigenvalues: " + ", ".join(_fmt(z) for z in rep.laplacian_eigenvalues))
-    return 0 if rep.stable else 1
-
-
-def add_stability_command(subparsers: Any) -> argparse.ArgumentParser:
-    """Register ``uavform stability [paper|FILE.toml] [--json]`` on ``subparsers``."""
-    p = subparsers.add_parser(
-        "stability",
-        help="eigen-analysis of the linearized formation (exit 0 stable, 1 not, 2 bad input)",
-    )
-    p.add_argument("scenario", nargs="?", default="paper", help="paper or a scenario TOML file")
-    p.add_argument("--json", action="store_true", help="print the report as JSON")
-    p.add_argument("--method", choices=METHODS, default="decomposed")
-    p.add_argument("--gamma", type=float, help="override the scenario's gamma [s]")
-    p.add_argument(
-        "--sampled", action="store_true", help="analyse the sampled loop at the scenario's dt"
-    )
-    p.add_argument("--low", type=float, default=0.0, help="critical-gamma search: low end")
-    p.add_argument("--high", type=float, default=100.0, help="critical-gamma search: high end")
-    p.set_defaults(func=cmd_stability)
-    return p
-
-
 __all__ = [
     "METHODS",
     "RIGID_MOTION_COUNT",
     "StabilityReport",
     "UavClosedLoop",
-    "add_stability_command",
     "analyze_stability",
     "closed_loop_model",
     "consensus_condition",

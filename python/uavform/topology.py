@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import _core
+from ._extras import require
 
 FloatArray = NDArray[np.float64]
 
@@ -73,7 +74,7 @@ class Topology:
 
         Nodes are numbered in ``sorted(g.nodes)`` order (use integer nodes ``0 … n−1`` to
         keep the numbering)."""
-        import networkx as nx
+        nx = require("networkx", "graph", "networkx graphs need networkx")
 
         if not isinstance(g, nx.DiGraph):
             raise TypeError("topology: expected a networkx.DiGraph (directed)")
@@ -96,7 +97,7 @@ class Topology:
         return cls.from_edges(n, sorted(e for e in edges if e[0] != e[1]), weight)
 
     def to_networkx(self) -> Any:
-        import networkx as nx
+        nx = require("networkx", "graph", "networkx graphs need networkx")
 
         g = nx.DiGraph()
         g.add_nodes_from(range(self.n))

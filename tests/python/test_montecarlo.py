@@ -19,9 +19,9 @@ import pandas as pd
 import pytest
 import uavform
 from uavform import _core
+from uavform.cli import main
 from uavform.montecarlo import (
     MonteCarloResult,
-    add_montecarlo_commands,
     apply_overrides,
     monte_carlo,
     t_quantile,
@@ -373,19 +373,13 @@ def test_netcdf_round_trip_with_series(tmp_path) -> None:
 
 
 def test_cli_montecarlo_and_plot(tmp_path, capsys) -> None:
-    import argparse
-
-    parser = argparse.ArgumentParser(prog="uavform")
-    add_montecarlo_commands(parser.add_subparsers(dest="command", required=True))
     toml = tmp_path / "short.toml"
     short(20.0).to_toml(toml)
     nc = tmp_path / "mc.nc"
-    args = parser.parse_args(["montecarlo", str(toml), "--runs", "3", "--variants", "sync",
-                              "--workers", "2", "--out", str(nc), "--keep-series"])  # fmt: skip
-    assert args.func(args) == 0
+    assert main(["montecarlo", str(toml), "--runs", "3", "--variants", "sync",
+                 "--workers", "2", "--out", str(nc), "--keep-series"]) == 0  # fmt: skip
     text = capsys.readouterr().out
     assert "estimator" in text and "acceleration" in text and "steady-state error" in text
-    args = parser.parse_args(["plot", str(nc), "--out", str(tmp_path / "fig")])
-    assert args.func(args) == 0
+    assert main(["plot", str(nc), "--out", str(tmp_path / "fig")]) == 0
     assert (tmp_path / "fig" / "monte_carlo_summary.png").stat().st_size > 0
     assert (tmp_path / "fig" / "monte_carlo_formation_error.png").stat().st_size > 0

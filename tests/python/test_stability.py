@@ -4,7 +4,6 @@ spectra, the verdict against the simulator, the point-mass limit against Yu, Che
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 from pathlib import Path
@@ -16,10 +15,10 @@ import uavform
 from scipy.optimize import linear_sum_assignment
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import maximum_bipartite_matching
+from uavform.cli import main
 from uavform.scenario import Formation, Leader, Scenario, UavInitial
 from uavform.stability import (
     RIGID_MOTION_COUNT,
-    add_stability_command,
     analyze_stability,
     closed_loop_model,
     consensus_condition,
@@ -362,7 +361,7 @@ def test_margins_grid_matches_point_analyses(paper: Scenario) -> None:
 
 
 def test_stability_map_figure(paper: Scenario) -> None:
-    from uavform.plots_stability import stability_map
+    from uavform.plots import stability_map
 
     fig = stability_map(paper, np.linspace(-8, 30, 12), np.geomspace(0.1, 10, 8))
     ax_map, ax_eig, cbar = fig.axes  # the colourbar's axes are added last
@@ -375,10 +374,7 @@ def test_stability_map_figure(paper: Scenario) -> None:
 
 # --------------------------------------------------------------------------- CLI
 def _cli(argv: list[str]) -> int:
-    parser = argparse.ArgumentParser(prog="uavform")
-    add_stability_command(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(argv)
-    return int(args.func(args))
+    return main(argv)
 
 
 def test_cli_paper_json_and_exit_codes(tmp_path: Path, capsys: Any) -> None:

@@ -1,5 +1,5 @@
-"""Stability figures (re-exported as ``uavform.plots.stability_map``). The numbers come from
-:mod:`uavform.stability`; this module only draws them."""
+"""Stability figures. The numbers come from :mod:`uavform.stability`
+(``stability_margins``, ``analyze_stability``); this module only draws them."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ from typing import Any
 
 import numpy as np
 
-from ._mpl import pyplot as _pyplot
-from .scenario import Scenario
-from .stability import analyze_stability, stability_margins
+from ..scenario import Scenario
+from ..stability import StabilityReport, analyze_stability, stability_margins
+from ._pyplot import pyplot as _pyplot
 
 
 def stability_map(
@@ -29,9 +29,9 @@ def stability_map(
     scenario's own point (its γ, scale 1) marked. Right: the eigenvalues at that point
     (rigid-motion ones as crosses). ``ax``: None (a new figure), or a pair of axes
     ``(map, eigenvalues)``, or one axes (the map only). Returns the figure."""
+    plt = _pyplot()
     from matplotlib.colors import TwoSlopeNorm
 
-    plt = _pyplot()
     g = np.asarray(gammas, dtype=np.float64).ravel()
     s = np.asarray(weights_scale, dtype=np.float64).ravel()
     margins = stability_margins(scenario, g, s, sampled=sampled)  # (gammas, scales)
@@ -69,28 +69,40 @@ def stability_map(
     ax_map.legend(loc="upper right", fontsize="small")
 
     if ax_eig is not None:
-        ev = report.eigenvalues
-        rigid = ev[: report.rigid_motion_eigenvalues.size]
-        rest = ev[report.rigid_motion_eigenvalues.size :]
-        colour = np.where(rest.real < 0, "tab:blue", "tab:red")
-        ax_eig.scatter(rest.real, rest.imag, s=12, c=colour, label="eigenvalues")
-        ax_eig.scatter(rigid.real, rigid.imag, s=60, marker="x", color="k",
-                       label=f"rigid motion ({rigid.size} at 0)")  # fmt: skip
-        ax_eig.axvline(0.0, color="k", lw=0.8)
-        ax_eig.set_xscale("symlog", linthresh=0.05)
-        right = max(0.05, 1.5 * float(ev.real.max())) if ev.size else 0.05
-        left = 1.5 * float(ev.real.min()) if ev.size and ev.real.min() < 0 else -0.05
-        ax_eig.set_xlim(left, right)
-        ax_eig.set_xlabel("Re λ [1/s] (symlog)")
-        ax_eig.set_ylabel("Im λ [rad/s]")
-        verdict = "stable" if report.stable else "not stable"
-        ax_eig.set_title(
-            f"γ = {report.gamma:g} s: {verdict}, margin {report.max_real_part:.3g} 1/s"
-        )
-        ax_eig.grid(True, alpha=0.3)
-        ax_eig.legend(loc="upper left", fontsize="small")
+        stability_eigenvalues(report, ax=ax_eig)
     fig.tight_layout()
     return fig
 
 
-__all__ = ["stability_map"]
+def stability_eigenvalues(report: StabilityReport, ax: Any = None) -> Any:
+    """The eigenvalues of a :class:`~uavform.StabilityReport` in the complex plane
+    (symlog real axis; rigid-motion ones as crosses, the others blue if stable, red if
+    not) with the verdict and margin as title. Returns the figure."""
+    if not isinstance(report, StabilityReport):
+        raise TypeError(f"report: expected uavform.StabilityReport, got {type(report).__name__}")
+    if ax is None:
+        fig, ax_eig = _pyplot().subplots(figsize=(6, 4.8))
+    else:
+        ax_eig, fig = ax, ax.figure
+    ev = report.eigenvalues
+    rigid = ev[: report.rigid_motion_eigenvalues.size]
+    rest = ev[report.rigid_motion_eigenvalues.size :]
+    colour = np.where(rest.real < 0, "tab:blue", "tab:red")
+    ax_eig.scatter(rest.real, rest.imag, s=12, c=colour, label="eigenvalues")
+    ax_eig.scatter(rigid.real, rigid.imag, s=60, marker="x", color="k",
+                   label=f"rigid motion ({rigid.size} at 0)")  # fmt: skip
+    ax_eig.axvline(0.0, color="k", lw=0.8)
+    ax_eig.set_xscale("symlog", linthresh=0.05)
+    right = max(0.05, 1.5 * float(ev.real.max())) if ev.size else 0.05
+    left = 1.5 * float(ev.real.min()) if ev.size and ev.real.min() < 0 else -0.05
+    ax_eig.set_xlim(left, right)
+    ax_eig.set_xlabel("Re λ [1/s] (symlog)")
+    ax_eig.set_ylabel("Im λ [rad/s]")
+    verdict = "stable" if report.stable else "not stable"
+    ax_eig.set_title(f"γ = {report.gamma:g} s: {verdict}, margin {report.max_real_part:.3g} 1/s")
+    ax_eig.grid(True, alpha=0.3)
+    ax_eig.legend(loc="upper left", fontsize="small")
+    return fig
+
+
+__all__ = ["stability_eigenvalues", "stability_map"]

@@ -1,5 +1,5 @@
-"""Figures. Every function takes optional axes and returns the figure; no computation
-lives here beyond unit conversion."""
+"""Figures of one simulation run and of open-loop flight. Every function takes optional
+axes and returns the figure; no computation lives here beyond unit conversion."""
 
 from __future__ import annotations
 
@@ -8,10 +8,8 @@ from typing import Any
 
 import numpy as np
 
-from ._mpl import pyplot as _pyplot
-from .flight import OpenLoopResult
-from .plots_montecarlo import monte_carlo_summary
-from .plots_stability import stability_map
+from ..flight import OpenLoopResult
+from ._pyplot import pyplot as _pyplot
 
 _SERIES = {
     "airspeed": ("airspeed", "m/s", 1.0),
@@ -193,11 +191,57 @@ def paper_figures(result: Any, without_sync: Any = None) -> dict[str, Any]:
     return figs
 
 
+_KINDS = {
+    # kind: (result attribute, axis label, scale, log scale)
+    "slot_error": ("slot_error", "slot error |(ρ_i − s_i) − mean| [m]", 1.0, True),
+    "airspeed": ("airspeed", "airspeed V [m/s]", 1.0, False),
+    "flight_path_angle": ("flight_path_angle", "flight-path angle γ [deg]", _DEG, False),
+    "course": ("course", "course χ [deg]", _DEG, False),
+    "pitch": ("pitch", "pitch θ [deg]", _DEG, False),
+    "bank": ("bank", "bank φ [deg]", _DEG, False),
+}
+
+#: The ``kind`` values of :func:`plot_simulation`.
+SIMULATION_KINDS = ("formation_error", "trajectory", "altitude", *_KINDS)
+
+
+def plot_simulation(result: Any, kind: str = "formation_error", ax: Any = None) -> Any:
+    """One figure of a :class:`~uavform.SimulationResult`; returns the figure.
+
+    ``kind``: ``"formation_error"`` (largest pairwise slot distance, log scale, with the
+    scenario's settling threshold), ``"trajectory"`` (3-D paths; ``ax`` must then be a 3-D
+    axes), ``"altitude"``, or one line per UAV of ``"slot_error"``, ``"airspeed"``,
+    ``"flight_path_angle"``, ``"course"``, ``"pitch"``, ``"bank"``."""
+    if kind not in SIMULATION_KINDS:
+        raise ValueError(f"kind: expected one of {', '.join(SIMULATION_KINDS)}, got {kind!r}")
+    for attr in ("time", "position", "formation_error", "scenario"):
+        if not hasattr(result, attr):
+            raise TypeError(
+                f"result: expected a uavform.SimulationResult, got {type(result).__name__}"
+            )
+    if kind == "formation_error":
+        return formation_error(result, ax=ax, threshold=result.scenario.settle_threshold)
+    if kind == "trajectory":
+        return trajectory_3d(result, ax=ax)
+    if ax is None:
+        fig, ax = _pyplot().subplots(figsize=(7, 3.5))
+    else:
+        fig = ax.figure
+    if kind == "altitude":
+        _uav_lines(ax, result.time, result.position[:, :, 2], "altitude z [m]")
+    else:
+        attr, label, scale, log = _KINDS[kind]
+        _uav_lines(ax, result.time, getattr(result, attr), label, scale)
+        if log:
+            ax.set_yscale("log")
+    return fig
+
+
 __all__ = [
+    "SIMULATION_KINDS",
     "formation_error",
-    "monte_carlo_summary",
     "open_loop_response",
     "paper_figures",
-    "stability_map",
+    "plot_simulation",
     "trajectory_3d",
 ]

@@ -13,10 +13,10 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ._mpl import pyplot as _pyplot
+from ._pyplot import pyplot as _pyplot
 
 if TYPE_CHECKING:
-    from .montecarlo import MonteCarloResult
+    from ..montecarlo import MonteCarloResult
 
 _LABELS = {
     "steady_state_error": ("steady-state error (RMS formation error, last quarter)", "m"),
@@ -138,4 +138,20 @@ def save_monte_carlo_figures(
     return out
 
 
-__all__ = ["monte_carlo_series", "monte_carlo_summary", "save_monte_carlo_figures"]
+def plot_monte_carlo(mc: MonteCarloResult, kind: str = "summary", ax: Any = None,
+                     **kwargs: Any) -> Any:  # fmt: skip
+    """``kind="summary"``: :func:`monte_carlo_summary`; ``"series"``:
+    :func:`monte_carlo_series` (needs ``keep_series``). Returns the figure."""
+    if kind == "summary":
+        return monte_carlo_summary(mc, ax=ax, **kwargs)
+    if kind == "series":
+        return monte_carlo_series(mc, ax=ax, **kwargs)
+    raise ValueError(f"kind: expected 'summary' or 'series', got {kind!r}")
+
+
+__all__ = [
+    "monte_carlo_series",
+    "monte_carlo_summary",
+    "plot_monte_carlo",
+    "save_monte_carlo_figures",
+]

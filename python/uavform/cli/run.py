@@ -1,0 +1,66 @@
+"""``uavform run``: simulate a scenario once and print a summary."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+from typing import Any
+
+from ..simulation import SimulationResult, simulate
+from .common import EXIT_FAILED, EXIT_OK, add_scenario, scenario_from, use_file_backend
+
+
+def _print_summary(r: SimulationResult) -> None:
+    sc = r.scenario
+    print(
+        f"Scenario: {sc.n} UAVs, plant {sc.plant}, conversion {sc.guidance.conversion}, "
+        f"sync {sc.sync.mode}, position noise sigma {sc.noise.position_std:g} m, seed {r.seed}"
+    )
+    print(f"status              {r.status}" + (f" at t = {r.diverged_at:g} s: {r.reason}"
+                                                if r.status != "ok" else ""))  # fmt: skip
+    st = "not settled" if r.settling_time is None else f"{r.settling_time:.2f} s"
+    print(f"settling time       {st} (formation error below {sc.settle_threshold:g} m)")
+    print(f"steady-state error  {r.steady_state_error:.4f} m (RMS over the last quarter)")
+    print(f"final formation err {r.formation_error[-1]:.4f} m at t = {r.time[-1]:g} s")
+    print(
+        f"{'UAV':>4} {'V [m/s]':>9} {'gamma [deg]':>12} {'course [deg]':>13} {'slot err [m]':>13}"
+    )
+    for i in range(r.n):
+        print(
+            f"{'U' + str(i + 1):>4} {r.airspeed[-1, i]:9.3f} "
+            f"{math.degrees(r.flight_path_angle[-1, i]):12.3f} "
+            f"{math.degrees(r.course[-1, i]):13.3f} {r.slot_error[-1, i]:13.4f}"
+        )
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    sc = scenario_from(args)
+    r = simulate(sc, seed=args.seed)
+    _print_summary(r)
+    if args.out:
+        out = Path(args.out)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        r.to_netcdf(out)
+        print(f"results written to {out}")
+    if args.plots:
+        use_file_backend()
+        from ..plots import formation_error, trajectory_3d
+
+        d = Path(args.plots)
+        d.mkdir(parents=True, exist_ok=True)
+        trajectory_3d(r).savefig(d / "trajectory_3d.png", dpi=120)
+        formation_error(r, threshold=sc.settle_threshold).savefig(
+            d / "formation_error.png", dpi=120
+        )
+        print(f"figures written to {d}/ (trajectory_3d.png, formation_error.png)")
+    return EXIT_OK if r.status == "ok" else EXIT_FAILED
+
+
+def register(sub: Any) -> None:
+    p = sub.add_parser("run", help="simulate a formation scenario and print a summary")
+    add_scenario(p)
+    p.add_argument("--seed", type=int, default=0, help="noise seed")
+    p.add_argument("--out", metavar="FILE.nc", help="write the results as netCDF")
+    p.add_argument("--plots", metavar="DIR", help="write trajectory and error figures here")
+    p.set_defaults(func=cmd_run)
