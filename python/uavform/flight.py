@@ -156,6 +156,33 @@ class LinearModel:
     def C_bar(self) -> FloatArray:
         return _blockdiag(self.C_lon, self.C_lat)
 
+    def to_control(self, channel: str = "both") -> Any:
+        """The model as a ``control.StateSpace`` (the ``[control]`` extra), D = 0, with
+        named states, inputs and outputs. ``channel="lon"``: Eqs. (7)–(9) (inputs
+        throttle_cmd, elevator_cmd; outputs V, theta); ``"lat"``: Eqs. (10)–(12) (inputs
+        aileron_cmd, rudder_cmd; output psi); ``"both"`` (default): the block-diagonal
+        system of Eq. (13), lon first (``A_bar``, ``B_bar``, ``C_bar``)."""
+        from ._extras import require
+
+        ct = require("control", "control", "to_control needs python-control")
+        Names = tuple[tuple[str, ...], ...]
+        names_lon: Names = (self.state_names_lon, self.input_names_lon, ("V", "theta"))
+        names_lat: Names = (self.state_names_lat, self.input_names_lat, ("psi",))
+        names: Names
+        if channel == "lon":
+            A, B, C, names = self.A_lon, self.B_lon, self.C_lon, names_lon
+        elif channel == "lat":
+            A, B, C, names = self.A_lat, self.B_lat, self.C_lat, names_lat
+        elif channel == "both":
+            A, B, C = self.A_bar, self.B_bar, self.C_bar
+            names = tuple(lo + la for lo, la in zip(names_lon, names_lat, strict=True))
+        else:
+            raise ValueError(f"channel: expected 'lon', 'lat' or 'both', got {channel!r}")
+        states, inputs, outputs = (list(x) for x in names)
+        D = np.zeros((C.shape[0], B.shape[1]))
+        return ct.ss(A, B, C, D, states=states, inputs=inputs, outputs=outputs,
+                     name=f"uav_{channel}")  # fmt: skip
+
     def modes(self, channel: str) -> list[Mode]:
         """Eigenvalues of one channel (``"lon"`` or ``"lat"``) with names."""
         af = self._time_constants

@@ -146,6 +146,42 @@ class UavClosedLoop:
         return self.M0 + float(gamma) * self.M1
 
 
+@dataclass(frozen=True)
+class FormationModel:
+    """The formation's linearized closed loop as an input-output system (see
+    :func:`formation_model`): ``x' = A x + B d``, ``y = C x`` with ``A = A_all``.
+
+    State: the ``n`` UAVs' closed-loop states, UAV-major (``states_per_uav`` each, names
+    ``U<i>_<state>``). Inputs ``d``: an acceleration command added to each UAV's guidance
+    output ``a_i`` (3 per UAV, ground axes x north, y east, z up, m/s²; ``B = I_n ⊗ B_a``).
+    Outputs ``y``: each UAV's position deviation from its trim path, ``Δρ_i`` (3 per UAV,
+    m; ``C = I_n ⊗ C_p``). The rigid motion makes the loop marginally stable: a common
+    input moves the whole formation without bound."""
+
+    A: FloatArray
+    B: FloatArray
+    C: FloatArray
+    n: int
+    states_per_uav: int
+    state_names: list[str]
+    input_names: list[str]
+    output_names: list[str]
+
+    @property
+    def D(self) -> FloatArray:
+        return np.zeros((self.C.shape[0], self.B.shape[1]))
+
+    def to_control(self) -> Any:
+        """``control.StateSpace`` of the loop with named signals (the ``[control]``
+        extra)."""
+        from ._extras import require
+
+        ct = require("control", "control", "to_control needs python-control")
+        return ct.ss(self.A, self.B, self.C, self.D, states=self.state_names,
+                     inputs=self.input_names, outputs=self.output_names,
+                     name="formation")  # fmt: skip
+
+
 # --------------------------------------------------------------------------- inputs
 def _check(scenario: Any) -> Scenario:
     if not isinstance(scenario, Scenario):
@@ -347,8 +383,31 @@ def formation_matrix(scenario: Scenario, course: float = 0.0) -> FloatArray:
     return np.asarray(_core.formation_matrix(spec, _finite(course, "course")))
 
 
+def formation_model(scenario: Scenario, course: float = 0.0) -> FormationModel:
+    """The formation's closed loop linearized about straight flight at ``course`` [rad],
+    with acceleration inputs and position outputs per UAV (:class:`FormationModel`;
+    ``.to_control()`` gives a ``control.StateSpace``). Same support as
+    :func:`analyze_stability`; its eigenvalues are those of :func:`formation_matrix`."""
+    m = closed_loop_model(scenario, course)
+    A = formation_matrix(scenario, course)
+    n, nx = scenario.n, m.A.shape[0]
+    eye = np.eye(n)
+    axes = ("x", "y", "z")
+    return FormationModel(
+        A=A,
+        B=np.asarray(np.kron(eye, m.B_a), dtype=np.float64),
+        C=np.asarray(np.kron(eye, m.C_p), dtype=np.float64),
+        n=n,
+        states_per_uav=nx,
+        state_names=[f"U{i + 1}_{s}" for i in range(n) for s in m.state_names],
+        input_names=[f"U{i + 1}_a_{k}" for i in range(n) for k in axes],
+        output_names=[f"U{i + 1}_rho_{k}" for i in range(n) for k in axes],
+    )
+
+
 __all__ = [
     "METHODS",
+    "FormationModel",
     "RIGID_MOTION_COUNT",
     "StabilityReport",
     "UavClosedLoop",
@@ -357,6 +416,7 @@ __all__ = [
     "consensus_condition",
     "critical_gamma",
     "formation_matrix",
+    "formation_model",
     "laplacian_eigenvalues",
     "stability_margins",
 ]
