@@ -1,4 +1,4 @@
-"""Timing of uavform.noise_covariance (SPEC §11) against the formation size.
+"""Timing of uavform.noise_covariance (docs/synchronization.md) against the formation size.
 
 Run: `.venv/bin/python bench/bench_noise_covariance.py`; writes
 bench/results_noise_covariance.json. Undirected rings (each UAV hears its two

@@ -13,9 +13,12 @@ import math
 import time
 from pathlib import Path
 
+import matplotlib
 import numpy as np
 import uavform
 from uavform.plots import monte_carlo_summary, paper_figures
+
+matplotlib.use("Agg")  # this script writes PNG files; the library leaves the backend alone
 
 
 def in_formation(mode: str) -> uavform.Scenario:

@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.linalg import block_diag
 
 from . import _core
 from .airframe import Airframe
@@ -146,15 +147,15 @@ class LinearModel:
     @property
     def A_bar(self) -> FloatArray:
         """Block-diagonal state matrix of Eq. (13), 13 x 13."""
-        return _blockdiag(self.A_lon, self.A_lat)
+        return block_diag(self.A_lon, self.A_lat)
 
     @property
     def B_bar(self) -> FloatArray:
-        return _blockdiag(self.B_lon, self.B_lat)
+        return block_diag(self.B_lon, self.B_lat)
 
     @property
     def C_bar(self) -> FloatArray:
-        return _blockdiag(self.C_lon, self.C_lat)
+        return block_diag(self.C_lon, self.C_lat)
 
     def to_control(self, channel: str = "both") -> Any:
         """The model as a ``control.StateSpace`` (the ``[control]`` extra), D = 0, with
@@ -210,13 +211,6 @@ class LinearModel:
             -1.0 / self.A_lon[4, 4], -1.0 / self.A_lon[5, 5],
             -1.0 / self.A_lat[5, 5], -1.0 / self.A_lat[6, 6],
         )  # fmt: skip
-
-
-def _blockdiag(a: FloatArray, b: FloatArray) -> FloatArray:
-    out = np.zeros((a.shape[0] + b.shape[0], a.shape[1] + b.shape[1]))
-    out[: a.shape[0], : a.shape[1]] = a
-    out[a.shape[0] :, a.shape[1] :] = b
-    return out
 
 
 def _mode(name: str, lam: complex) -> Mode:
