@@ -115,3 +115,29 @@ def test_plots_leave_the_matplotlib_backend_alone() -> None:
                           text=True, timeout=300)  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip().endswith("ok")
+
+
+def test_plot_functions_validate_and_return_figures() -> None:
+    pytest.importorskip("matplotlib")
+    import matplotlib.pyplot as plt
+    import uavform
+    from uavform.plots import plot_simulation
+
+    sc = uavform.Scenario.paper()
+    sc.duration = 3.0
+    r = uavform.simulate(sc)
+    fig, ax = plt.subplots()
+    assert plot_simulation(r, "slot_error", ax=ax) is fig
+    assert ax.get_yscale() == "log" and len(ax.lines) == sc.n
+    with pytest.raises(ValueError, match="kind"):
+        plot_simulation(r, "speed")
+    with pytest.raises(TypeError, match="result"):
+        plot_simulation(object())
+    rep = uavform.analyze_stability(uavform.Scenario.paper())
+    fig2, ax2 = plt.subplots()
+    assert rep.plot(ax=ax2) is fig2 and "stable" in ax2.get_title()
+    mc = uavform.monte_carlo(sc, runs=3, workers=1, progress=False)
+    assert mc.plot().axes
+    with pytest.raises(ValueError, match="kind"):
+        mc.plot(kind="violin")
+    plt.close("all")

@@ -13,6 +13,7 @@ import sys
 import time
 import warnings
 from pathlib import Path
+from statistics import NormalDist
 
 import numpy as np
 import pandas as pd
@@ -328,8 +329,16 @@ def test_override_paths() -> None:
 
 def test_summary_and_compare_agree_with_scipy(reference) -> None:
     stats = pytest.importorskip("scipy.stats")
-    for dof in (1, 2, 3, 4.5, 10, 37.2, 1000):
-        assert t_quantile(0.975, dof) == pytest.approx(stats.t.ppf(0.975, dof), rel=1e-10)
+    # Closed forms: dof 1 (Cauchy) tan(π(p − ½)); dof 2 (2p − 1)/√(2p(1 − p)); the normal
+    # limit for a huge dof; NaN outside [0.5, 1) and for dof <= 0.
+    for p in (0.6, 0.9, 0.975, 0.999):
+        assert t_quantile(p, 1) == pytest.approx(math.tan(math.pi * (p - 0.5)), rel=1e-12)
+        two = (2 * p - 1) / math.sqrt(2 * p * (1 - p))
+        assert t_quantile(p, 2) == pytest.approx(two, rel=1e-12)
+        normal = NormalDist().inv_cdf(p)
+        assert t_quantile(p, 1e9) == pytest.approx(normal, rel=1e-8)
+    assert t_quantile(0.5, 7.5) == 0.0
+    assert all(math.isnan(t_quantile(p, d)) for p, d in ((0.4, 3), (1.0, 3), (0.9, 0), (0.9, -1)))
     s = reference.summary
     x = reference.runs.query("variant == 'estimator'")["steady_state_error"].to_numpy()
     row = s.loc[("estimator", "steady_state_error")]
