@@ -1,4 +1,4 @@
-"""Trim, linearization and open-loop flight of one aircraft (SPEC §2.4).
+"""Trim, linearization and open-loop flight of one aircraft (docs/airframe.md).
 
 The computations run in the C++ core; this module validates arguments, converts to
 and from numpy, and names things.
@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.linalg import block_diag
 
 from . import _core
 from .airframe import Airframe
@@ -146,15 +147,42 @@ class LinearModel:
     @property
     def A_bar(self) -> FloatArray:
         """Block-diagonal state matrix of Eq. (13), 13 x 13."""
-        return _blockdiag(self.A_lon, self.A_lat)
+        return block_diag(self.A_lon, self.A_lat)
 
     @property
     def B_bar(self) -> FloatArray:
-        return _blockdiag(self.B_lon, self.B_lat)
+        return block_diag(self.B_lon, self.B_lat)
 
     @property
     def C_bar(self) -> FloatArray:
-        return _blockdiag(self.C_lon, self.C_lat)
+        return block_diag(self.C_lon, self.C_lat)
+
+    def to_control(self, channel: str = "both") -> Any:
+        """The model as a ``control.StateSpace`` (the ``[control]`` extra), D = 0, with
+        named states, inputs and outputs. ``channel="lon"``: Eqs. (7)–(9) (inputs
+        throttle_cmd, elevator_cmd; outputs V, theta); ``"lat"``: Eqs. (10)–(12) (inputs
+        aileron_cmd, rudder_cmd; output psi); ``"both"`` (default): the block-diagonal
+        system of Eq. (13), lon first (``A_bar``, ``B_bar``, ``C_bar``)."""
+        from ._extras import require
+
+        ct = require("control", "control", "to_control needs python-control")
+        Names = tuple[tuple[str, ...], ...]
+        names_lon: Names = (self.state_names_lon, self.input_names_lon, ("V", "theta"))
+        names_lat: Names = (self.state_names_lat, self.input_names_lat, ("psi",))
+        names: Names
+        if channel == "lon":
+            A, B, C, names = self.A_lon, self.B_lon, self.C_lon, names_lon
+        elif channel == "lat":
+            A, B, C, names = self.A_lat, self.B_lat, self.C_lat, names_lat
+        elif channel == "both":
+            A, B, C = self.A_bar, self.B_bar, self.C_bar
+            names = tuple(lo + la for lo, la in zip(names_lon, names_lat, strict=True))
+        else:
+            raise ValueError(f"channel: expected 'lon', 'lat' or 'both', got {channel!r}")
+        states, inputs, outputs = (list(x) for x in names)
+        D = np.zeros((C.shape[0], B.shape[1]))
+        return ct.ss(A, B, C, D, states=states, inputs=inputs, outputs=outputs,
+                     name=f"uav_{channel}")  # fmt: skip
 
     def modes(self, channel: str) -> list[Mode]:
         """Eigenvalues of one channel (``"lon"`` or ``"lat"``) with names."""
@@ -183,13 +211,6 @@ class LinearModel:
             -1.0 / self.A_lon[4, 4], -1.0 / self.A_lon[5, 5],
             -1.0 / self.A_lat[5, 5], -1.0 / self.A_lat[6, 6],
         )  # fmt: skip
-
-
-def _blockdiag(a: FloatArray, b: FloatArray) -> FloatArray:
-    out = np.zeros((a.shape[0] + b.shape[0], a.shape[1] + b.shape[1]))
-    out[: a.shape[0], : a.shape[1]] = a
-    out[a.shape[0] :, a.shape[1] :] = b
-    return out
 
 
 def _mode(name: str, lam: complex) -> Mode:

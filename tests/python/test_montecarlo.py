@@ -13,15 +13,16 @@ import sys
 import time
 import warnings
 from pathlib import Path
+from statistics import NormalDist
 
 import numpy as np
 import pandas as pd
 import pytest
 import uavform
 from uavform import _core
+from uavform.cli import main
 from uavform.montecarlo import (
     MonteCarloResult,
-    add_montecarlo_commands,
     apply_overrides,
     monte_carlo,
     t_quantile,
@@ -328,8 +329,16 @@ def test_override_paths() -> None:
 
 def test_summary_and_compare_agree_with_scipy(reference) -> None:
     stats = pytest.importorskip("scipy.stats")
-    for dof in (1, 2, 3, 4.5, 10, 37.2, 1000):
-        assert t_quantile(0.975, dof) == pytest.approx(stats.t.ppf(0.975, dof), rel=1e-10)
+    # Closed forms: dof 1 (Cauchy) tan(π(p − ½)); dof 2 (2p − 1)/√(2p(1 − p)); the normal
+    # limit for a huge dof; NaN outside [0.5, 1) and for dof <= 0.
+    for p in (0.6, 0.9, 0.975, 0.999):
+        assert t_quantile(p, 1) == pytest.approx(math.tan(math.pi * (p - 0.5)), rel=1e-12)
+        two = (2 * p - 1) / math.sqrt(2 * p * (1 - p))
+        assert t_quantile(p, 2) == pytest.approx(two, rel=1e-12)
+        normal = NormalDist().inv_cdf(p)
+        assert t_quantile(p, 1e9) == pytest.approx(normal, rel=1e-8)
+    assert t_quantile(0.5, 7.5) == 0.0
+    assert all(math.isnan(t_quantile(p, d)) for p, d in ((0.4, 3), (1.0, 3), (0.9, 0), (0.9, -1)))
     s = reference.summary
     x = reference.runs.query("variant == 'estimator'")["steady_state_error"].to_numpy()
     row = s.loc[("estimator", "steady_state_error")]
@@ -373,19 +382,13 @@ def test_netcdf_round_trip_with_series(tmp_path) -> None:
 
 
 def test_cli_montecarlo_and_plot(tmp_path, capsys) -> None:
-    import argparse
-
-    parser = argparse.ArgumentParser(prog="uavform")
-    add_montecarlo_commands(parser.add_subparsers(dest="command", required=True))
     toml = tmp_path / "short.toml"
     short(20.0).to_toml(toml)
     nc = tmp_path / "mc.nc"
-    args = parser.parse_args(["montecarlo", str(toml), "--runs", "3", "--variants", "sync",
-                              "--workers", "2", "--out", str(nc), "--keep-series"])  # fmt: skip
-    assert args.func(args) == 0
+    assert main(["montecarlo", str(toml), "--runs", "3", "--variants", "sync",
+                 "--workers", "2", "--out", str(nc), "--keep-series"]) == 0  # fmt: skip
     text = capsys.readouterr().out
     assert "estimator" in text and "acceleration" in text and "steady-state error" in text
-    args = parser.parse_args(["plot", str(nc), "--out", str(tmp_path / "fig")])
-    assert args.func(args) == 0
+    assert main(["plot", str(nc), "--out", str(tmp_path / "fig")]) == 0
     assert (tmp_path / "fig" / "monte_carlo_summary.png").stat().st_size > 0
     assert (tmp_path / "fig" / "monte_carlo_formation_error.png").stat().st_size > 0
