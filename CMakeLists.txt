@@ -1,20 +1,31 @@
-cmake_minimum_required(VERSION 3.18)
+# PROJECT_IS_TOP_LEVEL needs 3.21.
+cmake_minimum_required(VERSION 3.21)
 project(uavform VERSION 0.1.0 LANGUAGES CXX)
 
 option(UAVFORM_BUILD_PYTHON "Build the pybind11 module uavform._core" OFF)
 option(UAVFORM_BUILD_TESTS "Build the GoogleTest suite" OFF)
 option(UAVFORM_BUILD_BENCH "Build the Google Benchmark programs" OFF)
 set(UAVFORM_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
-
-set(CMAKE_CXX_STANDARD 20)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
-set(CMAKE_CXX_EXTENSIONS OFF)
-set(CMAKE_POSITION_INDEPENDENT_CODE ON)
-set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
-  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+# The C++ library, its headers and its CMake package (docs/cpp.md). Off inside a wheel:
+# the wheel carries the Python module only.
+if(PROJECT_IS_TOP_LEVEL AND NOT SKBUILD)
+  set(_uavform_install_default ON)
+else()
+  set(_uavform_install_default OFF)
 endif()
-set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+option(UAVFORM_INSTALL "Install the C++ library, headers and CMake package"
+       ${_uavform_install_default})
+
+# Build-wide choices only when uavform is the project being built, never for a parent
+# project that adds it with add_subdirectory or FetchContent.
+if(PROJECT_IS_TOP_LEVEL)
+  set(CMAKE_CXX_EXTENSIONS OFF)
+  set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+  if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+  endif()
+  set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+endif()
 
 # Eigen 3.4: from the system (libeigen3-dev) or from PyPI's cmeel-eigen, never vendored.
 find_package(Eigen3 3.4 CONFIG QUIET)
@@ -32,6 +43,8 @@ if(NOT Eigen3_FOUND)
   find_package(Eigen3 3.4 CONFIG REQUIRED)
 endif()
 message(STATUS "uavform: Eigen ${Eigen3_VERSION} from ${Eigen3_DIR}")
+find_package(Threads REQUIRED)
+include(GNUInstallDirs)
 
 set(UAVFORM_WARNINGS -Wall -Wextra -Wpedantic)
 if(UAVFORM_SANITIZE)
@@ -41,21 +54,33 @@ endif()
 
 file(GLOB UAVFORM_CORE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/*.cpp")
 add_library(uavform_core STATIC ${UAVFORM_CORE_SOURCES})
+add_library(uavform::core ALIAS uavform_core)
 target_include_directories(uavform_core PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>)
-target_link_libraries(uavform_core PUBLIC Eigen3::Eigen)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# The headers use C++20 (std::span, std::numbers): every consumer needs it too.
+target_compile_features(uavform_core PUBLIC cxx_std_20)
+# ISO C++20 (no GNU dialect), and position-independent so that the Python module can
+# link it.
+set_target_properties(uavform_core PROPERTIES
+  CXX_EXTENSIONS OFF
+  POSITION_INDEPENDENT_CODE ON
+  EXPORT_NAME core)
+target_link_libraries(uavform_core PUBLIC Eigen3::Eigen Threads::Threads)
 target_compile_options(uavform_core PRIVATE ${UAVFORM_WARNINGS})
 # errno is never read; without it GCC fuses sin/cos pairs into sincos (results unchanged).
 target_compile_options(uavform_core PRIVATE -fno-math-errno)
-find_package(Threads REQUIRED)
-target_link_libraries(uavform_core PUBLIC Threads::Threads)
+
+if(UAVFORM_INSTALL)
+  include(cmake/uavformInstall.cmake)
+endif()
 
 if(UAVFORM_BUILD_PYTHON)
   find_package(Python COMPONENTS Interpreter Development.Module REQUIRED)
   find_package(pybind11 CONFIG REQUIRED)
   file(GLOB UAVFORM_BINDING_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cpp/bindings/*.cpp")
   pybind11_add_module(_core ${UAVFORM_BINDING_SOURCES})
-  target_link_libraries(_core PRIVATE uavform_core)
+  target_link_libraries(_core PRIVATE uavform::core)
   target_compile_options(_core PRIVATE ${UAVFORM_WARNINGS})
   target_compile_definitions(_core PRIVATE UAVFORM_VERSION="${PROJECT_VERSION}")
   install(TARGETS _core LIBRARY DESTINATION uavform)
@@ -67,7 +92,7 @@ if(UAVFORM_BUILD_TESTS)
   include(GoogleTest)
   file(GLOB UAVFORM_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/tests/cpp/*_test.cpp")
   add_executable(uavform_tests ${UAVFORM_TEST_SOURCES})
-  target_link_libraries(uavform_tests PRIVATE uavform_core GTest::gtest GTest::gtest_main)
+  target_link_libraries(uavform_tests PRIVATE uavform::core GTest::gtest GTest::gtest_main)
   target_compile_options(uavform_tests PRIVATE ${UAVFORM_WARNINGS})
   gtest_discover_tests(uavform_tests DISCOVERY_TIMEOUT 60)
 endif()
@@ -78,12 +103,6 @@ if(UAVFORM_BUILD_BENCH)
   foreach(src ${UAVFORM_BENCH_SOURCES})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
-    target_link_libraries(${name} PRIVATE uavform_core benchmark::benchmark benchmark::benchmark_main)
+    target_link_libraries(${name} PRIVATE uavform::core benchmark::benchmark benchmark::benchmark_main)
   endforeach()
-endif()
-
-# Example of using the core from C++ alone.
-if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/examples/trim_example.cpp" AND NOT SKBUILD)
-  add_executable(trim_example examples/trim_example.cpp)
-  target_link_libraries(trim_example PRIVATE uavform_core)
 endif()

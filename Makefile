@@ -11,7 +11,7 @@ APT_DEV_PKGS := libbenchmark-dev clang-format clang-tidy
 CPP_SOURCES = $(shell find cpp tests/cpp bench examples -name '*.cpp' -o -name '*.hpp' 2>/dev/null)
 PY_SOURCES := $(wildcard python tests examples bench)
 
-.PHONY: format-check demo test install install-test cpp-test cpp-asan pytest format lint bench clean apt-test apt-dev stubs
+.PHONY: format-check demo test install install-test cpp-test cpp-asan cpp-consumer pytest format lint bench clean apt-test apt-dev stubs
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -59,7 +59,26 @@ cpp-asan: apt-test $(PY)
 pytest: install-test
 	$(PY) -m pytest -q
 
-test: cpp-test cpp-asan pytest
+# The C++ library installed to a fresh prefix and used from its own CMake project
+# (examples/cpp, docs/cpp.md), which finds nothing of this tree but that prefix and Eigen
+# (the system's, else cmeel-eigen's prefix). Fails if the program fails or prints another
+# settling time or steady-state error than the Python package for the same seed.
+CONSUMER_PREFIX := build/prefix
+cpp-consumer: apt-test install-test
+	$(PIP) install -q cmeel-eigen
+	cmake -S . -B build/cpp -G Ninja -DCMAKE_BUILD_TYPE=Release -DUAVFORM_BUILD_TESTS=ON $(CMAKE_COMMON) >/dev/null
+	cmake --build build/cpp -j $(JOBS) --target uavform_core
+	rm -rf $(CONSUMER_PREFIX) build/consumer
+	cmake --install build/cpp --prefix $(CONSUMER_PREFIX) >/dev/null
+	eigen=""; if [ ! -f /usr/share/eigen3/cmake/Eigen3Config.cmake ]; then \
+	  eigen=";$$($(PY) -m cmeel cmake 2>/dev/null)"; fi; \
+	cmake -S examples/cpp -B build/consumer -G Ninja -DCMAKE_BUILD_TYPE=Release \
+	  -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF \
+	  -DCMAKE_PREFIX_PATH="$(abspath $(CONSUMER_PREFIX))$$eigen" >/dev/null
+	cmake --build build/consumer -j $(JOBS)
+	$(PY) examples/cpp/check_against_python.py build/consumer/paper_formation 0
+
+test: cpp-test cpp-asan pytest cpp-consumer
 
 # Regenerate the committed type stubs of the extension module.
 stubs: install-test
