@@ -4,13 +4,15 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..scenario import Scenario
-from ..stability import StabilityReport, analyze_stability, stability_margins
 from ._pyplot import pyplot as _pyplot
+
+if TYPE_CHECKING:  # types only: the figures depend on the analysis, never the reverse
+    from ..scenario import Scenario
+    from ..stability import StabilityReport
 
 
 def stability_map(
@@ -31,6 +33,8 @@ def stability_map(
     ``(map, eigenvalues)``, or one axes (the map only). Returns the figure."""
     plt = _pyplot()
     from matplotlib.colors import TwoSlopeNorm
+
+    from ..stability import analyze_stability, stability_margins
 
     g = np.asarray(gammas, dtype=np.float64).ravel()
     s = np.asarray(weights_scale, dtype=np.float64).ravel()
