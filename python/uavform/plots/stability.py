@@ -82,6 +82,8 @@ def stability_eigenvalues(report: StabilityReport, ax: Any = None) -> Any:
     """The eigenvalues of a :class:`~uavform.StabilityReport` in the complex plane
     (symlog real axis; rigid-motion ones as crosses, the others blue if stable, red if
     not) with the verdict and margin as title. Returns the figure."""
+    from ..stability import StabilityReport
+
     if not isinstance(report, StabilityReport):
         raise TypeError(f"report: expected uavform.StabilityReport, got {type(report).__name__}")
     if ax is None:
