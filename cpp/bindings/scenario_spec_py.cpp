@@ -1,5 +1,5 @@
-// Bindings for scenario_spec.hpp: the enums and the parameter structs of a scenario, and
-// their validation.
+// Bindings for scenario_spec.hpp: the enums and the parameter structs of a scenario, their
+// validation, and the translation of SpecError into the Python package's ConfigError.
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
@@ -9,8 +9,43 @@
 namespace py = pybind11;
 
 namespace uavform::bindings {
+namespace {
+
+// The Python class SpecError becomes (uavform.errors.ConfigError, registered by that module
+// at import). Leaked on purpose: it must outlive the module during interpreter shutdown.
+py::object& config_error_type() {
+  static auto* type = new py::object();
+  return *type;
+}
+
+void translate_spec_error(std::exception_ptr p) {
+  try {
+    if (p) std::rethrow_exception(p);
+  } catch (const SpecError& e) {
+    const py::object& type = config_error_type();
+    if (!type) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+      return;
+    }
+    try {
+      const py::object exc = type(e.what(), py::arg("path") = e.path());
+      PyErr_SetObject(type.ptr(), exc.ptr());
+    } catch (py::error_already_set& err) {
+      err.restore();
+    }
+  }
+}
+
+}  // namespace
 
 void bind_scenario_spec(py::module_& m) {
+  m.def(
+      "_set_config_error", [](py::object type) { config_error_type() = std::move(type); },
+      "Register the exception class SpecError is raised as (called by uavform.errors).");
+  py::register_exception_translator(&translate_spec_error);
+  m.attr("MAX_SUBSTEPS") = kMaxSubsteps;
+  m.attr("MAX_STEPS") = kMaxSteps;
+
   py::enum_<SimPlant>(m, "SimPlant")
       .value("linear", SimPlant::kLinear)
       .value("nonlinear", SimPlant::kNonlinear)
@@ -25,6 +60,8 @@ void bind_scenario_spec(py::module_& m) {
   py::enum_<FormationFrame>(m, "FormationFrame")
       .value("ground", FormationFrame::kGround)
       .value("velocity", FormationFrame::kVelocity);
+  m.def("sync_default_gains", &sync_default_gains, py::arg("mode"),
+        "(K3, K4) a scenario uses when it does not set them.");
 
   py::class_<UavInit>(m, "UavInit")
       .def(py::init<>())
@@ -34,6 +71,10 @@ void bind_scenario_spec(py::module_& m) {
       .def_readwrite("course", &UavInit::course);
 
   py::class_<ServoConfig>(m, "ServoConfig")
+      .def(py::init<>())
+      .def_readwrite("params", &ServoConfig::params)
+      .def_readwrite("saturation", &ServoConfig::saturation)
+      .def_readwrite("anti_windup", &ServoConfig::anti_windup)
       .def(py::init([](const AirframeParams& p, const TrimPoint& t, const ServoGain& K_lon,
                        const ServoGain& K_lat, bool saturation, bool anti_windup) {
              ServoConfig c;
@@ -85,7 +126,13 @@ void bind_scenario_spec(py::module_& m) {
       .def_readwrite("record_every", &ScenarioSpec::record_every)
       .def_readwrite("settle_threshold", &ScenarioSpec::settle_threshold)
       .def_readwrite("max_slot_error", &ScenarioSpec::max_slot_error)
-      .def("validate", [](const ScenarioSpec& s) { validate(s); });
+      .def_property_readonly("sync_mode", [](const ScenarioSpec& s) { return s.sync.mode; })
+      .def_property_readonly("sync_c", [](const ScenarioSpec& s) { return s.sync.c; })
+      .def_property_readonly("sync_d", [](const ScenarioSpec& s) { return s.sync.d; })
+      .def(
+          "validate", [](const ScenarioSpec& s) { validate(s); },
+          "Check every range, shape and consistency rule; raises ConfigError naming the key "
+          "path.");
 }
 
 }  // namespace uavform::bindings

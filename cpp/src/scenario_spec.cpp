@@ -1,17 +1,21 @@
 // Validation of the scenario parameters: every range, shape and consistency check of a
-// ScenarioSpec, in one place (the Python layer only parses types and keys).
+// ScenarioSpec, in one place (the Python layer only parses types and keys). Each error is
+// a SpecError carrying the key path of the field as a scenario TOML file spells it
+// (docs/scenarios.md).
+#include "uavform/scenario_spec.hpp"
+
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <sstream>
-#include <stdexcept>
 #include <string>
-
-#include "uavform/scenario_spec.hpp"
 
 namespace uavform {
 namespace {
 
-[[noreturn]] void bad(const std::string& msg) { throw std::invalid_argument("scenario: " + msg); }
+[[noreturn]] void bad(const std::string& path, const std::string& detail) {
+  throw SpecError(path, detail);
+}
 
 std::string num(double v) {
   std::ostringstream os;
@@ -20,88 +24,150 @@ std::string num(double v) {
   return os.str();
 }
 
-void require_finite(double v, const std::string& name) {
-  if (!std::isfinite(v)) bad(name + " = " + num(v) + " must be finite");
+void require_finite(double v, const std::string& path) {
+  if (!std::isfinite(v)) bad(path, num(v) + " must be finite");
+}
+
+void require_positive(double v, const std::string& path) {
+  require_finite(v, path);
+  if (!(v > 0.0)) bad(path, num(v) + " must be > 0");
+}
+
+void require_non_negative(double v, const std::string& path) {
+  require_finite(v, path);
+  if (!(v >= 0.0)) bad(path, num(v) + " must be >= 0");
+}
+
+void require_vector(const Eigen::Vector3d& v, const std::string& path) {
+  for (int k = 0; k < 3; ++k) require_finite(v[k], path + "[" + std::to_string(k) + "]");
+}
+
+// A 3 x n block given in TOML as n rows of 3 numbers: entry [i][k] is column i, row k.
+void require_rows(const Eigen::Matrix3Xd& m, const std::string& path) {
+  for (Eigen::Index i = 0; i < m.cols(); ++i) {
+    require_vector(m.col(i), path + "[" + std::to_string(i) + "]");
+  }
+}
+
+void validate_uavs(const ScenarioSpec& s, int n) {
+  if (n < 1) bad("uavs", "at least one UAV is needed");
+  for (int i = 0; i < n; ++i) {
+    const UavInit& u = s.uavs[i];
+    const std::string w = "uavs[" + std::to_string(i) + "].";
+    require_vector(u.position, w + "position");
+    require_positive(u.airspeed, w + "airspeed");
+    require_finite(u.flight_path_angle, w + "flight_path_angle");
+    require_finite(u.course, w + "course");
+    if (std::abs(u.flight_path_angle) >= std::numbers::pi / 2) {
+      bad(w + "flight_path_angle", num(u.flight_path_angle) + " rad must be within ±90°");
+    }
+  }
+}
+
+void validate_formation(const ScenarioSpec& s, int n) {
+  if (s.topology.n() != n) {
+    bad("topology.n",
+        std::to_string(s.topology.n()) + " but uavs has " + std::to_string(n) + " entries");
+  }
+  if (s.offsets.cols() != n) {
+    bad("formation.offsets", "expected " + std::to_string(n) + " rows (one per UAV), got " +
+                                 std::to_string(s.offsets.cols()));
+  }
+  require_rows(s.offsets, "formation.offsets");
+}
+
+void validate_guidance(const ScenarioSpec& s, int n) {
+  require_finite(s.gamma, "guidance.gamma");
+  require_positive(s.speed_min, "guidance.speed_min");
+  require_finite(s.speed_max, "guidance.speed_max");
+  if (!(s.speed_max > s.speed_min)) {
+    bad("guidance.speed_max", num(s.speed_max) + " must be > speed_min = " + num(s.speed_min));
+  }
+  if (!s.leader.enabled) return;
+  const std::string w = "guidance.leader.";
+  if (static_cast<int>(s.leader.weights.size()) != n) {
+    bad(w + "weights", "expected " + std::to_string(n) + " numbers (one per UAV), got " +
+                           std::to_string(s.leader.weights.size()));
+  }
+  for (int i = 0; i < n; ++i) {
+    require_non_negative(s.leader.weights[i], w + "weights[" + std::to_string(i) + "]");
+  }
+  require_vector(s.leader.position0, w + "position");
+  require_vector(s.leader.velocity, w + "velocity");
+}
+
+void validate_noise(const ScenarioSpec& s, int n) {
+  require_non_negative(s.noise.position_std, "noise.position_std");
+  require_non_negative(s.noise.velocity_std, "noise.velocity_std");
+  if (s.noise.bias.size() == 0) return;
+  if (s.noise.bias.cols() != n) {
+    bad("noise.bias", "expected " + std::to_string(n) + " rows (one per UAV), got " +
+                          std::to_string(s.noise.bias.cols()));
+  }
+  require_rows(s.noise.bias, "noise.bias");
+}
+
+// The gains are checked in every mode: a scenario keeps them when its mode is switched.
+void validate_sync(const SyncSpec& y) {
+  require_finite(y.c, "sync.c");
+  if (!(y.c > 0.0 && y.c < 1.0)) bad("sync.c", num(y.c) + " must be in (0, 1)");
+  require_positive(y.d, "sync.d");
+  require_non_negative(y.K3, "sync.K3");
+  require_non_negative(y.K4, "sync.K4");
+}
+
+void validate_run(const ScenarioSpec& s) {
+  require_positive(s.dt, "dt");
+  require_positive(s.duration, "duration");
+  const double steps = s.duration / s.dt;
+  if (!(steps <= kMaxSteps)) {
+    bad("duration", num(s.duration) + " s is " + num(steps) + " steps of dt = " + num(s.dt) +
+                        " s, more than the limit of " + num(kMaxSteps) + " steps");
+  }
+  const double whole = std::round(steps);
+  if (whole < 1.0 || std::abs(steps - whole) > 1e-6 * std::max(1.0, steps)) {
+    bad("duration", num(s.duration) + " must be a positive multiple of dt = " + num(s.dt));
+  }
+  if (s.substeps < 1 || s.substeps > kMaxSubsteps) {
+    bad("substeps",
+        std::to_string(s.substeps) + " must be in [1, " + std::to_string(kMaxSubsteps) + "]");
+  }
+  if (s.record_every < 1) bad("record_every", std::to_string(s.record_every) + " must be >= 1");
+  require_positive(s.settle_threshold, "settle_threshold");
+  require_positive(s.max_slot_error, "max_slot_error");
 }
 
 }  // namespace
 
+std::pair<double, double> sync_default_gains(SyncMode mode) {
+  switch (mode) {
+    case SyncMode::kEstimator:
+      return {0.2, 0.01};
+    case SyncMode::kAcceleration:
+      return {0.01, 0.001};
+    case SyncMode::kOff:
+      break;
+  }
+  return {0.0, 0.0};
+}
+
 void validate(const ScenarioSpec& s) {
   const auto n = static_cast<int>(s.uavs.size());
-  if (n < 1) bad("uavs: at least one UAV is needed");
-  if (s.topology.n() != n) {
-    bad("topology has " + std::to_string(s.topology.n()) + " UAVs but uavs has " +
-        std::to_string(n));
+  validate_uavs(s, n);
+  validate_formation(s, n);
+  validate_guidance(s, n);
+  validate_noise(s, n);
+  validate_sync(s.sync);
+  validate_run(s);
+  if (s.plant == SimPlant::kPointMass) return;
+  try {
+    validate(s.servo.params);
+  } catch (const std::invalid_argument& e) {
+    std::string msg = e.what();
+    const std::string prefix = "airframe: ";
+    if (msg.starts_with(prefix)) msg.erase(0, prefix.size());
+    bad("airframe", msg);
   }
-  if (s.offsets.cols() != n) {
-    bad("formation.offsets has " + std::to_string(s.offsets.cols()) + " slots but uavs has " +
-        std::to_string(n));
-  }
-  if (!s.offsets.allFinite()) bad("formation.offsets must be finite");
-  for (int i = 0; i < n; ++i) {
-    const UavInit& u = s.uavs[i];
-    const std::string w = "uavs[" + std::to_string(i) + "].";
-    if (!u.position.allFinite()) bad(w + "position must be finite");
-    require_finite(u.airspeed, w + "airspeed");
-    require_finite(u.flight_path_angle, w + "flight_path_angle");
-    require_finite(u.course, w + "course");
-    if (!(u.airspeed > 0.0)) bad(w + "airspeed = " + num(u.airspeed) + " must be > 0");
-    if (std::abs(u.flight_path_angle) >= std::numbers::pi / 2) {
-      bad(w + "flight_path_angle must be within (-pi/2, pi/2)");
-    }
-  }
-  require_finite(s.gamma, "guidance.gamma");
-  require_finite(s.speed_min, "guidance.speed_min");
-  require_finite(s.speed_max, "guidance.speed_max");
-  if (!(s.speed_min > 0.0) || !(s.speed_max > s.speed_min)) {
-    bad("guidance: need 0 < speed_min < speed_max, got " + num(s.speed_min) + ", " +
-        num(s.speed_max));
-  }
-  if (s.leader.enabled) {
-    if (static_cast<int>(s.leader.weights.size()) != n) {
-      bad("guidance.leader.weights has " + std::to_string(s.leader.weights.size()) +
-          " entries but uavs has " + std::to_string(n));
-    }
-    for (int i = 0; i < n; ++i) {
-      const double b = s.leader.weights[i];
-      if (!std::isfinite(b) || b < 0.0) {
-        bad("guidance.leader.weights[" + std::to_string(i) + "] = " + num(b) + " must be >= 0");
-      }
-    }
-    if (!s.leader.position0.allFinite() || !s.leader.velocity.allFinite()) {
-      bad("guidance.leader position/velocity must be finite");
-    }
-  }
-  require_finite(s.noise.position_std, "noise.position_std");
-  require_finite(s.noise.velocity_std, "noise.velocity_std");
-  if (s.noise.position_std < 0.0)
-    bad("noise.position_std = " + num(s.noise.position_std) + " must be >= 0");
-  if (s.noise.velocity_std < 0.0)
-    bad("noise.velocity_std = " + num(s.noise.velocity_std) + " must be >= 0");
-  if (s.noise.bias.size() != 0) {
-    if (s.noise.bias.cols() != n) bad("noise.bias must have one row per UAV");
-    if (!s.noise.bias.allFinite()) bad("noise.bias must be finite");
-  }
-  if (s.sync.mode != SyncMode::kOff) {
-    require_finite(s.sync.c, "sync.c");
-    require_finite(s.sync.d, "sync.d");
-    require_finite(s.sync.K3, "sync.K3");
-    require_finite(s.sync.K4, "sync.K4");
-    if (!(s.sync.c > 0.0 && s.sync.c < 1.0))
-      bad("sync.c = " + num(s.sync.c) + " must be in (0, 1)");
-    if (!(s.sync.d > 0.0)) bad("sync.d = " + num(s.sync.d) + " must be > 0");
-    if (s.sync.K3 < 0.0 || s.sync.K4 < 0.0) bad("sync.K3 and sync.K4 must be >= 0");
-  }
-  require_finite(s.duration, "duration");
-  require_finite(s.dt, "dt");
-  if (!(s.dt > 0.0)) bad("dt = " + num(s.dt) + " must be > 0");
-  if (!(s.duration > 0.0)) bad("duration = " + num(s.duration) + " must be > 0");
-  if (s.duration < s.dt) bad("duration must be at least one step dt");
-  if (s.substeps < 1) bad("substeps = " + std::to_string(s.substeps) + " must be >= 1");
-  if (s.record_every < 1) bad("record_every = " + std::to_string(s.record_every) + " must be >= 1");
-  if (!(s.settle_threshold > 0.0)) bad("settle_threshold must be > 0");
-  if (!(s.max_slot_error > 0.0)) bad("max_slot_error must be > 0");
-  if (s.plant != SimPlant::kPointMass) validate(s.servo.params);
 }
 
 }  // namespace uavform

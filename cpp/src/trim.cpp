@@ -1,5 +1,5 @@
 // Trim (Newton on the scaled force/moment balance) and numerical linearization into the
-// paper's orderings, Eqs. (7)–(13), in deviation variables (SPEC §2.4).
+// paper's orderings, Eqs. (7)–(13), in deviation variables (docs/airframe.md).
 #include "uavform/trim.hpp"
 
 #include <Eigen/Dense>
@@ -126,6 +126,21 @@ TrimPoint trim(const AirframeParams& p, double airspeed, double altitude, double
   if (std::abs(flight_path_angle) >= std::numbers::pi / 2) {
     throw std::invalid_argument("trim: flight_path_angle = " + num(flight_path_angle) +
                                 " rad must be within (-pi/2, pi/2)");
+  }
+  // The atmosphere model covers the ISA troposphere only: an altitude outside it is outside
+  // the envelope this trim can be computed in (docs/airframe.md).
+  if (altitude < kIsaFloor || altitude > kIsaTropopause) {
+    throw TrimError("trim: altitude = " + num(altitude, 10) + " m is outside the envelope limit [" +
+                    num(kIsaFloor, 10) + ", " + num(kIsaTropopause, 10) +
+                    "] m (the ISA troposphere of the atmosphere model)");
+  }
+  // The aerodynamic model is incompressible: at Mach 1 it has long stopped describing any
+  // aircraft (and far beyond, the forces overflow).
+  const double speed_of_sound = std::sqrt(kIsaGamma * kIsaR * (kIsaT0 - kIsaLapse * altitude));
+  if (airspeed >= speed_of_sound) {
+    throw TrimError("trim: airspeed = " + num(airspeed, 10) +
+                    " m/s is beyond the envelope limit Mach 1 (" + num(speed_of_sound, 10) +
+                    " m/s at this altitude; the aerodynamic model is incompressible)");
   }
   const TrimRequest req{airspeed, altitude, flight_path_angle, isa_density(altitude)};
 

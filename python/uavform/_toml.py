@@ -42,25 +42,31 @@ def write_toml(path: str | os.PathLike[str], data: Mapping[str, Any]) -> None:
 def as_float(value: Any, where: str) -> float:
     """A TOML number as float; bools and other types are errors naming `where`."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ConfigError(f"{where}: expected a number, got {type(value).__name__} {value!r}")
-    v = float(value)
+        raise ConfigError(
+            f"{where}: expected a number, got {type(value).__name__} {value!r}", path=where
+        )
+    try:
+        v = float(value)
+    except OverflowError:
+        v = math.inf
     if not math.isfinite(v):
-        raise ConfigError(f"{where}: expected a finite number, got {value!r}")
+        raise ConfigError(f"{where}: expected a finite number, got {value!r}", path=where)
     return v
 
 
 def check_keys(table: Mapping[str, Any], allowed: set[str], required: set[str], where: str) -> None:
-    unknown = sorted(set(table) - allowed)
+    unknown = sorted((k for k in table if k not in allowed), key=repr)
     if unknown:
         raise ConfigError(
-            f"{where}.{unknown[0]}: unknown key (expected one of: {', '.join(sorted(allowed))})"
+            f"{where}.{unknown[0]}: unknown key (expected one of: {', '.join(sorted(allowed))})",
+            path=f"{where}.{unknown[0]}",
         )
     missing = sorted(required - set(table))
     if missing:
-        raise ConfigError(f"{where}.{missing[0]}: missing key")
+        raise ConfigError(f"{where}.{missing[0]}: missing key", path=f"{where}.{missing[0]}")
 
 
 def as_table(value: Any, where: str) -> Mapping[str, Any]:
     if not isinstance(value, Mapping):
-        raise ConfigError(f"{where}: expected a table, got {type(value).__name__}")
+        raise ConfigError(f"{where}: expected a table, got {type(value).__name__}", path=where)
     return value

@@ -1,4 +1,4 @@
-"""Airframe parameter sets (SPEC §2.1): the built-in paper UAV and TOML files."""
+"""Airframe parameter sets (docs/airframe.md): the built-in paper UAV and TOML files."""
 
 from __future__ import annotations
 

@@ -9,12 +9,34 @@ from __future__ import annotations
 from . import _core
 
 #: Raised when a trim request has no solution inside the flight envelope; the message
-#: names the limit that was hit (stall, elevator, throttle, ...). Subclass of ValueError.
+#: names the limit that was hit (stall, elevator, throttle, altitude, ...). Subclass of
+#: ValueError.
 TrimError = _core.TrimError
 
 
 class ConfigError(ValueError):
-    """A configuration file or mapping has unknown, missing or mistyped keys."""
+    """A scenario or parameter file has unknown, missing, mistyped or out-of-range keys.
 
+    ``path`` is the key path of the offending field (``"scenario.uavs[3].position"``) when
+    it is known; the message then starts with it. The C++ library's validation errors
+    arrive as this class.
+    """
+
+    def __init__(self, message: str, path: str | None = None) -> None:
+        super().__init__(message)
+        self.path = path
+
+    def within(self, where: str) -> ConfigError:
+        """The same error with its key path below the table ``where``."""
+        if self.path is None:
+            return ConfigError(f"{where}: {self}")
+        return ConfigError(f"{where}.{self}", path=f"{where}.{self.path}")
+
+    def __reduce__(self) -> tuple[object, ...]:
+        return (ConfigError, (str(self), self.path))
+
+
+# The C++ validation error (SpecError) is raised as ConfigError, its key path attached.
+_core._set_config_error(ConfigError)
 
 __all__ = ["ConfigError", "TrimError"]

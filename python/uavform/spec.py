@@ -13,17 +13,14 @@ from typing import Any
 import numpy as np
 
 from . import _core
-from .errors import ConfigError
+from .control import ControllabilityError
+from .errors import ConfigError, TrimError
 from .flight import LinearModel, TrimPoint, linearize, trim
 from .scenario import Scenario
+from .scenario.servo import MATRICES
 from .servo import ServoGains, augmented_pairs, design_servo
 
-_PLANT = {"linear": _core.SimPlant.linear, "nonlinear": _core.SimPlant.nonlinear,
-          "point_mass": _core.SimPlant.point_mass}  # fmt: skip
-_CONVERSION = {"kinematic": _core.Conversion.kinematic, "integrated": _core.Conversion.integrated}
-_SYNC = {"off": _core.SyncMode.off, "estimator": _core.SyncMode.estimator,
-         "acceleration": _core.SyncMode.acceleration}  # fmt: skip
-_FRAME = {"ground": _core.FormationFrame.ground, "velocity": _core.FormationFrame.velocity}
+_SERVO_KEYS = {"method", "poles_lon", "poles_lat", *MATRICES}
 
 
 @dataclass(frozen=True)
@@ -80,44 +77,37 @@ def _inner_loop_cached(key: tuple[Any, ...]) -> InnerLoop:
 
 
 def inner_loop(scenario: Scenario) -> InnerLoop:
-    """The trim, linear model and gains of ``scenario`` (cached per design)."""
-    return _inner_loop_cached(_servo_key(scenario))
+    """The trim, linear model and gains of ``scenario`` (cached per design). A trim outside
+    the envelope is TrimError naming the limit; other bad inputs of the design are
+    ConfigError naming the key (``trim_airspeed``, ``servo.poles_lon``, ...)."""
+    try:
+        return _inner_loop_cached(_servo_key(scenario))
+    except (TrimError, ConfigError, ControllabilityError):
+        raise
+    except ValueError as exc:
+        raise _design_error(str(exc)) from None
+
+
+def _design_error(msg: str) -> ConfigError:
+    """The key path of a trim or servo-design argument error."""
+    head = msg.split(":", 1)[0].strip()
+    if head == "trim":
+        path = "trim_altitude" if "altitude" in msg.split("=", 1)[0] else "trim_airspeed"
+    elif head in _SERVO_KEYS:
+        path = f"servo.{head}"
+    else:
+        path = "servo"
+    return ConfigError(f"{path}: {msg}", path=path)
 
 
 def build_spec(scenario: Scenario) -> Any:
-    """Validate ``scenario`` and build the C++ ``ScenarioSpec`` (shared by every run)."""
+    """The C++ ``ScenarioSpec`` of ``scenario`` (shared by every run), with the inner loop's
+    trim and gains. Types are checked here; the meaning of the values is checked by the C++
+    entry point the spec is given to (once per call), whose errors are ConfigError naming
+    the key path. Trim failures are TrimError naming the envelope limit."""
     if not isinstance(scenario, Scenario):
         raise TypeError(f"scenario: expected uavform.Scenario, got {type(scenario).__name__}")
-    scenario.validate()
-    spec = _core.ScenarioSpec()
-    uavs = []
-    for u in scenario.uavs:
-        ui = _core.UavInit()
-        ui.position = np.asarray(u.position, dtype=float)
-        ui.airspeed = float(u.airspeed)
-        ui.flight_path_angle = float(u.flight_path_angle)
-        ui.course = float(u.course)
-        uavs.append(ui)
-    spec.uavs = uavs
-    spec.offsets = np.ascontiguousarray(np.asarray(scenario.formation.offsets, dtype=float).T)
-    spec.frame = _FRAME[scenario.formation.frame]
-    spec.topology = scenario.topology._core
-    g = scenario.guidance
-    spec.gamma = float(g.gamma)
-    spec.conversion = _CONVERSION[g.conversion]
-    spec.speed_min = float(g.speed_min)
-    spec.speed_max = float(g.speed_max)
-    if g.leader is not None:
-        spec.set_leader(g.leader.position, g.leader.velocity, list(map(float, g.leader.weights)))
-    bias = (
-        np.zeros((3, 0))
-        if scenario.noise.bias is None
-        else np.ascontiguousarray(np.asarray(scenario.noise.bias, dtype=float).T)
-    )
-    spec.set_noise(float(scenario.noise.position_std), float(scenario.noise.velocity_std), bias)
-    K3, K4 = scenario.sync.gains()
-    spec.set_sync(_SYNC[scenario.sync.mode], float(scenario.sync.c), float(scenario.sync.d), K3, K4)
-    spec.plant = _PLANT[scenario.plant]
+    spec = scenario.to_spec()
     if scenario.plant != "point_mass":
         loop = inner_loop(scenario)
         spec.servo = _core.ServoConfig(
@@ -125,16 +115,6 @@ def build_spec(scenario: Scenario) -> Any:
             loop.gains.K_lat, bool(scenario.servo.saturation), bool(scenario.servo.anti_windup),
         )  # fmt: skip
         spec.linear = loop.gains._core_linear()
-    spec.duration = float(scenario.duration)
-    spec.dt = float(scenario.dt)
-    spec.substeps = int(scenario.substeps)
-    spec.record_every = int(scenario.record_every)
-    spec.settle_threshold = float(scenario.settle_threshold)
-    spec.max_slot_error = float(scenario.max_slot_error)
-    try:
-        spec.validate()
-    except ValueError as exc:
-        raise ConfigError(str(exc)) from None
     return spec
 
 

@@ -40,8 +40,6 @@ IntArray = NDArray[np.int64]
 
 METHODS = ("decomposed", "direct")
 _METHOD = {"decomposed": _core.StabilityMethod.decomposed, "direct": _core.StabilityMethod.direct}
-_PLANTS = ("linear", "point_mass")
-_SYNC_MODES = ("off", "estimator")
 
 #: Number of rigid-motion eigenvalues (translation and uniform velocity change per axis).
 RIGID_MOTION_COUNT: int = int(_core.RIGID_MOTION_COUNT)
@@ -143,27 +141,10 @@ class UavClosedLoop:
 
 # --------------------------------------------------------------------------- inputs
 def _check(scenario: Any) -> Scenario:
+    """The type only: what the analysis supports (plant, sync mode, frame, leader, speed
+    band) is checked once, by the C++ analysis, whose messages name the field."""
     if not isinstance(scenario, Scenario):
         raise TypeError(f"scenario: expected uavform.Scenario, got {type(scenario).__name__}")
-    if scenario.plant not in _PLANTS:
-        raise ValueError(
-            f"plant = {scenario.plant!r} is not supported by the stability analysis "
-            f"(supported: {', '.join(_PLANTS)}); 'linear' is the linearization the inner loop "
-            "was designed on"
-        )
-    if scenario.sync.mode not in _SYNC_MODES:
-        raise ValueError(
-            f"sync.mode = {scenario.sync.mode!r} is not supported by the stability analysis "
-            f"(supported: {', '.join(_SYNC_MODES)}): its tracking error uses D⁻¹L, which does "
-            "not share the Laplacian's eigenvectors"
-        )
-    if scenario.formation.frame != "ground":
-        raise ValueError(
-            f"formation.frame = {scenario.formation.frame!r} is not supported by the stability "
-            "analysis (offsets that turn with the course add non-Laplacian coupling); use 'ground'"
-        )
-    if scenario.guidance.leader is not None:
-        raise ValueError("guidance.leader: a virtual leader is not supported by the analysis")
     return scenario
 
 

@@ -1,4 +1,4 @@
-// International Standard Atmosphere, troposphere (SPEC §2.1 environment).
+// International Standard Atmosphere, troposphere (docs/airframe.md, environment).
 #pragma once
 
 #include <cmath>
@@ -11,6 +11,8 @@ inline constexpr double kIsaP0 = 101325.0;         // Pa
 inline constexpr double kIsaLapse = 0.0065;        // K/m
 inline constexpr double kIsaR = 287.05287;         // J/(kg K)
 inline constexpr double kIsaTropopause = 11000.0;  // m
+inline constexpr double kIsaFloor = -1000.0;       // m, lowest altitude of the model
+inline constexpr double kIsaGamma = 1.4;           // ratio of specific heats of air
 
 // Density formula without range check, for the integration loop (a diverging aircraft
 // must not throw mid-run: divergence is detected from the state and reported).

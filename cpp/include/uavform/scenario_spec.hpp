@@ -5,6 +5,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <stdexcept>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "uavform/servo.hpp"
@@ -37,11 +40,16 @@ struct NoiseSpec {
   Eigen::Matrix3Xd bias;      // constant position bias per UAV (3 x n) or empty
 };
 
+// K3, K4 used when a scenario does not set them (docs/synchronization.md): the estimator's
+// error dynamics s^2 + K3 s + K4 with poles -0.1, -0.1 (0.2, 0.01); the acceleration
+// variant's smaller (0.01, 0.001), since it adds a loop around the outer loop; (0, 0) off.
+std::pair<double, double> sync_default_gains(SyncMode mode);
+
 struct SyncSpec {
   SyncMode mode = SyncMode::kOff;
-  double c = 0.2;  // Eq. (30), 0 < c < 1
-  double d = 0.3;  // Eq. (31), d > 0
-  double K3 = 0.0;
+  double c = 0.2;   // Eq. (30), 0 < c < 1
+  double d = 0.3;   // Eq. (31), d > 0
+  double K3 = 0.0;  // the off mode's gains; see sync_default_gains
   double K4 = 0.0;
 };
 
@@ -68,7 +76,27 @@ struct ScenarioSpec {
   double max_slot_error = 1000.0;  // a slot error above this is reported as divergence [m]
 };
 
-// Throws std::invalid_argument naming the field.
+// Limits of a run's size: more substeps than this per step buys no accuracy, and more steps
+// than this would overflow the step counters (about 500 days at dt = 0.02 s).
+inline constexpr int kMaxSubsteps = 1000;
+inline constexpr double kMaxSteps = 2147483647.0;
+
+// A scenario field out of range or inconsistent: path() is the key path of the field as a
+// scenario TOML file spells it ("uavs[3].airspeed", "sync.c"), detail() says what is wrong;
+// what() is "path: detail".
+class SpecError : public std::invalid_argument {
+ public:
+  SpecError(std::string path, const std::string& detail)
+      : std::invalid_argument(path + ": " + detail), path_(std::move(path)), detail_(detail) {}
+  const std::string& path() const noexcept { return path_; }
+  const std::string& detail() const noexcept { return detail_; }
+
+ private:
+  std::string path_;
+  std::string detail_;
+};
+
+// Every range, shape and consistency check of a scenario, in one place. Throws SpecError.
 void validate(const ScenarioSpec& s);
 
 }  // namespace uavform

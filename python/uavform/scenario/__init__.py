@@ -1,0 +1,35 @@
+"""Scenarios: a mutable dataclass tree that maps one-to-one onto TOML.
+
+``Scenario.paper()`` is the paper's scenario (docs/scenarios.md; shipped as
+``uavform/data/paper.toml``). Angles are radians; a TOML file may say ``course_deg`` /
+``flight_path_angle_deg`` instead (never both). Unknown keys and wrong types are errors
+naming the key path; ranges and consistency are checked by the C++ library, its errors
+naming the key path too. One module per section: ``uavs``, ``formation`` (and the
+topology), ``guidance`` (and the leader), ``noise``, ``sync``, ``servo``, ``run``, the root
+in ``root``; the enum names and defaults in ``names``.
+"""
+
+from __future__ import annotations
+
+from .formation import Formation
+from .guidance import Guidance, Leader
+from .names import (
+    CONVERSIONS,
+    FRAMES,
+    PLANTS,
+    SERVO_METHODS,
+    SYNC_DEFAULT_GAINS,
+    SYNC_MODES,
+    sync_default_gains,
+)
+from .noise import Noise
+from .root import SECTIONS, Scenario
+from .servo import ServoSpec
+from .sync import Sync
+from .uavs import UavInitial
+
+__all__ = [
+    "CONVERSIONS", "FRAMES", "Formation", "Guidance", "Leader", "Noise", "PLANTS",
+    "SECTIONS", "SERVO_METHODS", "SYNC_DEFAULT_GAINS", "SYNC_MODES", "Scenario", "ServoSpec",
+    "Sync", "UavInitial", "sync_default_gains",
+]  # fmt: skip

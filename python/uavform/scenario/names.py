@@ -1,0 +1,59 @@
+"""The one table of the scenario's enum names and the defaults of its fields.
+
+The names are the C++ enums' names as the binding exports them, so the TOML parser, the spec
+builder and the C++ library cannot disagree. The defaults of every field the C++
+``ScenarioSpec`` holds are that struct's defaults; the few fields it does not hold (the trim
+the inner loop is designed at, the servo design method) have theirs here.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from .. import _core
+
+#: Name → C++ enum value, per enum field of a scenario.
+PLANT: dict[str, Any] = dict(_core.SimPlant.__members__)
+CONVERSION: dict[str, Any] = dict(_core.Conversion.__members__)
+SYNC_MODE: dict[str, Any] = dict(_core.SyncMode.__members__)
+FRAME: dict[str, Any] = dict(_core.FormationFrame.__members__)
+#: Inner-loop design methods (docs/inner_loop.md); explicit gains need no method.
+SERVO_METHOD: dict[str, str] = {"place": "place", "lqr": "lqr"}
+
+PLANTS = tuple(PLANT)
+CONVERSIONS = tuple(CONVERSION)
+SYNC_MODES = tuple(SYNC_MODE)
+FRAMES = tuple(FRAME)
+SERVO_METHODS = tuple(SERVO_METHOD)
+
+#: The C++ defaults, read once.
+SPEC_DEFAULTS = _core.ScenarioSpec()
+SERVO_DEFAULTS = _core.ServoConfig()
+
+#: Defaults of the fields the C++ spec does not hold.
+TRIM_AIRSPEED = 38.0  # m/s
+TRIM_ALTITUDE = 500.0  # m
+SERVO_METHOD_DEFAULT = "place"
+AIRFRAME_DEFAULT = "paper_uav"
+
+
+def sync_default_gains(mode: str) -> tuple[float, float]:
+    """(K3, K4) a scenario uses in sync mode ``mode`` when it does not set them."""
+    k3, k4 = _core.sync_default_gains(SYNC_MODE[mode])
+    return (float(k3), float(k4))
+
+
+#: Sync gains used when the scenario does not set K3, K4 (docs/synchronization.md).
+SYNC_DEFAULT_GAINS = {m: sync_default_gains(m) for m in SYNC_MODES if m != "off"}
+
+
+def name_of(value: Any) -> str:
+    """The table name of a C++ enum value."""
+    return str(value.name)
+
+
+__all__ = [
+    "CONVERSION", "CONVERSIONS", "FRAME", "FRAMES", "PLANT", "PLANTS", "SERVO_METHOD",
+    "SERVO_METHODS", "SYNC_DEFAULT_GAINS", "SYNC_MODE", "SYNC_MODES", "name_of",
+    "sync_default_gains",
+]  # fmt: skip

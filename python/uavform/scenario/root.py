@@ -1,0 +1,190 @@
+"""The scenario root: the whole tree, its TOML file and its C++ parameters.
+
+Each section is a dataclass in its own module that parses and writes its own table
+(``from_dict(table, where)`` / ``to_dict()``) and fills its fields of the C++ spec
+(``to_spec(spec, where)``); ``SECTIONS`` lists the optional tables. A new section (wind,
+sensors, a network, events, ...) is a new module with such a class, a field of
+:class:`Scenario` and an entry in ``SECTIONS``. Types and unknown keys are checked while
+parsing; what the values mean (ranges, shapes, consistency) is checked once, by the C++
+library, whose errors arrive as :class:`~uavform.ConfigError` with the key path.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from importlib import resources
+from typing import Any
+
+from .. import _core
+from .._toml import read_toml, write_toml
+from ..airframe import Airframe
+from ..errors import ConfigError
+from ..topology import Topology
+from ._parse import as_table, check_keys, fail
+from .formation import Formation, topology_from_dict, topology_to_dict, topology_to_spec
+from .guidance import Guidance
+from .names import AIRFRAME_DEFAULT
+from .noise import Noise
+from .run import FLOATS, INTS, KEYS, PLANT_DEFAULT, run_from_dict, run_to_dict, run_to_spec
+from .servo import ServoSpec
+from .sync import Sync
+from .uavs import UavInitial, uavs_from_list, uavs_to_spec
+
+#: The optional tables: name → section class.
+SECTIONS: dict[str, Any] = {"guidance": Guidance, "noise": Noise, "sync": Sync, "servo": ServoSpec}
+_REQUIRED = {"uavs", "formation", "topology"}
+_TOP_KEYS = {*KEYS, "airframe", *_REQUIRED, *SECTIONS}
+
+
+def _default_airframe() -> Airframe:
+    return Airframe.paper_uav()
+
+
+def _airframe_from(value: Any, where: str) -> Airframe:
+    if isinstance(value, str):
+        try:
+            return Airframe.builtin(value)
+        except ConfigError:
+            raise
+        except ValueError as exc:
+            fail(where, str(exc))
+    if isinstance(value, Mapping):
+        return Airframe.from_dict(value, where=where)
+    fail(where, f"expected a built-in name or a table, got {type(value).__name__}")
+
+
+@dataclass
+class Scenario:
+    """One formation-flight scenario. Mutable; :meth:`validate` checks it whole."""
+
+    uavs: list[UavInitial]
+    formation: Formation
+    topology: Topology
+    guidance: Guidance = field(default_factory=Guidance)
+    noise: Noise = field(default_factory=Noise)
+    sync: Sync = field(default_factory=Sync)
+    plant: str = PLANT_DEFAULT
+    airframe: Airframe = field(default_factory=_default_airframe)
+    servo: ServoSpec = field(default_factory=ServoSpec)
+    trim_airspeed: float = FLOATS["trim_airspeed"]
+    trim_altitude: float = FLOATS["trim_altitude"]
+    duration: float = FLOATS["duration"]
+    dt: float = FLOATS["dt"]
+    record_every: int = INTS["record_every"]
+    substeps: int = INTS["substeps"]
+    settle_threshold: float = FLOATS["settle_threshold"]
+    max_slot_error: float = FLOATS["max_slot_error"]
+
+    # ---------------------------------------------------------------- construction
+    @classmethod
+    def paper(cls) -> Scenario:
+        """The paper's scenario (docs/scenarios.md): five paper UAVs, Table 1, the assumed
+        topology, γ = 6, σ = 1 m, sync off."""
+        ref = resources.files("uavform") / "data" / "paper.toml"
+        with resources.as_file(ref) as p:
+            return cls.from_toml(p)
+
+    @property
+    def n(self) -> int:
+        return len(self.uavs)
+
+    def copy(self) -> Scenario:
+        """An independent deep copy (not validated again)."""
+        return copy.deepcopy(self)
+
+    # ---------------------------------------------------------------- validation
+    def to_spec(self) -> Any:
+        """The C++ ``ScenarioSpec`` of every field, without the inner loop's trim and gains
+        (:func:`uavform.spec.build_spec` adds them). Checks the types only; raises
+        ConfigError naming the key path."""
+        spec = _core.ScenarioSpec()
+        uavs_to_spec(self.uavs, spec, "uavs")
+        if not isinstance(self.formation, Formation):
+            fail("formation", f"expected uavform.scenario.Formation, got {self.formation!r}")
+        self.formation.to_spec(spec)
+        topology_to_spec(self.topology, spec)
+        for name, section in SECTIONS.items():
+            value = getattr(self, name)
+            if not isinstance(value, section):
+                fail(name, f"expected uavform.scenario.{section.__name__}, got {value!r}")
+        self.guidance.to_spec(spec)
+        self.noise.to_spec(spec)
+        self.sync.to_spec(spec)
+        self.servo.check()
+        if not isinstance(self.airframe, Airframe):
+            fail("airframe", f"expected uavform.Airframe, got {type(self.airframe).__name__}")
+        servo = _core.ServoConfig()
+        servo.params = self.airframe.params
+        servo.saturation = bool(self.servo.saturation)
+        servo.anti_windup = bool(self.servo.anti_windup)
+        spec.servo = servo
+        run_to_spec(self, spec)
+        return spec
+
+    def validate(self, where: str = "scenario") -> Scenario:
+        """Check every field (types here, meaning in C++); raises ConfigError whose message
+        starts with the key path below ``where``."""
+        try:
+            self.to_spec().validate()
+        except ConfigError as exc:
+            raise exc.within(where) from None
+        return self
+
+    # ---------------------------------------------------------------- TOML mapping
+    def to_dict(self) -> dict[str, Any]:
+        d = run_to_dict(self)
+        if not isinstance(self.airframe, Airframe):
+            fail("airframe", "expected uavform.Airframe")
+        d["airframe"] = (
+            AIRFRAME_DEFAULT if self.airframe == Airframe.paper_uav() else self.airframe.to_dict()
+        )
+        d["uavs"] = [u.to_dict() for u in self.uavs]
+        d["formation"] = self.formation.to_dict()
+        if not isinstance(self.topology, Topology):
+            fail("topology", "expected uavform.Topology")
+        d["topology"] = topology_to_dict(self.topology)
+        for name in SECTIONS:
+            d[name] = getattr(self, name).to_dict()
+        return d
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], where: str = "scenario") -> Scenario:
+        """Parse the TOML layout (docs/scenarios.md) and validate it."""
+        t = as_table(data, where)
+        check_keys(t, _TOP_KEYS, _REQUIRED, where)
+        uavs = uavs_from_list(t["uavs"], f"{where}.uavs")
+        sc = cls(
+            uavs=uavs,
+            formation=Formation.from_dict(t["formation"], f"{where}.formation"),
+            topology=topology_from_dict(t["topology"], f"{where}.topology", len(uavs)),
+            airframe=_airframe_from(t.get("airframe", AIRFRAME_DEFAULT), f"{where}.airframe"),
+            **{
+                name: s.from_dict(t.get(name, {}), f"{where}.{name}")
+                for name, s in SECTIONS.items()
+            },
+            **run_from_dict(t, where),
+        )
+        return sc.validate(where)
+
+    @classmethod
+    def from_toml(cls, path: str | os.PathLike[str]) -> Scenario:
+        return cls.from_dict(read_toml(path), where=os.fspath(path))
+
+    def to_toml(self, path: str | os.PathLike[str]) -> None:
+        self.validate()
+        write_toml(path, self.to_dict())
+
+    def hash(self) -> str:
+        """A stable SHA-256 of the scenario's content (for checkpoints and result files)."""
+        blob = json.dumps(self.to_dict(), sort_keys=True, default=repr).encode()
+        return hashlib.sha256(blob).hexdigest()
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Scenario):
+            return NotImplemented
+        return self.to_dict() == other.to_dict()

@@ -1,0 +1,227 @@
+"""Fuzzing the scenario loader: mutated paper scenarios, wrong types, NaN and inf, empty and
+huge arrays, negative and huge sizes, deep nesting.
+
+Every case must end in a ConfigError whose message starts with its key path, in a
+TrimError naming the envelope limit, or in a valid (short) run; never another exception
+type, never a crash. The default run tries ``UAVFORM_FUZZ_EXAMPLES`` = 2000 cases per test
+with a fixed seed; a longer run (docs/scenarios.md):
+
+    UAVFORM_FUZZ_EXAMPLES=20000 .venv/bin/python -m pytest -q tests/python/test_fuzz_scenario.py
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import uavform
+from hypothesis import HealthCheck, event, given, settings
+from hypothesis import strategies as st
+from uavform._toml import read_toml
+
+REPO = Path(__file__).resolve().parents[2]
+PAPER = read_toml(REPO / "python/uavform/data/paper.toml")
+EXAMPLES = int(os.environ.get("UAVFORM_FUZZ_EXAMPLES", "2000"))
+RUN_STEPS = 20
+
+FUZZ = settings(
+    max_examples=EXAMPLES,
+    deadline=None,
+    derandomize=True,
+    database=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+)
+
+# ---------------------------------------------------------------------------- values
+_FLOATS = st.one_of(
+    st.sampled_from([math.nan, math.inf, -math.inf, 1e308, -1e308, 1e30, -1e30, 0.0, -0.0,
+                     5e-324, 1e-12, -1.0, 1.0, 0.5, 2.0, 38.0, 500.0, 11000.0, 12000.0]),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.floats(-1e3, 1e3),
+)  # fmt: skip
+_INTS = st.one_of(
+    st.sampled_from([0, -1, 1, 2, 5, 1000, 1001, 2**31 - 1, 2**31, -(2**31) - 1, 2**63, 10**400]),
+    st.integers(-10, 10),
+    st.integers(),
+)
+_SCALARS = st.one_of(
+    _FLOATS, _INTS, st.booleans(), st.none(), st.text(max_size=8),
+    st.sampled_from(["linear", "nonlinear", "point_mass", "off", "estimator", "acceleration",
+                     "ground", "velocity", "kinematic", "integrated", "place", "lqr", "paper_uav",
+                     "", "nope"]),
+)  # fmt: skip
+
+
+def _deep(depth: int) -> Any:
+    out: Any = {"x": 1.0}
+    for k in range(depth):
+        out = {"a": out} if k % 2 else [out]
+    return out
+
+
+_ODD = st.one_of(
+    st.just([]), st.just({}), st.just([[]]), st.just([{}]),
+    st.integers(1, 60).map(_deep),
+    st.sampled_from([1000, 100_000]).map(lambda n: [0.0] * n),
+    st.sampled_from([2, 4, 6, 300]).map(lambda n: [[0.0, 0.0, 0.0]] * n),
+    st.lists(_FLOATS, max_size=10),
+    st.lists(st.lists(_FLOATS, max_size=4), max_size=8),
+    st.dictionaries(st.text(max_size=4), _SCALARS, max_size=3),
+)  # fmt: skip
+VALUES = st.one_of(_SCALARS, _ODD)
+
+
+def _paths(node: Any, prefix: tuple[Any, ...] = ()) -> list[tuple[Any, ...]]:
+    out = [prefix] if prefix else []
+    if isinstance(node, dict):
+        for k, v in node.items():
+            out += _paths(v, (*prefix, k))
+    elif isinstance(node, list):
+        for k, v in enumerate(node):
+            out += _paths(v, (*prefix, k))
+    return out
+
+
+ALL_PATHS = _paths(PAPER)
+
+
+def _parent(d: Any, path: tuple[Any, ...]) -> Any:
+    for key in path[:-1]:
+        d = d[key]
+    return d
+
+
+@st.composite
+def mutated(draw: st.DrawFn) -> dict[str, Any]:
+    """The paper scenario with 1–3 edits: a value replaced, a key removed, a key added, a
+    number scaled, or a whole table replaced by something odd."""
+    d = copy.deepcopy(PAPER)
+    for _ in range(draw(st.integers(1, 3))):
+        path = draw(st.sampled_from(ALL_PATHS))
+        try:
+            parent = _parent(d, path)
+            key = path[-1]
+            current = parent[key]
+        except (KeyError, IndexError, TypeError):
+            continue  # an earlier edit removed or replaced this part
+        action = draw(st.sampled_from(["replace", "remove", "add", "scale", "replace"]))
+        if action == "replace":
+            parent[key] = draw(VALUES)
+        elif action == "remove":
+            if isinstance(parent, list):
+                parent.pop(key)
+            else:
+                parent.pop(key)
+        elif action == "add":
+            names = [
+                "bogus",
+                "K3",
+                "K4",
+                "leader",
+                "bias",
+                "weight",
+                "course",
+                "axes_heading",
+                "airframe",
+                "",
+                "n",
+            ]
+            name = draw(st.sampled_from(names))
+            target = current if isinstance(current, dict) else parent
+            if isinstance(target, dict):
+                target[name] = draw(VALUES)
+            elif isinstance(target, list):
+                target.append(draw(VALUES))
+        elif isinstance(current, (int, float)) and not isinstance(current, bool):
+            factor = draw(st.sampled_from([-1.0, 0.0, 0.5, 2.0, 10.0, 1e6, 1e-6, 1e300]))
+            parent[key] = current * factor
+    return d
+
+
+# ---------------------------------------------------------------------------- outcomes
+def _short_run(sc: uavform.Scenario) -> None:
+    simulation = getattr(uavform, "Simulation", None)
+    if simulation is not None:
+        sim = simulation(sc, 0)
+        sim.step(RUN_STEPS)
+        return
+    # Without the step API: validate the whole scenario, then run its first steps.
+    sc.validate()
+    steps = round(sc.duration / sc.dt)
+    short = sc.copy()
+    short.duration = sc.dt * min(steps, RUN_STEPS)
+    r = uavform.simulate(short, 0)
+    assert r.status in ("ok", "diverged")
+    assert np.all(np.isfinite(r.position))
+
+
+def _check_outcome(call: Any) -> str:
+    try:
+        call()
+    except uavform.ConfigError as exc:
+        assert exc.path, f"ConfigError without a key path: {exc}"
+        assert str(exc).startswith(exc.path), (exc.path, str(exc))
+        return "config"
+    except uavform.TrimError as exc:
+        assert "trim" in str(exc) and "limit" in str(exc), str(exc)
+        return "trim"
+    return "ok"
+
+
+def _load_and_run(d: dict[str, Any]) -> None:
+    sc = uavform.Scenario.from_dict(d)
+    _short_run(sc)
+
+
+@FUZZ
+@given(mutated())
+def test_mutated_paper_scenarios_fail_cleanly_or_run(d: dict[str, Any]) -> None:
+    event(_check_outcome(lambda: _load_and_run(d)))
+
+
+# Python-side edits of a loaded scenario reach the same checks through simulate.
+_FIELDS = [
+    ("duration",), ("dt",), ("record_every",), ("substeps",), ("trim_airspeed",),
+    ("trim_altitude",), ("settle_threshold",), ("max_slot_error",), ("plant",),
+    ("guidance", "gamma"), ("guidance", "speed_min"), ("guidance", "speed_max"),
+    ("guidance", "conversion"), ("noise", "position_std"), ("noise", "velocity_std"),
+    ("noise", "bias"), ("sync", "mode"), ("sync", "c"), ("sync", "d"), ("sync", "K3"),
+    ("formation", "offsets"), ("formation", "frame"), ("servo", "poles_lon"),
+    ("servo", "K_lon"), ("servo", "saturation"), ("uavs", 0, "airspeed"),
+    ("uavs", 1, "position"), ("uavs", 2, "flight_path_angle"),
+]  # fmt: skip
+BASE = uavform.Scenario.paper()
+
+
+@FUZZ
+@given(st.sampled_from(_FIELDS), VALUES)
+def test_edited_scenarios_fail_cleanly_or_run(path: tuple[Any, ...], value: Any) -> None:
+    sc = BASE.copy()
+    obj: Any = sc
+    for key in path[:-1]:
+        obj = obj[key] if isinstance(key, int) else getattr(obj, key)
+    setattr(obj, path[-1], value)
+    event(_check_outcome(lambda: _short_run(sc)))
+
+
+def test_known_leaks_are_closed() -> None:
+    d = copy.deepcopy(PAPER)
+    d["trim_altitude"] = 1e30
+    try:
+        _load_and_run(d)
+    except uavform.TrimError as exc:
+        assert "altitude" in str(exc) and "limit" in str(exc)
+    else:
+        raise AssertionError("trim_altitude = 1e30 must be a TrimError")
+    d = copy.deepcopy(PAPER)
+    d["duration"] = 1e308
+    try:
+        _load_and_run(d)
+    except uavform.ConfigError as exc:
+        assert exc.path == "scenario.duration" and "steps" in str(exc)
+    else:
+        raise AssertionError("duration = 1e308 must be a ConfigError")
