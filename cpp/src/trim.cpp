@@ -197,6 +197,19 @@ TrimPoint trim(const AirframeParams& p, double airspeed, double altitude, double
                       " below the stall angle alpha0 = " + num(p.alpha0 * kRadToDeg) +
                       " deg (airspeed too low)");
     }
+    // Can the elevator hold the pitching moment C_m0 + C_m_alpha alpha + C_m_delta_e de = 0
+    // (no pitch rate in trim) anywhere between the stall angles? C_m is linear in alpha, so
+    // the smallest elevator needed is at one end of the band, or zero inside it.
+    if (p.C_m_delta_e != 0.0) {
+      auto de_needed = [&](double a) { return -(p.C_m0 + p.C_m_alpha * a) / p.C_m_delta_e; };
+      const double lo = de_needed(-p.alpha0), hi = de_needed(p.alpha0);
+      const double least = (lo > 0.0) == (hi > 0.0) ? std::min(std::abs(lo), std::abs(hi)) : 0.0;
+      if (least > p.elevator_max) {
+        throw TrimError(where + "elevator limit: the pitching moment needs |elevator| >= " +
+                        num(least * kRadToDeg) + " deg at every alpha below stall, beyond +/-" +
+                        num(p.elevator_max * kRadToDeg) + " deg");
+      }
+    }
     throw TrimError(where + "no force/moment balance found (scaled residual " +
                     num(r.lpNorm<Eigen::Infinity>()) + " after " + std::to_string(it) +
                     " Newton iterations)");

@@ -49,7 +49,9 @@ class Airframe:
         check_keys(table, {"name", *_GROUPS}, set(_GROUPS), where)
         name = table.get("name", "custom")
         if not isinstance(name, str):
-            raise ConfigError(f"{where}.name: expected a string, got {type(name).__name__}")
+            raise ConfigError(
+                f"{where}.name: expected a string, got {type(name).__name__}", path=f"{where}.name"
+            )
         params = _core.AirframeParams()
         for group, names in _GROUPS.items():
             sub = as_table(table[group], f"{where}.{group}")
@@ -59,7 +61,12 @@ class Airframe:
         try:
             return cls(params, name=name)
         except ValueError as exc:
-            raise ConfigError(f"{where}: {exc}") from None
+            # "airframe: mass = -1 must be > 0": the key path is the parameter's.
+            msg = str(exc).removeprefix("airframe: ")
+            key = msg.split(" ", 1)[0]
+            group = next((g for g, names in _GROUPS.items() if key in names), None)
+            path = f"{where}.{group}.{key}" if group else where
+            raise ConfigError(f"{path}: {msg}", path=path) from None
 
     @classmethod
     def from_toml(cls, path: str | os.PathLike[str]) -> Airframe:

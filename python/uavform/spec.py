@@ -79,11 +79,19 @@ def _inner_loop_cached(key: tuple[Any, ...]) -> InnerLoop:
 def inner_loop(scenario: Scenario) -> InnerLoop:
     """The trim, linear model and gains of ``scenario`` (cached per design). A trim outside
     the envelope is TrimError naming the limit; other bad inputs of the design are
-    ConfigError naming the key (``trim_airspeed``, ``servo.poles_lon``, ...)."""
+    ConfigError naming the key (``trim_airspeed``, ``servo.poles_lon``, ...); an airframe
+    whose inner loop cannot be designed (ControllabilityError) is a ConfigError of
+    ``servo``, the ControllabilityError as its cause."""
     try:
         return _inner_loop_cached(_servo_key(scenario))
-    except (TrimError, ConfigError, ControllabilityError):
+    except (TrimError, ConfigError):
         raise
+    except ControllabilityError as exc:
+        raise ConfigError(
+            f"servo: the inner loop cannot be designed for airframe {scenario.airframe.name!r}: "
+            f"{exc}",
+            path="servo",
+        ) from exc
     except ValueError as exc:
         raise _design_error(str(exc)) from None
 

@@ -2,7 +2,8 @@
 huge arrays, negative and huge sizes, deep nesting.
 
 Every case must end in a ConfigError whose message starts with its key path, in a
-TrimError naming the envelope limit, or in a valid (short) run; never another exception
+TrimError naming the envelope limit (or, for an airframe no Newton iteration balances,
+saying so), or in a valid (short) run; never another exception
 type, never a crash. The default run tries ``UAVFORM_FUZZ_EXAMPLES`` = 2000 cases per test
 with a fixed seed; a longer run (docs/scenarios.md):
 
@@ -14,6 +15,7 @@ from __future__ import annotations
 import copy
 import math
 import os
+import re
 from pathlib import Path
 from typing import Any
 
@@ -27,6 +29,8 @@ REPO = Path(__file__).resolve().parents[2]
 PAPER = read_toml(REPO / "python/uavform/data/paper.toml")
 EXAMPLES = int(os.environ.get("UAVFORM_FUZZ_EXAMPLES", "2000"))
 RUN_STEPS = 20
+#: A key path: dotted names with optional [index] parts, below "scenario" or a file name.
+_KEY_PATH = re.compile(r"[\w\-/.]*?(\.?[A-Za-z_]\w*(\[-?\d+\])*)+")
 
 FUZZ = settings(
     max_examples=EXAMPLES,
@@ -86,7 +90,9 @@ def _paths(node: Any, prefix: tuple[Any, ...] = ()) -> list[tuple[Any, ...]]:
     return out
 
 
-ALL_PATHS = _paths(PAPER)
+#: The paper scenario, and the same with its airframe written out as a table.
+BASES = [PAPER, {**PAPER, "airframe": uavform.Airframe.paper_uav().to_dict()}]
+BASE_PATHS = [_paths(b) for b in BASES]
 
 
 def _parent(d: Any, path: tuple[Any, ...]) -> Any:
@@ -99,9 +105,10 @@ def _parent(d: Any, path: tuple[Any, ...]) -> Any:
 def mutated(draw: st.DrawFn) -> dict[str, Any]:
     """The paper scenario with 1–3 edits: a value replaced, a key removed, a key added, a
     number scaled, or a whole table replaced by something odd."""
-    d = copy.deepcopy(PAPER)
+    base = draw(st.sampled_from([0, 1]))
+    d = copy.deepcopy(BASES[base])
     for _ in range(draw(st.integers(1, 3))):
-        path = draw(st.sampled_from(ALL_PATHS))
+        path = draw(st.sampled_from(BASE_PATHS[base]))
         try:
             parent = _parent(d, path)
             key = path[-1]
@@ -163,11 +170,18 @@ def _check_outcome(call: Any) -> str:
     try:
         call()
     except uavform.ConfigError as exc:
-        assert exc.path, f"ConfigError without a key path: {exc}"
-        assert str(exc).startswith(exc.path), (exc.path, str(exc))
+        # A ConfigError raised with a message only ("record_every: ...") names its key first.
+        path = exc.path
+        if path is None:
+            path = str(exc).split(": ", 1)[0]
+            assert _KEY_PATH.fullmatch(path), f"ConfigError without a key path: {exc}"
+        assert path and str(exc).startswith(path), (path, str(exc))
         return "config"
     except uavform.TrimError as exc:
-        assert "trim" in str(exc) and "limit" in str(exc), str(exc)
+        # The limit that was hit, or (an airframe the Newton iteration cannot balance, e.g.
+        # an inertia of 1e154 kg m^2) that no balance exists near the envelope.
+        msg = str(exc)
+        assert msg.startswith("trim") and ("limit" in msg or "no force/moment balance" in msg), msg
         return "trim"
     return "ok"
 

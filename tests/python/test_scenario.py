@@ -256,3 +256,16 @@ def test_trim_outside_the_atmosphere_is_a_trim_error() -> None:
     with pytest.raises(uavform.ConfigError, match=r"^trim_airspeed: trim: airspeed") as exc:
         uavform.simulate(sc)
     assert exc.value.path == "trim_airspeed"
+
+
+def test_airframes_the_fuzzer_found_fail_cleanly() -> None:
+    # A pitching moment no elevator deflection can hold: the elevator limit is named.
+    sc = uavform.Scenario.paper()
+    sc.airframe = uavform.Airframe.paper_uav().replace(C_m0=22.0)
+    with pytest.raises(uavform.TrimError, match=r"elevator limit: the pitching moment needs"):
+        uavform.simulate(sc)
+    # A roll inertia so large that the lateral servo has a transmission zero at the origin.
+    sc = uavform.Scenario.paper()
+    sc.airframe = uavform.Airframe.paper_uav().replace(Jx=613583387863072.0)
+    with pytest.raises(uavform.ConfigError, match=r"^servo: the inner loop cannot be designed"):
+        uavform.simulate(sc)

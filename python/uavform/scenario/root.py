@@ -52,7 +52,7 @@ def _airframe_from(value: Any, where: str) -> Airframe:
         except ConfigError:
             raise
         except ValueError as exc:
-            fail(where, str(exc))
+            fail(where, str(exc).removeprefix("airframe: "))
     if isinstance(value, Mapping):
         return Airframe.from_dict(value, where=where)
     fail(where, f"expected a built-in name or a table, got {type(value).__name__}")
