@@ -64,8 +64,8 @@ class Airframe:
             # "airframe: mass = -1 must be > 0": the key path is the parameter's.
             msg = str(exc).removeprefix("airframe: ")
             key = msg.split(" ", 1)[0]
-            group = next((g for g, names in _GROUPS.items() if key in names), None)
-            path = f"{where}.{group}.{key}" if group else where
+            owner = next((g for g, names in _GROUPS.items() if key in names), None)
+            path = f"{where}.{owner}.{key}" if owner else where
             raise ConfigError(f"{path}: {msg}", path=path) from None
 
     @classmethod
