@@ -119,10 +119,7 @@ def mutated(draw: st.DrawFn) -> dict[str, Any]:
         if action == "replace":
             parent[key] = draw(VALUES)
         elif action == "remove":
-            if isinstance(parent, list):
-                parent.pop(key)
-            else:
-                parent.pop(key)
+            parent.pop(key)
         elif action == "add":
             names = [
                 "bogus",
@@ -145,7 +142,10 @@ def mutated(draw: st.DrawFn) -> dict[str, Any]:
                 target.append(draw(VALUES))
         elif isinstance(current, (int, float)) and not isinstance(current, bool):
             factor = draw(st.sampled_from([-1.0, 0.0, 0.5, 2.0, 10.0, 1e6, 1e-6, 1e300]))
-            parent[key] = current * factor
+            try:
+                parent[key] = current * factor
+            except OverflowError:  # an earlier edit put a huge integer here
+                parent[key] = math.inf
     return d
 
 
