@@ -1,5 +1,5 @@
 // Trim (Newton on the scaled force/moment balance) and numerical linearization into the
-// paper's orderings, Eqs. (7)–(13), in deviation variables (SPEC §2.4).
+// paper's orderings, Eqs. (7)–(13), in deviation variables (docs/airframe.md).
 #include "uavform/trim.hpp"
 
 #include <Eigen/Dense>
@@ -127,6 +127,21 @@ TrimPoint trim(const AirframeParams& p, double airspeed, double altitude, double
     throw std::invalid_argument("trim: flight_path_angle = " + num(flight_path_angle) +
                                 " rad must be within (-pi/2, pi/2)");
   }
+  // The atmosphere model covers the ISA troposphere only: an altitude outside it is outside
+  // the envelope this trim can be computed in (docs/airframe.md).
+  if (altitude < kIsaFloor || altitude > kIsaTropopause) {
+    throw TrimError("trim: altitude = " + num(altitude, 10) + " m is outside the envelope limit [" +
+                    num(kIsaFloor, 10) + ", " + num(kIsaTropopause, 10) +
+                    "] m (the ISA troposphere of the atmosphere model)");
+  }
+  // The aerodynamic model is incompressible: at Mach 1 it has long stopped describing any
+  // aircraft (and far beyond, the forces overflow).
+  const double speed_of_sound = std::sqrt(kIsaGamma * kIsaR * (kIsaT0 - kIsaLapse * altitude));
+  if (airspeed >= speed_of_sound) {
+    throw TrimError("trim: airspeed = " + num(airspeed, 10) +
+                    " m/s is beyond the envelope limit Mach 1 (" + num(speed_of_sound, 10) +
+                    " m/s at this altitude; the aerodynamic model is incompressible)");
+  }
   const TrimRequest req{airspeed, altitude, flight_path_angle, isa_density(altitude)};
 
   Unknowns y;
@@ -181,6 +196,19 @@ TrimPoint trim(const AirframeParams& p, double airspeed, double altitude, double
                       " but the wing gives at most " + num(cl_max) +
                       " below the stall angle alpha0 = " + num(p.alpha0 * kRadToDeg) +
                       " deg (airspeed too low)");
+    }
+    // Can the elevator hold the pitching moment C_m0 + C_m_alpha alpha + C_m_delta_e de = 0
+    // (no pitch rate in trim) anywhere between the stall angles? C_m is linear in alpha, so
+    // the smallest elevator needed is at one end of the band, or zero inside it.
+    if (p.C_m_delta_e != 0.0) {
+      auto de_needed = [&](double a) { return -(p.C_m0 + p.C_m_alpha * a) / p.C_m_delta_e; };
+      const double lo = de_needed(-p.alpha0), hi = de_needed(p.alpha0);
+      const double least = (lo > 0.0) == (hi > 0.0) ? std::min(std::abs(lo), std::abs(hi)) : 0.0;
+      if (least > p.elevator_max) {
+        throw TrimError(where + "elevator limit: the pitching moment needs |elevator| >= " +
+                        num(least * kRadToDeg) + " deg at every alpha below stall, beyond +/-" +
+                        num(p.elevator_max * kRadToDeg) + " deg");
+      }
     }
     throw TrimError(where + "no force/moment balance found (scaled residual " +
                     num(r.lpNorm<Eigen::Infinity>()) + " after " + std::to_string(it) +
