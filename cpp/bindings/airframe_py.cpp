@@ -37,7 +37,7 @@ void bind_airframe(py::module_& m) {
         return out;
       },
       "(name, group, description) of every airframe parameter, in declaration order.");
-  m.def("paper_uav", &paper_uav, "The built-in paper UAV parameter set (SPEC 2.1).");
+  m.def("paper_uav", &paper_uav, "The built-in paper UAV parameter set (docs/airframe.md).");
   m.def("isa_density", &isa_density, py::arg("altitude"), "ISA air density [kg/m^3].");
 
   py::class_<ModelOptions>(m, "ModelOptions")

@@ -1,4 +1,4 @@
-// Airframe parameter table, the paper UAV (SPEC §2.1) and validation.
+// Airframe parameter table, the paper UAV (docs/airframe.md) and validation.
 #include "uavform/airframe.hpp"
 
 #include <cmath>

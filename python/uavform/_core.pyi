@@ -1409,7 +1409,7 @@ def noise_covariance(spec: ScenarioSpec, course: typing.SupportsFloat | typing.S
     ...
 def paper_uav() -> AirframeParams:
     """
-    The built-in paper UAV parameter set (SPEC 2.1).
+    The built-in paper UAV parameter set (docs/airframe.md).
     """
 def place(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], poles: typing.Annotated[numpy.typing.ArrayLike, numpy.complex128, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     """

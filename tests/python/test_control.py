@@ -1,4 +1,4 @@
-"""uavform.control against independent references (SPEC §3, Eqs. (18)-(19)).
+"""uavform.control against independent references (docs/inner_loop.md, Eqs. (18)-(19)).
 
 References: scipy.signal.place_poles (Tits-Yang), scipy.linalg.solve_continuous_are,
 python-control's lqr, and plain numpy rank computations for the PBH test and the

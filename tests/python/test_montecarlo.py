@@ -1,6 +1,6 @@
 """Monte Carlo studies: determinism across workers and executors (threads, a process pool,
 a dask LocalCluster), resume after SIGKILL, Ctrl-C, retries of dead workers, statistics
-against scipy, netCDF round trip and bad input (SPEC §10, §11)."""
+against scipy, netCDF round trip and bad input (docs/metrics.md, docs/montecarlo.md)."""
 
 from __future__ import annotations
 

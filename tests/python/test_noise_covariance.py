@@ -1,4 +1,4 @@
-"""uavform.noise_covariance (SPEC §11): the steady-state slot-error covariance from the
+"""uavform.noise_covariance (docs/synchronization.md): the steady-state slot-error covariance from the
 discrete Lyapunov equation, checked against an independent covariance recursion, against
 Monte Carlo studies of the simulator, and for its invariances and bad input."""
 

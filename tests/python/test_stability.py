@@ -1,4 +1,4 @@
-"""Stability analysis of the whole formation (SPEC §8, issue 5): direct versus decomposed
+"""Stability analysis of the whole formation (docs/stability.md): direct versus decomposed
 spectra, the verdict against the simulator, the point-mass limit against Yu, Chen & Cao
 (2010), the paper scenario and E1, critical γ, the CLI, the figure and bad inputs."""
 
@@ -131,7 +131,7 @@ def test_no_spanning_tree_is_not_stable_and_says_so(paper: Scenario) -> None:
 
 def test_paper_critical_gamma(paper: Scenario) -> None:
     g = critical_gamma(paper, 0.0, 100.0)
-    assert g is not None and 1.5 < g < 6.0  # SPEC §9: γ = 1.5 is unstable
+    assert g is not None and 1.5 < g < 6.0  # docs/scenarios.md: γ = 1.5 is unstable
     assert analyze_stability(paper, gamma=g).stable
     assert not analyze_stability(paper, gamma=g - 1e-3).stable
     assert not analyze_stability(paper, gamma=1.5).stable
