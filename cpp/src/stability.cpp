@@ -2,6 +2,9 @@
 // per-UAV linearization, the formation matrix, its direct eigen-analysis and the
 // decomposition over the Laplacian eigenvalues (Fax & Murray 2004), the double-integrator
 // condition of Yu, Chen & Cao (2010). Derivation: docs/stability.md.
+// This file holds the eigen-analyses, the margins and the verdict; the per-UAV
+// linearization and the formation matrix are in stability_linearization.cpp, the Laplacian
+// spectrum and the Yu–Chen–Cao condition in laplacian_spectrum.cpp.
 #include "uavform/stability.hpp"
 
 #include <Eigen/Dense>
@@ -13,21 +16,14 @@
 #include <sstream>
 #include <stdexcept>
 #include <unsupported/Eigen/KroneckerProduct>
-#include <unsupported/Eigen/MatrixFunctions>
+
+#include "stability_internal.hpp"
 
 namespace uavform {
+
+using namespace stability_internal;
+
 namespace {
-
-using Complex = std::complex<double>;
-
-[[noreturn]] void bad(const std::string& msg) { throw std::invalid_argument("stability: " + msg); }
-
-std::string num(double v, int precision = 6) {
-  std::ostringstream os;
-  os.precision(precision);
-  os << v;
-  return os.str();
-}
 
 std::string cnum(Complex z, int precision = 4) {
   std::ostringstream os;
@@ -41,49 +37,6 @@ std::string uav_list(const std::vector<int>& v) {
   std::string out;
   for (std::size_t k = 0; k < v.size(); ++k) out += (k ? ", " : "") + std::to_string(v[k]);
   return out;
-}
-
-void check_supported(const ScenarioSpec& s) {
-  validate(s);  // the simulator's own checks (names the field)
-  if (s.plant == SimPlant::kNonlinear) {
-    bad("plant = 'nonlinear' is not supported: the analysis linearizes the closed loop; use "
-        "plant = 'linear' (the linearization the inner loop was designed on) or 'point_mass'");
-  }
-  if (s.sync.mode == SyncMode::kAcceleration) {
-    bad("sync.mode = 'acceleration' is not supported: its tracking error uses the "
-        "degree-normalized D^-1 L, which does not share the Laplacian's eigenvectors; use "
-        "sync.mode = 'off' or 'estimator'");
-  }
-  if (s.frame == FormationFrame::kVelocity) {
-    bad("formation.frame = 'velocity' is not supported: offsets that turn with each UAV's "
-        "course add coupling that depends on the offsets, not of Laplacian form; use "
-        "formation.frame = 'ground'");
-  }
-  if (s.leader.enabled) {
-    bad("guidance.leader is not supported: the analysis covers leaderless consensus");
-  }
-  if (s.plant == SimPlant::kLinear) {
-    const double V = s.servo.trim.airspeed;
-    if (!(V > s.speed_min && V < s.speed_max)) {
-      bad("trim airspeed " + num(V) + " m/s must lie strictly inside guidance.speed_min/max [" +
-          num(s.speed_min) + ", " + num(s.speed_max) +
-          "] m/s: at the band's edge the speed command is clipped and the loop is not linear");
-    }
-    if (!s.servo.gains.K_lon.allFinite() || !s.servo.gains.K_lat.allFinite()) {
-      bad("servo.gains must be finite");
-    }
-    if (!s.linear.A_lon.allFinite() || !s.linear.A_lat.allFinite()) {
-      bad("linear model must be finite");
-    }
-  }
-}
-
-// Real or complex eigenvalues of a real matrix.
-Eigen::VectorXcd eig_real(const Eigen::Ref<const Eigen::MatrixXd>& a) {
-  if (a.rows() == 0) return {};
-  Eigen::EigenSolver<Eigen::MatrixXd> es(a, false);
-  if (es.info() != Eigen::Success) throw std::runtime_error("stability: eigensolver failed");
-  return es.eigenvalues();
 }
 
 Eigen::VectorXcd eig_complex(const Eigen::Ref<const Eigen::MatrixXcd>& a) {
@@ -258,266 +211,6 @@ void finish(StabilityResult& r, const Prepared& p, const StabilityOptions& opt) 
 
 }  // namespace
 
-// -------------------------------------------------------------------------- linearization
-UavLinearization linearize_uav(const ScenarioSpec& s, double course) {
-  check_supported(s);
-  if (!std::isfinite(course)) bad("course must be finite");
-  UavLinearization m;
-  m.plant = s.plant;
-  m.conversion = s.conversion;
-  m.sync = s.sync.mode;
-  m.course = course;
-  m.gamma = s.gamma;
-  m.c = s.sync.mode == SyncMode::kEstimator ? s.sync.c : 0.0;
-  const bool est = s.sync.mode == SyncMode::kEstimator;
-  const bool linear = s.plant == SimPlant::kLinear;
-
-  // Layout.
-  const int n_core = linear ? 22 : 6;
-  const int nx = n_core + (est ? 6 : 0);
-  const int pos = linear ? 19 : 0;
-  const int ref = linear ? 16 : 3;  // reference states; the velocity for the point mass
-  const int xi = n_core, wi = n_core + 3;
-  m.position_offset = pos;
-  m.reference_offset = ref;
-  m.A = Eigen::MatrixXd::Zero(nx, nx);
-  m.B_a = Eigen::MatrixXd::Zero(nx, 3);
-  m.B_e = Eigen::MatrixXd::Zero(nx, 3);
-  m.C_p = Eigen::MatrixXd::Zero(3, nx);
-  m.C_v = Eigen::MatrixXd::Zero(3, nx);
-  m.C_p.middleCols(pos, 3).setIdentity();
-  const char* axes[3] = {"x", "y", "z"};
-
-  if (linear) {
-    const TrimPoint& t = s.servo.trim;
-    const LinearModel& lin = s.linear;
-    const ServoGain& Kl = s.servo.gains.K_lon;
-    const ServoGain& Kt = s.servo.gains.K_lat;
-    const double V = t.airspeed, g0 = t.flight_path_angle;
-    const double cg = std::cos(g0), sg = std::sin(g0), cc = std::cos(course), sc = std::sin(course);
-    // G = ∂v/∂(V, γ, χ) of v = V (cos γ cos χ, cos γ sin χ, sin γ).
-    m.G << cg * cc, -V * sg * cc, -V * cg * sc,  //
-        cg * sc, -V * sg * sc, V * cg * cc,      //
-        sg, V * cg, 0.0;
-    // H^a (Eq. 24): Jacobian of acceleration_to_rates(a, v*) in a; the rates are linear in
-    // a and vanish at a = 0, so the dependence on v drops out of the linearization.
-    m.H << cg * cc, cg * sc, sg,             //
-        -sg * cc / V, -sg * sc / V, cg / V,  //
-        -sc / (V * cg), cc / (V * cg), 0.0;
-    // R: deviations of the references (V_ref, γ_ref, χ_ref) in terms of the state.
-    Eigen::MatrixXd R = Eigen::MatrixXd::Zero(3, nx);
-    if (s.conversion == Conversion::kKinematic) {
-      R.middleCols(ref, 3).setIdentity();
-      m.B_a.middleRows(ref, 3) = m.H;  // r' = H^a a
-    } else {
-      R.middleCols(ref, 3) = m.H;  // (V, γ, χ)(v_d) linearized: its Jacobian is H^a too
-      m.B_a.middleRows(ref, 3).setIdentity();  // v_d' = a
-    }
-    // Servo error coordinates (servo.hpp): e_lon = x_lon with e[0] = ΔV − ΔV_ref,
-    // e[2] = Δθ − Δγ_ref (θ_ref = γ_ref + α*, θ* = γ* + α*); e_lat = x_lat with
-    // e[2] = Δψ − Δχ_ref.
-    Eigen::MatrixXd e_lon = Eigen::MatrixXd::Zero(6, nx), e_lat = Eigen::MatrixXd::Zero(7, nx);
-    e_lon.leftCols(6).setIdentity();
-    e_lat.middleCols(6, 7).setIdentity();
-    e_lon.row(0) -= R.row(0);
-    e_lon.row(2) -= R.row(1);
-    e_lat.row(2) -= R.row(2);
-    Eigen::MatrixXd z_lon = Eigen::MatrixXd::Zero(2, nx), z_lat = Eigen::MatrixXd::Zero(1, nx);
-    z_lon(0, 13) = z_lon(1, 14) = z_lat(0, 15) = 1.0;
-    const Eigen::MatrixXd u_lon = -Kl.leftCols<6>() * e_lon - Kl.rightCols<2>() * z_lon;
-    const Eigen::MatrixXd u_lat = -Kt.leftCols<7>() * e_lat - Kt.col(7) * z_lat;
-    m.A.block(0, 0, 6, 6) = lin.A_lon;
-    m.A.block(6, 6, 7, 7) = lin.A_lat;
-    m.A.middleRows(0, 6) += lin.B_lon * u_lon;
-    m.A.middleRows(6, 7) += lin.B_lat * u_lat;
-    m.K_u.resize(4, nx);
-    m.K_u << u_lon, u_lat;
-    m.A.row(13) = e_lon.row(0);  // z' = y − r
-    m.A.row(14) = e_lon.row(2);
-    m.A.row(15) = e_lat.row(2);
-    // Ground velocity v = V (cos γ cos χ, …) with γ = θ − α, χ = ψ + β (docs/guidance.md).
-    Eigen::MatrixXd vgc = Eigen::MatrixXd::Zero(3, nx);
-    vgc(0, 0) = 1.0;
-    vgc(1, 2) = 1.0;
-    vgc(1, 1) = -1.0;
-    vgc(2, 8) = 1.0;
-    vgc(2, 6) = 1.0;
-    m.C_v = m.G * vgc;
-    m.A.middleRows(pos, 3) = m.C_v;  // ρ' = v
-    m.state_names = {"dV",      "dalpha", "dtheta",  "q",    "dthrottle", "delevator",
-                     "beta",    "phi",    "dpsi",    "p",    "r",         "daileron",
-                     "drudder", "z_V",    "z_theta", "z_psi"};
-    if (s.conversion == Conversion::kKinematic) {
-      for (const char* n : {"dV_ref", "dgamma_ref", "dchi_ref"}) m.state_names.emplace_back(n);
-    } else {
-      for (const char* a : axes) m.state_names.push_back(std::string("dv_d") + a);
-    }
-    for (const char* a : axes) m.state_names.push_back(std::string("drho_") + a);
-  } else {
-    m.A.block(pos, ref, 3, 3).setIdentity();  // ρ' = v
-    m.B_a.middleRows(ref, 3).setIdentity();   // v' = a
-    m.C_v.middleCols(ref, 3).setIdentity();
-    for (const char* a : axes) m.state_names.push_back(std::string("drho_") + a);
-    for (const char* a : axes) m.state_names.push_back(std::string("dv_") + a);
-  }
-
-  if (est) {
-    // ξ' = v + K3 e* + K4 ∫e*, e* = (ρ − ξ) + d e (Eqs. 30–31; `estimator`,
-    // docs/synchronization.md).
-    const double K3 = s.sync.K3, K4 = s.sync.K4, d = s.sync.d;
-    Eigen::MatrixXd S_xi = Eigen::MatrixXd::Zero(3, nx), S_w = Eigen::MatrixXd::Zero(3, nx);
-    S_xi.middleCols(xi, 3).setIdentity();
-    S_w.middleCols(wi, 3).setIdentity();
-    m.A.middleRows(xi, 3) = m.C_v + K3 * (m.C_p - S_xi) + K4 * S_w;
-    m.A.middleRows(wi, 3) = m.C_p - S_xi;
-    m.B_e.middleRows(xi, 3) = K3 * d * Eigen::Matrix3d::Identity();
-    m.B_e.middleRows(wi, 3) = d * Eigen::Matrix3d::Identity();
-    m.C_g = S_xi;
-    for (const char* a : axes) m.state_names.push_back(std::string("dxi_") + a);
-    for (const char* a : axes) m.state_names.push_back(std::string("int_estar_") + a);
-  } else {
-    m.C_g = m.C_p;
-  }
-  m.M0 = m.B_a * m.C_g + m.B_e * (m.C_g + m.c * m.C_v);
-  m.M1 = m.B_a * m.C_v;
-
-  // Rigid-motion basis.
-  m.rigid_basis = Eigen::MatrixXd::Zero(nx, kRigidMotionCount);
-  for (int a = 0; a < 3; ++a) {
-    m.rigid_basis(pos + a, a) = 1.0;
-    if (est) m.rigid_basis(xi + a, a) = 1.0;
-    m.rigid_basis(ref + a, 3 + a) = 1.0;
-  }
-  if (linear) {
-    // Servo states (plant + integrators, 16) at their steady state for a constant
-    // reference change: A_ss s = −A_sr e_a. A_ss is the servo closed loop (Hurwitz by design).
-    const Eigen::MatrixXd A_ss = m.A.topLeftCorner(16, 16);
-    Eigen::FullPivLU<Eigen::MatrixXd> lu(A_ss);
-    if (!lu.isInvertible()) {
-      bad("servo.gains: the inner loop has a pole at 0, the servo steady state is undefined");
-    }
-    m.rigid_basis.block(0, 3, 16, 3) = lu.solve(-m.A.block(0, ref, 16, 3));
-  }
-  return m;
-}
-
-Eigen::MatrixXd formation_matrix(const UavLinearization& m, const Topology& g, double gamma) {
-  if (!std::isfinite(gamma)) bad("gamma must be finite");
-  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(g.n(), g.n());
-  return Eigen::kroneckerProduct(I, m.A).eval() -
-         Eigen::kroneckerProduct(g.laplacian(), m.M(gamma)).eval();
-}
-
-SampledLinearization sample_uav(const UavLinearization& m, const ScenarioSpec& s) {
-  if (!(s.dt > 0.0) || !std::isfinite(s.dt)) bad("dt must be > 0 for the sampled analysis");
-  if (s.substeps < 1) bad("substeps must be >= 1");
-  const Eigen::Index nx = m.states();
-  const double dt = s.dt;
-  SampledLinearization d;
-  d.dt = dt;
-  // Integrators (servo z, references, estimator) are forward Euler: I + dt A on their rows;
-  // the reference rows of A are zero (they move only through the coupling).
-  d.F = Eigen::MatrixXd::Identity(nx, nx) + dt * m.A;
-  d.B_a = dt * m.B_a;
-  d.B_e = dt * m.B_e;
-  const int pos = m.position_offset;
-  if (m.plant == SimPlant::kLinear) {
-    // Plant (13 states) under the held command u = K_u x: x(t) = Φ(t) x + Γ(t) u.
-    const LinearModel& lin = s.linear;
-    Eigen::Matrix<double, 17, 17> Z = Eigen::Matrix<double, 17, 17>::Zero();
-    Z.block<6, 6>(0, 0) = lin.A_lon;
-    Z.block<7, 7>(6, 6) = lin.A_lat;
-    Z.block<6, 2>(0, 13) = lin.B_lon;
-    Z.block<7, 2>(6, 15) = lin.B_lat;
-    Eigen::MatrixXd S = Eigen::MatrixXd::Zero(13, nx);
-    S.leftCols(13).setIdentity();
-    auto plant_at = [&](double t) -> Eigen::MatrixXd {  // 13 × nx
-      const Eigen::Matrix<double, 17, 17> E = (Z * t).exp();
-      return E.topLeftCorner<13, 13>() * S + E.topRightCorner<13, 4>() * m.K_u;
-    };
-    d.F.topRows(13) = plant_at(dt);
-    // Position: Simpson's rule on ρ' = v(x(t)) per substep, v linearized (C_v).
-    const int sub = s.substeps;
-    const double h = dt / sub;
-    const Eigen::MatrixXd Cv = m.C_v.leftCols(13);
-    Eigen::MatrixXd rows = m.C_p;
-    for (int q = 0; q < sub; ++q) {
-      rows += (h / 6.0) * Cv *
-              (plant_at(q * h) + 4.0 * plant_at((q + 0.5) * h) + plant_at((q + 1) * h));
-    }
-    d.F.middleRows(pos, 3) = rows;
-  } else {
-    // ρ'' = a is exact under the hold: ρ+ = ρ + dt v + dt²/2 a, v+ = v + dt a.
-    d.B_a.middleRows(pos, 3) = 0.5 * dt * dt * Eigen::Matrix3d::Identity();
-  }
-  d.M0 = d.B_a * m.C_g + d.B_e * (m.C_g + m.c * m.C_v);
-  d.M1 = d.B_a * m.C_v;
-  return d;
-}
-
-// ---------------------------------------------------------------------------- Laplacian
-Eigen::VectorXcd dense_eigenvalues(const Eigen::MatrixXd& a, bool symmetric) {
-  if (!symmetric) return eig_real(a);
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(a, Eigen::EigenvaluesOnly);
-  if (es.info() != Eigen::Success) throw std::runtime_error("stability: eigensolver failed");
-  return es.eigenvalues().cast<Complex>();
-}
-
-LaplacianSpectrum laplacian_spectrum(const Topology& g, const DenseEigenvalues& solver) {
-  const int n = g.n();
-  const Topology::Components cc = g.strong_components();
-  const int ncomp = cc.count;
-  const std::vector<char>& source = cc.source;
-  std::vector<std::vector<int>> members(ncomp);
-  for (int i = 0; i < n; ++i) members[cc.of[i]].push_back(i);
-  LaplacianSpectrum out;
-  const Eigen::MatrixXd Lfull = g.laplacian();
-  out.symmetric = Lfull == Lfull.transpose();
-  std::vector<Complex> rest;
-  for (int c = 0; c < ncomp; ++c) {
-    const std::vector<int>& idx = members[c];
-    const auto m = static_cast<Eigen::Index>(idx.size());
-    if (source[c]) {
-      ++out.zero_count;
-      out.source_components.push_back(idx);
-    }
-    if (m == 1) {
-      if (!source[c]) rest.emplace_back(g.in_degree(idx[0]), 0.0);
-      continue;
-    }
-    Eigen::MatrixXd Lc(m, m);
-    for (Eigen::Index a = 0; a < m; ++a) {
-      for (Eigen::Index b = 0; b < m; ++b) Lc(a, b) = Lfull(idx[a], idx[b]);
-    }
-    const bool sym = Lc == Lc.transpose();
-    Eigen::MatrixXd T;
-    if (source[c]) {
-      // L_cc 1 = 0: deflate the ones vector exactly with one Householder reflector.
-      Eigen::HouseholderQR<Eigen::MatrixXd> qr(Eigen::MatrixXd::Ones(m, 1));
-      Eigen::MatrixXd t = Lc;
-      t.applyOnTheLeft(qr.householderQ().adjoint());
-      t.applyOnTheRight(qr.householderQ());
-      T = t.bottomRightCorner(m - 1, m - 1);
-    } else {
-      T = Lc;
-    }
-    // The reflector is symmetric, so T stays symmetric up to rounding (a symmetric solver
-    // reads one triangle).
-    const Eigen::VectorXcd e = solver ? solver(T, sym) : dense_eigenvalues(T, sym);
-    if (e.size() != T.rows()) throw std::runtime_error("stability: eigensolver hook failed");
-    for (Eigen::Index k = 0; k < e.size(); ++k)
-      rest.push_back(sym ? Complex(e[k].real(), 0.0) : e[k]);
-  }
-  std::sort(rest.begin(), rest.end(), [](Complex a, Complex b) {
-    return a.real() != b.real() ? a.real() < b.real() : a.imag() > b.imag();
-  });
-  out.eigenvalues.resize(n);
-  out.eigenvalues.head(out.zero_count).setZero();
-  for (std::size_t k = 0; k < rest.size(); ++k)
-    out.eigenvalues[out.zero_count + static_cast<Eigen::Index>(k)] = rest[k];
-  return out;
-}
-
 // ---------------------------------------------------------------------------- analysis
 StabilityResult analyze_stability(const ScenarioSpec& s, StabilityMethod method,
                                   const StabilityOptions& opt) {
@@ -636,17 +329,6 @@ std::optional<double> critical_gamma(const ScenarioSpec& s, double low, double h
     prev = g;
   }
   return std::nullopt;
-}
-
-double consensus_condition(const Topology& g, const DenseEigenvalues& solver) {
-  const LaplacianSpectrum lap = laplacian_spectrum(g, solver);
-  if (lap.zero_count != 1) return std::numeric_limits<double>::infinity();
-  double bound = 0.0;
-  for (Eigen::Index k = 1; k < lap.eigenvalues.size(); ++k) {
-    const Complex l = lap.eigenvalues[k];
-    bound = std::max(bound, l.imag() * l.imag() / (l.real() * std::norm(l)));
-  }
-  return bound;
 }
 
 }  // namespace uavform
