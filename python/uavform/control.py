@@ -1,7 +1,8 @@
 """Control-design linear algebra: controllability, servo condition, pole placement, LQR.
 
 These are the tools behind the inner-loop design of docs/inner_loop.md (paper Eqs.
-(18)-(19)); the computations run in the C++ core (``cpp/src/place.cpp``) with the GIL
+(18)-(19)); the computations run in the C++ core (``cpp/src/place.cpp``, ``lqr.cpp``,
+``controllability.cpp``) with the GIL
 released.
 
 - :func:`controllability_report` / :func:`is_controllable`: orthogonal staircase

@@ -4,7 +4,8 @@
 // is rank [[A, B], [C, 0]] = n + p), robust pole placement for the gains K = [K1 K2] of
 // Eq. (19), and LQR as the alternative design.
 //
-// Methods and references (details next to the code in place.cpp):
+// Methods and references (details next to the code in cpp/src/place.cpp, lqr.cpp and
+// controllability.cpp):
 //  - controllability: orthogonal staircase reduction, P. Van Dooren, "The generalized
 //    eigenstructure problem in linear system theory", IEEE TAC 26(1), 1981;
 //  - pole placement: J. Kautsky, N. K. Nichols, P. Van Dooren, "Robust pole assignment in
