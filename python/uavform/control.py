@@ -2,8 +2,7 @@
 
 These are the tools behind the inner-loop design of docs/inner_loop.md (paper Eqs.
 (18)-(19)); the computations run in the C++ core (``cpp/src/place.cpp``, ``lqr.cpp``,
-``controllability.cpp``) with the GIL
-released.
+``controllability.cpp``) with the GIL released.
 
 - :func:`controllability_report` / :func:`is_controllable`: orthogonal staircase
   reduction of ``(A, B)`` (Van Dooren 1981) with a tolerance relative to the norms of
