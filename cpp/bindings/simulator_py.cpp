@@ -1,10 +1,13 @@
-// Bindings for simulator.hpp: the scenario specification and one simulation run.
+// Bindings for simulator.hpp and simulation.hpp: one run, at once or step by step.
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <memory>
+
 #include "bindings.hpp"
 #include "uavform/noise.hpp"
+#include "uavform/simulation.hpp"
 #include "uavform/simulator.hpp"
 
 namespace py = pybind11;
@@ -23,46 +26,111 @@ py::array view(const double* data, std::vector<py::ssize_t> shape, const py::cap
   }
   return py::array(py::dtype::of<double>(), std::move(shape), std::move(strides), data, owner);
 }
+
+// The output as a dict of numpy views and metrics; the dict's arrays own `o`.
+py::dict output_dict(std::unique_ptr<SimulationOutput> owned) {
+  SimulationOutput* o = owned.release();
+  py::capsule owner(o, [](void* p) { delete static_cast<SimulationOutput*>(p); });
+  const auto N = static_cast<py::ssize_t>(o->records);
+  const auto n = static_cast<py::ssize_t>(o->n);
+  py::dict d;
+  d["time"] = view(o->time.data(), {N}, owner);
+  d["position"] = view(o->position.data(), {N, n, 3}, owner);
+  d["cross_coupled_error"] = view(o->cross_coupled.data(), {N, n, 3}, owner);
+  d["airspeed"] = view(o->airspeed.data(), {N, n}, owner);
+  d["flight_path_angle"] = view(o->flight_path_angle.data(), {N, n}, owner);
+  d["course"] = view(o->course.data(), {N, n}, owner);
+  d["pitch"] = view(o->pitch.data(), {N, n}, owner);
+  d["heading"] = view(o->heading.data(), {N, n}, owner);
+  d["bank"] = view(o->bank.data(), {N, n}, owner);
+  d["slot_error"] = view(o->slot_error.data(), {N, n}, owner);
+  d["formation_error"] = view(o->formation_error.data(), {N}, owner);
+  d["diverged"] = o->diverged;
+  d["diverged_at"] = o->diverged ? py::object(py::float_(o->diverged_at)) : py::none();
+  d["diverged_uav"] = o->diverged ? py::object(py::int_(o->diverged_uav)) : py::none();
+  d["reason"] = o->reason;
+  d["settling_time"] = o->settling_time ? py::object(py::float_(*o->settling_time)) : py::none();
+  d["steady_state_error"] = o->steady_state_error;
+  return d;
+}
+
+// The fleet's state now as numpy arrays (copies): (n, 3) positions and velocities, (n)
+// flight variables.
+py::dict state_dict(const FleetState& s) {
+  py::dict d;
+  d["position"] = Eigen::MatrixX3d(s.position.transpose());
+  d["velocity"] = Eigen::MatrixX3d(s.velocity.transpose());
+  d["airspeed"] = s.airspeed;
+  d["flight_path_angle"] = s.flight_path_angle;
+  d["course"] = s.course;
+  d["heading"] = s.heading;
+  d["pitch"] = s.pitch;
+  d["bank"] = s.bank;
+  return d;
+}
 }  // namespace
 
 void bind_simulator(py::module_& m) {
+  py::register_exception<OutputTooLarge>(m, "OutputTooLarge", PyExc_ValueError);
   m.def(
       "simulate",
-      [](const ScenarioSpec& s, std::uint64_t seed, std::uint64_t run) {
-        auto* o = new SimulationOutput();
-        try {
+      [](const ScenarioSpec& s, std::uint64_t seed, std::uint64_t run,
+         std::optional<std::uint64_t> max_output_bytes) {
+        auto o = std::make_unique<SimulationOutput>();
+        {
           py::gil_scoped_release release;
-          *o = simulate(s, seed, run);
-        } catch (...) {
-          delete o;
-          throw;
+          *o = simulate(s, seed, run, max_output_bytes);
         }
-        py::capsule owner(o, [](void* p) { delete static_cast<SimulationOutput*>(p); });
-        const auto N = static_cast<py::ssize_t>(o->records);
-        const auto n = static_cast<py::ssize_t>(o->n);
-        py::dict d;
-        d["time"] = view(o->time.data(), {N}, owner);
-        d["position"] = view(o->position.data(), {N, n, 3}, owner);
-        d["cross_coupled_error"] = view(o->cross_coupled.data(), {N, n, 3}, owner);
-        d["airspeed"] = view(o->airspeed.data(), {N, n}, owner);
-        d["flight_path_angle"] = view(o->flight_path_angle.data(), {N, n}, owner);
-        d["course"] = view(o->course.data(), {N, n}, owner);
-        d["pitch"] = view(o->pitch.data(), {N, n}, owner);
-        d["heading"] = view(o->heading.data(), {N, n}, owner);
-        d["bank"] = view(o->bank.data(), {N, n}, owner);
-        d["slot_error"] = view(o->slot_error.data(), {N, n}, owner);
-        d["formation_error"] = view(o->formation_error.data(), {N}, owner);
-        d["diverged"] = o->diverged;
-        d["diverged_at"] = o->diverged ? py::object(py::float_(o->diverged_at)) : py::none();
-        d["diverged_uav"] = o->diverged ? py::object(py::int_(o->diverged_uav)) : py::none();
-        d["reason"] = o->reason;
-        d["settling_time"] =
-            o->settling_time ? py::object(py::float_(*o->settling_time)) : py::none();
-        d["steady_state_error"] = o->steady_state_error;
-        return d;
+        return output_dict(std::move(o));
       },
       py::arg("spec"), py::arg("seed") = 0, py::arg("run") = 0,
+      py::arg("max_output_bytes") = py::none(),
       "Run one simulation (GIL released); returns a dict of arrays and metrics.");
+  m.def("output_bytes", &output_bytes, py::arg("spec"),
+        "Bytes of the recorded series of one run of `spec`.");
+  m.def("available_memory_bytes", &available_memory_bytes,
+        "Memory the system can still hand out (MemAvailable).");
+  py::class_<Simulation>(m, "Simulation", "One run that steps (GIL released inside a step).")
+      .def(py::init([](const ScenarioSpec& s, std::uint64_t seed, std::uint64_t run,
+                       std::optional<std::uint64_t> max_output_bytes) {
+             py::gil_scoped_release release;
+             return std::make_unique<Simulation>(s, seed, run, max_output_bytes);
+           }),
+           py::arg("spec"), py::arg("seed") = 0, py::arg("run") = 0,
+           py::arg("max_output_bytes") = py::none())
+      .def(
+          "step",
+          [](Simulation& sim, std::int64_t k) {
+            py::gil_scoped_release release;
+            return sim.step(k);
+          },
+          py::arg("k") = 1, "Advance k steps; False once the run has finished.")
+      .def(
+          "run",
+          [](Simulation& sim) {
+            py::gil_scoped_release release;
+            sim.run();
+          },
+          "Step to the end.")
+      .def_property_readonly("time", &Simulation::time)
+      .def_property_readonly("steps_done", &Simulation::steps_done)
+      .def_property_readonly("total_steps", &Simulation::total_steps)
+      .def_property_readonly("finished", &Simulation::finished)
+      .def(
+          "state", [](const Simulation& sim) { return state_dict(sim.state()); },
+          "The fleet's state now (copies).")
+      .def(
+          "result",
+          [](const Simulation& sim) {
+            return output_dict(std::make_unique<SimulationOutput>(sim.result()));
+          },
+          "A copy of what has been recorded so far.")
+      .def(
+          "take_result",
+          [](Simulation& sim) {
+            return output_dict(std::make_unique<SimulationOutput>(sim.take_result()));
+          },
+          "The output itself (no copy); ends the run.");
   m.def("estimator_gains", &estimator_gains, py::arg("pole1"), py::arg("pole2"));
   m.def(
       "stream_normals",

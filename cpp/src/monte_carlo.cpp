@@ -1,26 +1,31 @@
-// Monte Carlo batch runner (SPEC §10, §11): a pool of threads pulls (variant, run) tasks
-// from one atomic counter; every result lands in the slot of its (variant, run), so the
-// output never depends on which thread ran what, or in which order.
+// Monte Carlo batch runner (docs/montecarlo.md, docs/metrics.md): a pool of threads pulls
+// (variant, run) tasks from one atomic counter; every result lands in the slot of its
+// (variant, run), so the output never depends on which thread ran what, or in which order.
+// The variants' models are built once and shared; each thread owns one Simulation whose
+// workspace it resets for every run.
 #include "uavform/monte_carlo.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <memory>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <thread>
+
+#include "simulation_loop.hpp"
+#include "uavform/simulation.hpp"
 
 namespace uavform {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-Eigen::Index record_count(const ScenarioSpec& s) {
-  const auto steps = static_cast<Eigen::Index>(std::llround(s.duration / s.dt));
-  return steps / s.record_every + 1;
-}
+// The workers' output budget is checked up front; inside a run it is not checked again.
+constexpr std::uint64_t kNoLimit = std::numeric_limits<std::uint64_t>::max();
 
 }  // namespace
 
@@ -40,7 +45,7 @@ RunMetrics reduce_run(const SimulationOutput& out) {
   }
   m.settling_time = out.settling_time ? *out.settling_time : kNaN;
   m.steady_state_error = out.steady_state_error;
-  // The window of steady_state_error (simulator.cpp): samples with t >= 0.75 t_end.
+  // The window of steady_state_error (docs/metrics.md): samples with t >= 0.75 t_end.
   const double t_start = 0.75 * out.time[N - 1];
   Eigen::VectorXd acc = Eigen::VectorXd::Zero(out.n);
   int count = 0;
@@ -73,9 +78,10 @@ BatchResult run_batch(const std::vector<ScenarioSpec>& specs, std::uint64_t seed
     throw std::invalid_argument("run_batch: first_run + count overflows the run index");
   }
   const int V = static_cast<int>(specs.size());
+  std::vector<std::shared_ptr<const SimulationModel>> models(static_cast<std::size_t>(V));
   for (int v = 0; v < V; ++v) {
     try {
-      validate(specs[v]);
+      models[v] = make_simulation_model(specs[v]);
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument("specs[" + std::to_string(v) + "]: " + e.what());
     }
@@ -94,14 +100,14 @@ BatchResult run_batch(const std::vector<ScenarioSpec>& specs, std::uint64_t seed
     const ScenarioSpec& s0 = specs[0];
     for (int v = 1; v < V; ++v) {
       const ScenarioSpec& s = specs[v];
-      if (record_count(s) != record_count(s0) || s.dt != s0.dt ||
+      if (models[v]->records != models[0]->records || s.dt != s0.dt ||
           s.record_every != s0.record_every) {
         throw std::invalid_argument("specs[" + std::to_string(v) +
                                     "]: series need the same duration, dt and record_every in "
                                     "every variant");
       }
     }
-    const Eigen::Index nrec = record_count(s0);
+    const Eigen::Index nrec = models[0]->records;
     T = (nrec - 1) / stride + 1;
   }
 
@@ -134,6 +140,9 @@ BatchResult run_batch(const std::vector<ScenarioSpec>& specs, std::uint64_t seed
   unsigned workers = options.workers > 0 ? static_cast<unsigned>(options.workers)
                                          : std::max(1u, std::thread::hardware_concurrency());
   workers = static_cast<unsigned>(std::min<std::int64_t>(workers, total));
+  // Every worker holds the output buffers of one run.
+  const std::uint64_t per_worker = available_memory_bytes() / workers;
+  for (int v = 0; v < V; ++v) loop::check_output_budget(*models[v], per_worker);
 
   BatchControl* control = options.control;
   std::atomic<std::int64_t> next{0};
@@ -143,6 +152,7 @@ BatchResult run_batch(const std::vector<ScenarioSpec>& specs, std::uint64_t seed
   std::mutex error_mutex;
 
   auto worker = [&]() {
+    std::optional<Simulation> sim;  // this thread's workspace, reset for every run
     for (;;) {
       if (failed.load(std::memory_order_relaxed)) return;
       if (control && control->cancel.load(std::memory_order_relaxed)) return;
@@ -153,8 +163,14 @@ BatchResult run_batch(const std::vector<ScenarioSpec>& specs, std::uint64_t seed
       const std::int64_t k = task / V;
       const Eigen::Index slot = static_cast<Eigen::Index>(v) * count + k;
       try {
-        const SimulationOutput out =
-            simulate(specs[v], seed, first_run + static_cast<std::uint64_t>(k));
+        const std::uint64_t run = first_run + static_cast<std::uint64_t>(k);
+        if (sim) {
+          sim->reset(models[v], seed, run, kNoLimit);
+        } else {
+          sim.emplace(models[v], seed, run, kNoLimit);
+        }
+        sim->run();
+        const SimulationOutput& out = sim->output();
         const RunMetrics m = reduce_run(out);
         res.status[slot] = static_cast<std::int8_t>(m.status);
         res.diverged_uav[slot] = m.diverged_uav;

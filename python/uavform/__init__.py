@@ -15,7 +15,7 @@ from .flight import LinearModel, Mode, OpenLoopResult, TrimPoint, fly_open_loop,
 from .montecarlo import MonteCarloResult, monte_carlo
 from .scenario import Scenario
 from .servo import ServoGains, ServoStepResponse, design_servo, servo_step_response
-from .simulation import SimulationResult, simulate
+from .simulation import Simulation, SimulationResult, simulate
 from .stability import StabilityReport, analyze_stability, consensus_condition, critical_gamma
 from .topology import Topology
 
@@ -30,6 +30,7 @@ __all__ = [
     "Scenario",
     "ServoGains",
     "ServoStepResponse",
+    "Simulation",
     "SimulationResult",
     "StabilityReport",
     "analyze_stability",

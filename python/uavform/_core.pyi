@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AirframeParams', 'BatchControl', 'CONTROL_NAMES', 'ControllabilityError', 'ControllabilityReport', 'Conversion', 'DiffMethod', 'FormationFrame', 'LaplacianSpectrum', 'LinearModelData', 'ModelOptions', 'NoiseCovariance', 'NoiseCovarianceMethod', 'NotStableError', 'RIGID_MOTION_COUNT', 'STATE_NAMES', 'SampledLinearization', 'ScenarioSpec', 'ServoConditionReport', 'ServoConfig', 'ServoGainsData', 'SimPlant', 'StabilityMethod', 'StabilityResult', 'SyncMode', 'TopologyData', 'TrimError', 'TrimPoint', 'UavInit', 'UavLinearization', 'aero_state_derivative', 'airframe_fields', 'analyze_stability', 'augmented_pairs', 'check_servo_design', 'consensus_condition', 'consensus_state', 'controllability_report', 'critical_gamma', 'default_poles_lat', 'default_poles_lon', 'derivative', 'design_servo_lqr', 'design_servo_place', 'estimator_gains', 'fly_open_loop', 'formation_matrix', 'is_controllable', 'isa_density', 'laplacian_spectrum', 'linear_model', 'linearize', 'linearize_uav', 'lqr', 'noise_covariance', 'paper_uav', 'place', 'run_batch', 'sample_uav', 'servo_condition', 'servo_condition_report', 'servo_step_response', 'simulate', 'stability_margins', 'stream_normals', 'trim', 'trim_residual']
+__all__: list[str] = ['AirframeParams', 'BatchControl', 'CONTROL_NAMES', 'ControllabilityError', 'ControllabilityReport', 'Conversion', 'DiffMethod', 'FormationFrame', 'LaplacianSpectrum', 'LinearModelData', 'ModelOptions', 'NoiseCovariance', 'NoiseCovarianceMethod', 'NotStableError', 'OutputTooLarge', 'RIGID_MOTION_COUNT', 'STATE_NAMES', 'SampledLinearization', 'ScenarioSpec', 'ServoConditionReport', 'ServoConfig', 'ServoGainsData', 'SimPlant', 'Simulation', 'StabilityMethod', 'StabilityResult', 'SyncMode', 'TopologyData', 'TrimError', 'TrimPoint', 'UavInit', 'UavLinearization', 'aero_state_derivative', 'airframe_fields', 'analyze_stability', 'augmented_pairs', 'available_memory_bytes', 'check_servo_design', 'consensus_condition', 'consensus_state', 'controllability_report', 'critical_gamma', 'default_poles_lat', 'default_poles_lon', 'derivative', 'design_servo_lqr', 'design_servo_place', 'estimator_gains', 'fly_open_loop', 'formation_matrix', 'is_controllable', 'isa_density', 'laplacian_spectrum', 'linear_model', 'linearize', 'linearize_uav', 'lqr', 'noise_covariance', 'output_bytes', 'paper_uav', 'place', 'run_batch', 'sample_uav', 'servo_condition', 'servo_condition_report', 'servo_step_response', 'simulate', 'stability_margins', 'stream_normals', 'trim', 'trim_residual']
 class AirframeParams:
     """
     Airframe parameter set (SI units, radians).
@@ -1015,6 +1015,46 @@ class ScenarioSpec:
     @uavs.setter
     def uavs(self, arg0: collections.abc.Sequence[UavInit]) -> None:
         ...
+class OutputTooLarge(ValueError):
+    pass
+class Simulation:
+    """
+    One run that steps (GIL released inside a step).
+    """
+    def __init__(self, spec: ScenarioSpec, seed: typing.SupportsInt | typing.SupportsIndex = 0, run: typing.SupportsInt | typing.SupportsIndex = 0, max_output_bytes: typing.SupportsInt | typing.SupportsIndex | None = None) -> None:
+        ...
+    def result(self) -> dict:
+        """
+        A copy of what has been recorded so far.
+        """
+    def run(self) -> None:
+        """
+        Step to the end.
+        """
+    def state(self) -> dict:
+        """
+        The fleet's state now (copies).
+        """
+    def step(self, k: typing.SupportsInt | typing.SupportsIndex = 1) -> bool:
+        """
+        Advance k steps; False once the run has finished.
+        """
+    def take_result(self) -> dict:
+        """
+        The output itself (no copy); ends the run.
+        """
+    @property
+    def finished(self) -> bool:
+        ...
+    @property
+    def steps_done(self) -> int:
+        ...
+    @property
+    def time(self) -> float:
+        ...
+    @property
+    def total_steps(self) -> int:
+        ...
 class StabilityMethod:
     """
     Members:
@@ -1329,6 +1369,10 @@ def augmented_pairs(linear_model: LinearModelData) -> tuple[typing.Annotated[num
     """
     (A_lon_aug, B_lon_aug, A_lat_aug, B_lat_aug) of Eq. (17).
     """
+def available_memory_bytes() -> int:
+    """
+    Memory the system can still hand out (MemAvailable).
+    """
 def check_servo_design(linear_model: LinearModelData) -> None:
     ...
 def consensus_condition(topology: TopologyData) -> float:
@@ -1385,6 +1429,10 @@ def lqr(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B:
     """
 def noise_covariance(spec: ScenarioSpec, course: typing.SupportsFloat | typing.SupportsIndex = 0.0, method: NoiseCovarianceMethod = ..., joint: bool = True, max_iterations: typing.SupportsInt | typing.SupportsIndex = 100) -> NoiseCovariance:
     ...
+def output_bytes(spec: ScenarioSpec) -> int:
+    """
+    Bytes of the recorded series of one run of `spec`.
+    """
 def paper_uav() -> AirframeParams:
     """
     The built-in paper UAV parameter set (SPEC 2.1).
@@ -1409,7 +1457,7 @@ def servo_step_response(params: AirframeParams, trim_point: TrimPoint, linear_mo
     """
     One UAV under the inner loop after reference steps; returns (series, diverged, diverged_at, reason).
     """
-def simulate(spec: ScenarioSpec, seed: typing.SupportsInt | typing.SupportsIndex = 0, run: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
+def simulate(spec: ScenarioSpec, seed: typing.SupportsInt | typing.SupportsIndex = 0, run: typing.SupportsInt | typing.SupportsIndex = 0, max_output_bytes: typing.SupportsInt | typing.SupportsIndex | None = None) -> dict:
     """
     Run one simulation (GIL released); returns a dict of arrays and metrics.
     """

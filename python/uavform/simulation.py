@@ -1,11 +1,14 @@
-"""Running a scenario: ``uavform.simulate(scenario, seed)`` → :class:`SimulationResult`.
+"""Running a scenario: ``uavform.simulate(scenario, seed)`` → :class:`SimulationResult`, or
+step by step with :class:`Simulation` (``step(k)``, ``time``, ``state``, ``result()``).
 
 Python builds the C++ parameter objects (trim, linearization, servo gains) once per
-scenario; the whole run happens in C++ with the GIL released.
+scenario; the steps happen in C++ with the GIL released. ``simulate`` is a
+:class:`Simulation` run to its end, so both give bit-identical arrays.
 """
 
 from __future__ import annotations
 
+import importlib
 import os
 from dataclasses import dataclass, field
 from typing import Any
@@ -14,6 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import _core
+from .errors import ConfigError
 from .scenario import Scenario
 from .spec import InnerLoop, build_spec, inner_loop
 
@@ -61,6 +65,12 @@ class SimulationResult:
             - self.flight_path_angle.mean(axis=1, keepdims=True),
             "course": np.angle(np.exp(1j * (chi - mean_chi[:, None]))),
         }
+
+    def plot(self, kind: str = "formation_error", ax: Any = None) -> Any:
+        """Draw ``kind`` of this run (see :func:`uavform.plots.plot_simulation`); needs the
+        ``[plot]`` extra. Returns what the plotting function returns."""
+        plots = importlib.import_module("uavform.plots")
+        return plots.plot_simulation(self, kind=kind, ax=ax)
 
     def to_xarray(self) -> Any:
         import xarray as xr
@@ -115,13 +125,114 @@ def _toml_text(sc: Scenario) -> str:
     return tomli_w.dumps(sc.to_dict())
 
 
-def simulate(scenario: Scenario, seed: int = 0) -> SimulationResult:
-    """Run ``scenario`` once with noise seed ``seed`` (same seed ⇒ bit-identical arrays)."""
+@dataclass(frozen=True)
+class SimulationState:
+    """The fleet at ``time``: true positions and velocities in G (x north, y east, z up) and
+    the flight variables of every UAV (copies; entries are UAVs)."""
+
+    time: float
+    position: FloatArray  # (n, 3) [m]
+    velocity: FloatArray  # (n, 3) [m/s]
+    airspeed: FloatArray  # (n,) [m/s]
+    flight_path_angle: FloatArray  # (n,) [rad]
+    course: FloatArray
+    heading: FloatArray
+    pitch: FloatArray
+    bank: FloatArray
+
+
+def _check_seed(seed: Any) -> int:
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed = {seed!r} must be a non-negative integer")
-    spec = build_spec(scenario)
-    out = _core.simulate(spec, int(seed), 0)
-    return _result(out, scenario.copy(), int(seed))
+    return int(seed)
+
+
+def _check_limit(max_output_bytes: Any) -> int | None:
+    if max_output_bytes is None:
+        return None
+    if (
+        isinstance(max_output_bytes, bool)
+        or not isinstance(max_output_bytes, (int, np.integer))
+        or not 0 <= max_output_bytes < 2**64
+    ):
+        raise ValueError(
+            f"max_output_bytes = {max_output_bytes!r} must be None or an integer in [0, 2**64)"
+        )
+    return int(max_output_bytes)
+
+
+class Simulation:
+    """One run of ``scenario`` with noise seed ``seed`` that advances on request.
+
+    ``step(k)`` moves k steps of ``dt`` (the GIL released) and returns whether the run can
+    go on; ``state`` is the fleet now, ``result()`` what has been recorded so far.
+    Before anything is allocated the recorded series are sized: beyond
+    ``max_output_bytes`` (None: the available memory) a :class:`~uavform.ConfigError`
+    starting ``"record_every: "`` names the bytes needed and a ``record_every`` that fits.
+    """
+
+    def __init__(self, scenario: Scenario, seed: int = 0, max_output_bytes: int | None = None):
+        self._seed = _check_seed(seed)
+        limit = _check_limit(max_output_bytes)
+        spec = build_spec(scenario)
+        self._scenario = scenario.copy()
+        self._final: SimulationResult | None = None
+        try:
+            self._sim = _core.Simulation(spec, self._seed, 0, limit)
+        except _core.OutputTooLarge as exc:
+            raise ConfigError(f"record_every: {exc}") from None
+        except ValueError as exc:
+            raise ConfigError(str(exc)) from None
+
+    def step(self, k: int = 1) -> bool:
+        """Advance ``k`` steps (fewer at the end or a divergence); False once finished."""
+        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 0 <= k < 2**63:
+            raise ValueError(f"k = {k!r} must be a non-negative integer")
+        return bool(self._sim.step(int(k)))
+
+    def run(self) -> SimulationResult:
+        """Step to the end and return the result."""
+        self._sim.run()
+        return self.result()
+
+    @property
+    def time(self) -> float:
+        return float(self._sim.time)
+
+    @property
+    def steps_done(self) -> int:
+        return int(self._sim.steps_done)
+
+    @property
+    def total_steps(self) -> int:
+        return int(self._sim.total_steps)
+
+    @property
+    def finished(self) -> bool:
+        return bool(self._sim.finished)
+
+    @property
+    def state(self) -> SimulationState:
+        st = self._sim.state()
+        return SimulationState(time=self.time, **{k: np.asarray(v) for k, v in st.items()})
+
+    def result(self) -> SimulationResult:
+        """What has been recorded so far, with the metrics of those samples. Once the run
+        has finished, the same result (its arrays not copied) every time."""
+        if not self._sim.finished:
+            return _result(self._sim.result(), self._scenario.copy(), self._seed)
+        if self._final is None:
+            self._final = _result(self._sim.take_result(), self._scenario, self._seed)
+        return self._final
+
+
+def simulate(
+    scenario: Scenario, seed: int = 0, max_output_bytes: int | None = None
+) -> SimulationResult:
+    """Run ``scenario`` once with noise seed ``seed`` (same seed ⇒ bit-identical arrays).
+
+    A :class:`Simulation` run to its end; ``max_output_bytes`` as there."""
+    return Simulation(scenario, seed, max_output_bytes=max_output_bytes).run()
 
 
 def _result(out: dict[str, Any], scenario: Scenario, seed: int) -> SimulationResult:
@@ -142,4 +253,12 @@ def _result(out: dict[str, Any], scenario: Scenario, seed: int) -> SimulationRes
     )
 
 
-__all__ = ["InnerLoop", "SimulationResult", "build_spec", "inner_loop", "simulate"]
+__all__ = [
+    "InnerLoop",
+    "Simulation",
+    "SimulationResult",
+    "SimulationState",
+    "build_spec",
+    "inner_loop",
+    "simulate",
+]

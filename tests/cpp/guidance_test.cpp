@@ -1,11 +1,13 @@
 // Topology convention, consensus guidance on a hand-computed case, the conversion
-// against finite differences of point-mass kinematics, noise streams (SPEC §4, §6).
+// against finite differences of point-mass kinematics, noise streams (docs/guidance.md,
+// docs/synchronization.md).
 #include "uavform/guidance.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <set>
+#include <vector>
 
 #include "uavform/noise.hpp"
 #include "uavform/topology.hpp"
@@ -78,13 +80,20 @@ TEST(Topology, RejectsBadEdges) {
 
 TEST(Guidance, HandComputedThreeUavCase) {
   const Topology g = three();
+  // Columns are UAVs: positions p (formation coordinates) and velocities v.
   Eigen::Matrix3Xd P(3, 3), V(3, 3);
   P << 0, 10, 0, 0, 0, 5, 0, 0, 0;
   V << 1, 0, 0, 0, 1, 0, 0, 0, 1;
   const double gamma = 2.0;
-  EXPECT_EQ(consensus_acceleration(g, 0, P, V, gamma), Eigen::Vector3d(0, 0, 0));
-  EXPECT_EQ(consensus_acceleration(g, 1, P, V, gamma), Eigen::Vector3d(-4, -1, 0));
-  EXPECT_EQ(consensus_acceleration(g, 2, P, V, gamma), Eigen::Vector3d(22, -11, -6));
+  // What UAV i received over its links, in the order of g.neighbours(i).
+  auto acceleration = [&](int i) {
+    std::vector<NeighbourState> heard;
+    for (int j : g.neighbours(i)) heard.push_back({P.col(j), V.col(j)});
+    return consensus_acceleration(P.col(i), V.col(i), g.weights(i), heard, gamma);
+  };
+  EXPECT_EQ(acceleration(0), Eigen::Vector3d(0, 0, 0));
+  EXPECT_EQ(acceleration(1), Eigen::Vector3d(-4, -1, 0));
+  EXPECT_EQ(acceleration(2), Eigen::Vector3d(22, -11, -6));
   // The leader term is the same law against the reference point.
   EXPECT_EQ(leader_acceleration(0.5, {1, 2, 3}, {1, 0, 0}, {0, 0, 0}, {0, 0, 0}, 2.0),
             Eigen::Vector3d(-1.5, -1.0, -1.5));
@@ -110,7 +119,7 @@ TEST(Guidance, ConversionInvertsPointMassKinematics) {
                     c[2] - h * r.course_rate)) /
           (2 * h);
       EXPECT_LT((fd - a).norm(), 1e-7 * (1 + a.norm()));
-      // Closed forms of SPEC §4.
+      // Closed forms of docs/guidance.md.
       EXPECT_NEAR(r.airspeed_rate, a.dot(v) / v.norm(), 1e-12);
       EXPECT_NEAR(r.course_rate,
                   (a.y() * std::cos(c[2]) - a.x() * std::sin(c[2])) / (c[0] * std::cos(c[1])),

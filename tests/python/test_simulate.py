@@ -1,5 +1,6 @@
-"""The formation simulator, checked against SPEC §9's expectations, an independent NumPy
-re-implementation of the point-mass loop, determinism and divergence reporting."""
+"""The formation simulator, checked against the paper scenario's expectations
+(docs/scenarios.md), an independent NumPy re-implementation of the point-mass loop,
+determinism and divergence reporting."""
 
 from __future__ import annotations
 

@@ -4,21 +4,31 @@
 
 #include <Eigen/Core>
 #include <cmath>
-
-#include "uavform/topology.hpp"
+#include <span>
 
 namespace uavform {
 
-// a_i = −Σ_j a_ij [(p_i − p_j) + γ (v_i − v_j)], p = ρ_F the position coordination
-// variables (Eq. 1), v the velocities. Columns of P and V are UAVs.
-inline Eigen::Vector3d consensus_acceleration(const Topology& g, int i, const Eigen::Matrix3Xd& P,
-                                              const Eigen::Matrix3Xd& V, double gamma) {
+// What UAV i holds about one neighbour j it hears: j's position coordination variable
+// p_j = ρ_F (Eq. 1) expressed in i's formation axes, and j's velocity, both as received
+// over the link j → i.
+struct NeighbourState {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();
+};
+
+// a_i = −Σ_j a_ij [(p_i − p_j) + γ (v_i − v_j)] (Eq. 2, +γ as corrected in docs/errata.md):
+// p_i, v_i UAV i's own coordination variable and velocity, `received` what it holds about
+// its neighbours, one entry per in-link in the order of Topology::neighbours(i), with the
+// link weights `weights` (Topology::weights(i)). The simulator's guidance phase calls this.
+inline Eigen::Vector3d consensus_acceleration(const Eigen::Vector3d& p_i,
+                                              const Eigen::Vector3d& v_i,
+                                              std::span<const double> weights,
+                                              std::span<const NeighbourState> received,
+                                              double gamma) {
   Eigen::Vector3d a = Eigen::Vector3d::Zero();
-  const auto nb = g.neighbours(i);
-  const auto w = g.weights(i);
-  for (std::size_t k = 0; k < nb.size(); ++k) {
-    const int j = nb[k];
-    a -= w[k] * ((P.col(i) - P.col(j)) + gamma * (V.col(i) - V.col(j)));
+  for (std::size_t k = 0; k < weights.size(); ++k) {
+    const NeighbourState& nb = received[k];
+    a -= weights[k] * ((p_i - nb.p) + gamma * (v_i - nb.v));
   }
   return a;
 }
@@ -36,7 +46,7 @@ struct RateCommand {
   double course_rate;       // χ̇ [rad/s]
 };
 
-// Exact inverse of point-mass kinematics at velocity v (SPEC §4, `kinematic`; with the
+// Exact inverse of point-mass kinematics at velocity v (docs/guidance.md, `kinematic`; with the
 // desired velocity v_d it is also the derivative of `integrated`'s commands):
 //   V̇ = a·v̂,  γ̇ = (a_z cos γ − (a_x cos χ + a_y sin χ) sin γ)/V,
 //   χ̇ = (a_y cos χ − a_x sin χ)/(V cos γ).

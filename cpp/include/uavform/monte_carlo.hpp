@@ -1,10 +1,11 @@
-// Monte Carlo batches of the formation simulator (SPEC §10, §11): R noise realizations
+// Monte Carlo batches of the formation simulator (docs/montecarlo.md): R noise realizations
 // of V scenario variants on a thread pool, reduced to per-run metrics in C++.
 //
 // Run k of variant v is simulate(specs[v], seed, first_run + k): its noise comes from
 // the streams of (seed, run index, UAV) alone, so a batch gives bit-identical numbers
 // whatever the worker count, the split into chunks or the machine that runs a chunk.
-// Parameters (the specs) are shared read-only by every thread; each run owns its buffers.
+// Parameters (the specs' models) are shared read-only by every thread; each thread owns one
+// workspace, reset for every run.
 #pragma once
 
 #include <Eigen/Core>
@@ -32,7 +33,7 @@ struct BatchOptions {
   BatchControl* control = nullptr;
 };
 
-// Metrics of one run. Steady-state quantities use the window of SPEC §10 (recorded
+// Metrics of one run. Steady-state quantities use the window of docs/metrics.md (recorded
 // samples with t >= 3/4 of the last recorded time), the window of steady_state_error.
 // A diverged run has NaN settling time and steady-state metrics; a run that never
 // settles has NaN settling time.
@@ -73,8 +74,9 @@ struct BatchResult {
 
 // Runs first_run .. first_run + count - 1 of every spec. Validates every spec first
 // (std::invalid_argument naming "specs[v]"); with series, the specs must share the
-// recording grid (duration, dt, record_every). Exceptions inside a run stop the batch
-// and are rethrown after the workers have joined.
+// recording grid (duration, dt, record_every). Throws OutputTooLarge (simulation.hpp) when
+// the workers' output buffers together would exceed the available memory. Exceptions inside a run
+// stop the batch and are rethrown after the workers have joined.
 BatchResult run_batch(const std::vector<ScenarioSpec>& specs, std::uint64_t seed,
                       std::uint64_t first_run, std::int64_t count,
                       const BatchOptions& options = {});

@@ -1,6 +1,6 @@
-// The formation simulator: the paper's whole closed loop (Eqs. 1–6, 13, 19, 27–32),
-// SPEC §4–§7 and §10. Parameters (ScenarioSpec) are immutable and shared; each run owns
-// its workspace, allocated once before the step loop.
+// The formation simulator: the paper's whole closed loop (Eqs. 1–6, 13, 19, 27–32;
+// docs/guidance.md, docs/synchronization.md, docs/metrics.md) and what one run records.
+// simulate() runs a Simulation (simulation.hpp) to its end.
 #pragma once
 
 #include <Eigen/Core>
@@ -30,8 +30,11 @@ struct SimulationOutput {
   double steady_state_error = 0.0;
 };
 
-// One run. The noise of UAV i is drawn from NormalStream(stream_key(seed, run, i)).
-SimulationOutput simulate(const ScenarioSpec& s, std::uint64_t seed, std::uint64_t run = 0);
+// One run. The noise of UAV i is drawn from NormalStream(stream_key(seed, run, i)). Throws
+// OutputTooLarge (simulation.hpp) before allocating when the recorded series would need more
+// than max_output_bytes (default: the available memory).
+SimulationOutput simulate(const ScenarioSpec& s, std::uint64_t seed, std::uint64_t run = 0,
+                          std::optional<std::uint64_t> max_output_bytes = std::nullopt);
 
 // Per-axis estimator gains K3, K4 from two error-dynamics poles (s^2 + K3 s + K4).
 std::pair<double, double> estimator_gains(double pole1, double pole2);

@@ -1,0 +1,190 @@
+// Inside the formation simulator (docs/architecture.md): the model every run of a scenario
+// shares (the spec and what is derived from it once), the per-run workspace, and the phases
+// one step is made of. Private to the library: users see simulation.hpp.
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "uavform/dynamics.hpp"
+#include "uavform/guidance.hpp"
+#include "uavform/noise.hpp"
+#include "uavform/scenario_spec.hpp"
+#include "uavform/servo.hpp"
+#include "uavform/simulation.hpp"
+
+namespace uavform {
+
+namespace loop {
+
+// Zero-order-hold step of the block-diagonal linear plant over h, one matrix per channel
+// acting on the channel's state with its held inputs appended, [x; u] (u the (δt, δe) or
+// (δa, δr) deviations): the first rows give the state at the step end (Φ x + Γ u), the next
+// ones the entries the position kinematics need at mid-step (lon: V, α, θ; lat: β, ψ). The
+// tenth row is padding, so each product is five whole SSE2 packets per column.
+using LonAug = Eigen::Matrix<double, 8, 1>;  // x_lon (6), δt, δe
+using LatAug = Eigen::Matrix<double, 9, 1>;  // x_lat (7), δa, δr
+using StepRows = Eigen::Matrix<double, 10, 1>;
+constexpr int kLonMid = 6;  // first mid-step row of LinearStep::lon (V, α, θ)
+constexpr int kLatMid = 7;  // first mid-step row of LinearStep::lat (β, ψ)
+
+struct LinearStep {
+  Eigen::Matrix<double, 10, 8> lon = Eigen::Matrix<double, 10, 8>::Zero();
+  Eigen::Matrix<double, 10, 9> lat = Eigen::Matrix<double, 10, 9>::Zero();
+
+  static LinearStep make(const LinearModel& m, double h);
+  // M [x; u] column by column: one broadcast of an entry of [x; u] per column, the rows in
+  // packets (a lazy Eigen product here evaluates row packet by row packet and spills).
+  template <class M, class V>
+  static StepRows apply(const M& m, const V& x) {
+    StepRows y = m.col(0) * x[0];
+    for (int c = 1; c < V::RowsAtCompileTime; ++c) y += m.col(c) * x[c];
+    return y;
+  }
+  [[nodiscard]] StepRows step_lon(const LonAug& x) const { return apply(lon, x); }
+  [[nodiscard]] StepRows step_lat(const LatAug& x) const { return apply(lat, x); }
+};
+
+// The air the plant flies in, in G [m/s]. Still air today: the plant-step phase takes it so
+// that a wind model plugs in there (docs/architecture.md).
+struct AirMotion {
+  Eigen::Vector3d wind = Eigen::Vector3d::Zero();
+};
+
+// What a UAV sends its neighbours each step: the position its guidance uses (measured ρ̂
+// or the estimator's ξ, Eqs. 27–32) and its measured velocity, both in G.
+struct Broadcast {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+};
+
+// Everything one UAV carries through a run.
+struct UavWork {
+  // Linear plant: deviations from trim, each channel followed by its held inputs.
+  LonAug lon = LonAug::Zero();
+  LatAug lat = LatAug::Zero();
+  State x6 = State::Zero();  // nonlinear plant
+  // True position and velocity in G, kept current with the plant state.
+  Eigen::Vector3d pos = Eigen::Vector3d::Zero();
+  Eigen::Vector3d vel = Eigen::Vector3d::Zero();
+  ServoIntegrators z;
+  double V_ref = 0.0, gamma_ref = 0.0, chi_ref = 0.0;
+  Eigen::Vector3d v_desired = Eigen::Vector3d::Zero();  // `integrated` conversion
+  Eigen::Vector3d xi = Eigen::Vector3d::Zero();         // sync estimator state
+  Eigen::Vector3d e_int = Eigen::Vector3d::Zero();      // ∫ e* dt
+  NormalStream rng;
+  // Linear plant: course χ = ψ + β at the last step end and its cos/sin, from which the
+  // mid-step and the next step end's are obtained by small rotations; the steps since
+  // cos/sin last came from libm.
+  double chi = 0.0, cos_chi = 1.0, sin_chi = 0.0;
+  int course_rotations = 0;
+  // This step's observation: measured position and velocity, the own coordination
+  // variable p_i in the own formation axes, and the cross-coupled error e*.
+  Eigen::Vector3d meas_p = Eigen::Vector3d::Zero();
+  Eigen::Vector3d meas_v = Eigen::Vector3d::Zero();
+  Eigen::Vector3d p_f = Eigen::Vector3d::Zero();
+  Eigen::Vector3d estar = Eigen::Vector3d::Zero();
+};
+
+// Airspeed, flight-path angle, course, pitch, heading and bank of one UAV.
+struct FlightVariables {
+  double airspeed, flight_path_angle, course, pitch, heading, bank;
+};
+
+}  // namespace loop
+
+// The immutable half: built once from a spec, shared by every run (and thread) of it.
+struct SimulationModel {
+  ScenarioSpec spec;
+  int n = 0;
+  Eigen::Index steps = 0;    // dt steps in a run
+  Eigen::Index records = 0;  // rows of the recorded series
+  double dt = 0.0;
+  double h = 0.0;  // plant substep dt / substeps
+  int substeps = 1;
+  bool linear = false, nonlinear = false, point_mass = false;
+  bool sync_on = false, estimator = false, acceleration_sync = false;
+  bool kinematic = false, velocity_frame = false, has_bias = false;
+  double max_airspeed_dev = 0.0;  // linear plant: |V − V*| beyond this is divergence
+  loop::LinearStep zoh;           // linear plant's transition over h
+  ModelOptions plant_options;
+  std::vector<int> link_begin;   // links heard by UAV i: [link_begin[i], link_begin[i + 1])
+  std::vector<int> link_sender;  // per link: the UAV heard
+  std::uint64_t output_bytes = 0;
+};
+
+// The per-run half: the UAVs, the messages of this step, the output buffers.
+struct SimulationWorkspace {
+  std::vector<loop::UavWork> uav;
+  std::vector<loop::Broadcast> sent;       // per UAV
+  std::vector<loop::Broadcast> received;   // per link, filled by the network phase
+  std::vector<NeighbourState> neighbours;  // per link, in the receiver's formation axes
+  Eigen::Matrix3Xd slot, rel;              // record phase scratch
+  SimulationOutput out;                    // rows [0, out.records) are valid
+  Eigen::Index k = 0;                      // steps done
+  double initial_max_slot = 0.0;
+  bool finished = false;
+};
+
+namespace loop {
+
+// Workspace set-up (simulation_model.cpp). check_output_budget throws OutputTooLarge when the
+// model's records exceed the limit (default: the available memory).
+void check_output_budget(const SimulationModel& m, std::optional<std::uint64_t> limit);
+void allocate(const SimulationModel& m, SimulationWorkspace& w);
+void start_run(const SimulationModel& m, std::uint64_t seed, std::uint64_t run,
+               SimulationWorkspace& w);
+
+// One step's phases (simulation_phases.cpp, where each phase is a short function of its
+// own). observe: measure → broadcast → network → sync → record → divergence of the
+// formation, at t_k. advance: per UAV guidance → conversion → servo → plant step →
+// references → divergence of the vehicle, from t_k to t_k+1. A run is observe at t_0,
+// then (advance, observe) per step: the cycle measure → … → references → record.
+void observe(const SimulationModel& m, SimulationWorkspace& w);
+void advance(const SimulationModel& m, SimulationWorkspace& w);
+
+// Settling time and steady-state error of the recorded rows (docs/metrics.md).
+void metrics(const ScenarioSpec& s, SimulationOutput& out);
+// What the record phase writes and Simulation::state reads (inline: per UAV and record).
+inline FlightVariables flight_variables(const SimulationModel& m, const UavWork& u) {
+  const TrimPoint& trim = m.spec.servo.trim;
+  FlightVariables f{};
+  if (m.linear) {  // the plant's own kinematics (docs/guidance.md)
+    f.airspeed = trim.airspeed + u.lon[0];
+    f.pitch = trim.theta + u.lon[2];
+    f.flight_path_angle = f.pitch - (trim.alpha + u.lon[1]);
+    f.heading = u.lat[2];
+    f.course = u.lat[2] + trim.beta + u.lat[0];
+    f.bank = u.lat[1];
+  } else if (m.nonlinear) {
+    const double hv = std::hypot(u.vel.x(), u.vel.y());
+    f.airspeed = air_data(u.x6).airspeed;
+    f.flight_path_angle = std::atan2(u.vel.z(), hv);
+    f.pitch = u.x6[kTheta];
+    f.heading = u.x6[kPsi];
+    f.bank = u.x6[kPhi];
+    // Course continuous with the (unwrapped) heading.
+    f.course = u.x6[kPsi] + detail::wrap_pi(std::atan2(u.vel.y(), u.vel.x()) - u.x6[kPsi]);
+  } else {
+    const double hv = std::hypot(u.vel.x(), u.vel.y());
+    f.airspeed = u.vel.norm();
+    f.flight_path_angle = std::atan2(u.vel.z(), hv);
+    f.course = std::atan2(u.vel.y(), u.vel.x());
+    f.pitch = f.flight_path_angle;
+    f.heading = f.course;
+    f.bank = 0.0;
+  }
+  return f;
+}
+
+// The plants (simulation_plant.cpp).
+Eigen::Vector3d linear_velocity(const LonAug& lon, const LatAug& lat, const TrimPoint& t);
+Eigen::Vector3d nonlinear_velocity(const State& x);
+void advance_linear(const LinearStep& ls, const TrimPoint& trim, double h, int sub, UavWork& u);
+
+}  // namespace loop
+}  // namespace uavform

@@ -1,0 +1,212 @@
+// The params/state split of the simulator (docs/architecture.md): the model derived once
+// from a spec, the output budget checked before anything is allocated, and the workspace of
+// a run set to the initial states of docs/scenarios.md.
+#include <unistd.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "simulation_loop.hpp"
+
+namespace uavform {
+namespace {
+
+// Steps beyond 2^53 cannot be counted exactly in the double time t = k dt.
+constexpr double kMaxSteps = 9007199254740992.0;
+
+// Entries of one record row: time, formation error, positions and e* (3 per UAV), the six
+// flight variables and the slot error (1 per UAV each).
+std::uint64_t bytes_per_record(int n) {
+  return sizeof(double) * (2 + 13 * static_cast<std::uint64_t>(n));
+}
+
+Eigen::Index step_count(const ScenarioSpec& s) {
+  const double steps = s.duration / s.dt;
+  if (!(steps <= kMaxSteps)) {
+    std::ostringstream os;
+    os.precision(10);
+    os << "duration: duration / dt = " << steps
+       << " steps cannot be counted exactly (at most 2^53 = 9007199254740992)";
+    throw std::invalid_argument(os.str());
+  }
+  return static_cast<Eigen::Index>(std::llround(steps));
+}
+
+// Bytes of the records of a run with `steps` steps, saturated at the uint64 range.
+std::uint64_t record_bytes(Eigen::Index records, int n) {
+  const double bytes = static_cast<double>(records) * static_cast<double>(bytes_per_record(n));
+  if (!(bytes < 1.8e19)) return std::numeric_limits<std::uint64_t>::max();
+  return static_cast<std::uint64_t>(records) * bytes_per_record(n);
+}
+
+std::string what_of(std::uint64_t needed, std::uint64_t limit, std::int64_t fit) {
+  std::string s = "the recorded series need " + std::to_string(needed) +
+                  " bytes, more than the limit of " + std::to_string(limit) + " bytes";
+  if (fit > 0) {
+    s += "; record_every = " + std::to_string(fit) + " (or larger) would fit";
+  } else {
+    s += "; not even one record fits";
+  }
+  return s;
+}
+
+}  // namespace
+
+OutputTooLarge::OutputTooLarge(std::uint64_t bytes_needed, std::uint64_t limit,
+                               std::int64_t record_every_fit)
+    : std::runtime_error(what_of(bytes_needed, limit, record_every_fit)),
+      bytes_needed_(bytes_needed),
+      limit_(limit),
+      record_every_fit_(record_every_fit) {}
+
+std::uint64_t output_bytes(const ScenarioSpec& s) {
+  validate(s);
+  const Eigen::Index steps = step_count(s);
+  return record_bytes(steps / s.record_every + 1, static_cast<int>(s.uavs.size()));
+}
+
+std::uint64_t available_memory_bytes() {
+  std::ifstream meminfo("/proc/meminfo");
+  std::string key;
+  std::uint64_t kib = 0;
+  std::string unit;
+  while (meminfo >> key >> kib >> unit) {
+    if (key == "MemAvailable:") return kib * 1024;
+  }
+  const long pages = sysconf(_SC_AVPHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+  if (pages > 0 && page > 0) {
+    return static_cast<std::uint64_t>(pages) * static_cast<std::uint64_t>(page);
+  }
+  return std::numeric_limits<std::uint64_t>::max();  // unknown: no limit of our own
+}
+
+std::shared_ptr<const SimulationModel> make_simulation_model(const ScenarioSpec& s) {
+  validate(s);
+  auto model = std::make_shared<SimulationModel>();
+  SimulationModel& m = *model;
+  m.spec = s;
+  m.n = static_cast<int>(s.uavs.size());
+  m.steps = step_count(s);
+  m.records = m.steps / s.record_every + 1;
+  m.dt = s.dt;
+  m.substeps = s.substeps;
+  m.h = s.dt / s.substeps;
+  m.linear = s.plant == SimPlant::kLinear;
+  m.nonlinear = s.plant == SimPlant::kNonlinear;
+  m.point_mass = s.plant == SimPlant::kPointMass;
+  m.sync_on = s.sync.mode != SyncMode::kOff;
+  m.estimator = s.sync.mode == SyncMode::kEstimator;
+  m.acceleration_sync = s.sync.mode == SyncMode::kAcceleration;
+  m.kinematic = s.conversion == Conversion::kKinematic;
+  m.velocity_frame = s.frame == FormationFrame::kVelocity;
+  m.has_bias = s.noise.bias.size() != 0;
+  m.max_airspeed_dev = 9.0 * s.servo.trim.airspeed;
+  if (m.linear) m.zoh = loop::LinearStep::make(s.linear, m.h);
+  m.plant_options.clip_commands = s.servo.saturation;
+  m.link_begin.assign(1, 0);
+  for (int i = 0; i < m.n; ++i) {
+    for (int j : s.topology.neighbours(i)) m.link_sender.push_back(j);
+    m.link_begin.push_back(static_cast<int>(m.link_sender.size()));
+  }
+  m.output_bytes = record_bytes(m.records, m.n);
+  return model;
+}
+
+namespace loop {
+
+void check_output_budget(const SimulationModel& m, std::optional<std::uint64_t> limit) {
+  const std::uint64_t cap = limit ? *limit : available_memory_bytes();
+  if (m.output_bytes <= cap) return;
+  const std::uint64_t fitting_records = cap / bytes_per_record(m.n);
+  const std::int64_t fit =
+      fitting_records == 0
+          ? 0
+          : static_cast<std::int64_t>(static_cast<std::uint64_t>(m.steps) / fitting_records + 1);
+  throw OutputTooLarge(m.output_bytes, cap, fit);
+}
+
+void allocate(const SimulationModel& m, SimulationWorkspace& w) {
+  const auto n = static_cast<std::size_t>(m.n);
+  w.uav.resize(n);
+  w.sent.resize(n);
+  w.received.resize(m.link_sender.size());
+  w.neighbours.resize(m.link_sender.size());
+  w.slot.resize(3, m.n);
+  w.rel.resize(3, m.n);
+  SimulationOutput& out = w.out;
+  const Eigen::Index N = m.records;
+  const auto n3 = 3 * static_cast<Eigen::Index>(m.n);
+  // Every recorded entry is written, so the buffers are not zero-filled.
+  out.time.resize(N);
+  out.position.resize(N, n3);
+  out.cross_coupled.resize(N, n3);
+  for (auto* s : {&out.airspeed, &out.flight_path_angle, &out.course, &out.pitch, &out.heading,
+                  &out.bank, &out.slot_error}) {
+    s->resize(N, m.n);
+  }
+  out.formation_error.resize(N);
+}
+
+namespace {
+
+void start_uav(const SimulationModel& m, const UavInit& in, UavWork& u) {
+  const TrimPoint& trim = m.spec.servo.trim;
+  u.pos = in.position;
+  const double cg = std::cos(in.flight_path_angle), sg = std::sin(in.flight_path_angle);
+  u.vel = in.airspeed * Eigen::Vector3d(cg * std::cos(in.course), cg * std::sin(in.course), sg);
+  u.V_ref = in.airspeed;
+  u.gamma_ref = in.flight_path_angle;
+  u.chi_ref = in.course;
+  u.v_desired = u.vel;
+  if (m.linear) {
+    // Trim angle of attack, zero rates, sideslip and bank; pitch = γ0 + α*.
+    u.lon[0] = in.airspeed - trim.airspeed;
+    u.lon[2] = in.flight_path_angle + trim.alpha - trim.theta;
+    u.lat[2] = in.course;
+    u.chi = in.course + trim.beta;
+    u.cos_chi = std::cos(u.chi);
+    u.sin_chi = std::sin(u.chi);
+    u.vel = linear_velocity(u.lon, u.lat, trim);
+  } else if (m.nonlinear) {
+    TrimPoint t0 = trim;
+    t0.airspeed = in.airspeed;
+    t0.theta = in.flight_path_angle + trim.alpha;
+    u.x6 = t0.state(in.course - trim.beta);
+    u.x6[kPn] = in.position.x();
+    u.x6[kPe] = in.position.y();
+    u.x6[kPd] = -in.position.z();
+    u.pos = {u.x6[kPn], u.x6[kPe], -u.x6[kPd]};
+    u.vel = nonlinear_velocity(u.x6);
+  }
+}
+
+}  // namespace
+
+void start_run(const SimulationModel& m, std::uint64_t seed, std::uint64_t run,
+               SimulationWorkspace& w) {
+  for (int i = 0; i < m.n; ++i) {
+    UavWork& u = w.uav[static_cast<std::size_t>(i)];
+    u = UavWork{};
+    u.rng = NormalStream(stream_key(seed, run, static_cast<std::uint64_t>(i)));
+    start_uav(m, m.spec.uavs[static_cast<std::size_t>(i)], u);
+  }
+  SimulationOutput& out = w.out;
+  out.n = m.n;
+  out.records = 0;
+  out.diverged = false;
+  out.diverged_at = 0.0;
+  out.diverged_uav = -1;
+  out.reason.clear();
+  out.settling_time.reset();
+  out.steady_state_error = 0.0;
+  w.k = 0;
+  w.initial_max_slot = 0.0;
+  w.finished = false;
+}
+
+}  // namespace loop
+}  // namespace uavform

@@ -1,0 +1,400 @@
+// One step of the formation simulator as named phases (docs/architecture.md).
+// Observation at t_k: measure (Eqs. 27–28) → broadcast → network → sync (Eqs. 30–32) →
+// record and the formation's divergence (docs/metrics.md). Move to t_k+1, per UAV:
+// guidance (Eq. 2 with the leader and the acceleration-sync correction) → conversion
+// (Eqs. 3–6 corrected, docs/errata.md) → servo (Eq. 19) → plant step → references (Eq. 14)
+// → the vehicle's divergence. Neighbours are read only through what the network phase
+// delivered, so the order of the UAVs does not matter.
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+#include <string>
+
+#include "simulation_loop.hpp"
+
+namespace uavform::loop {
+namespace {
+
+using detail::wrap_pi;
+
+std::string num(double v) {
+  std::ostringstream os;
+  os.precision(10);
+  os << v;
+  return os.str();
+}
+
+// Whether every entry is finite: x · 0 is ±0 for finite x and NaN for ±inf and NaN, so
+// one vectorized sum decides (Eigen's allFinite tests entry by entry).
+template <class V>
+inline bool all_finite(const Eigen::MatrixBase<V>& v) {
+  return (v.array() * 0.0).sum() == 0.0;
+}
+
+// Offset of slot j in G as seen with formation-axes heading psi (x fwd, y left, z up).
+inline Eigen::Vector3d rotate_offset(const Eigen::Vector3d& s, double cpsi, double spsi) {
+  return {s.x() * cpsi + s.y() * spsi, s.x() * spsi - s.y() * cpsi, s.z()};
+}
+
+// ---- Observation -------------------------------------------------------------------------
+
+// Truth plus noise (Eqs. 27–28). Per UAV the stream gives the position noise (x, y, z),
+// then the velocity noise; the constant bias comes last.
+void measure_uavs(const SimulationModel& m, SimulationWorkspace& w) {
+  const NoiseSpec& noise = m.spec.noise;
+  const double sigma_p = noise.position_std, sigma_v = noise.velocity_std;
+  for (int i = 0; i < m.n; ++i) {
+    UavWork& u = w.uav[i];
+    u.meas_p = u.pos;
+    u.meas_v = u.vel;
+    if (sigma_p > 0.0) {
+      for (int a = 0; a < 3; ++a) u.meas_p[a] += sigma_p * u.rng.normal();
+    }
+    if (sigma_v > 0.0) {
+      for (int a = 0; a < 3; ++a) u.meas_v[a] += sigma_v * u.rng.normal();
+    }
+    if (m.has_bias) u.meas_p += noise.bias.col(i);
+  }
+}
+
+// The estimator starts from the first measurement (Eq. 29).
+void start_estimators(const SimulationModel& m, SimulationWorkspace& w) {
+  for (int i = 0; i < m.n; ++i) w.uav[i].xi = w.uav[i].meas_p;
+}
+
+// What each UAV sends: the position its guidance uses (ρ̂, or ξ with the estimator) and its
+// measured velocity.
+void broadcast(const SimulationModel& m, SimulationWorkspace& w) {
+  for (int i = 0; i < m.n; ++i) {
+    const UavWork& u = w.uav[i];
+    w.sent[i] = Broadcast{m.estimator ? u.xi : u.meas_p, u.meas_v};
+  }
+}
+
+// The radio: fills, per link j → i, what UAV i received from j this step. An ideal network
+// today (every message arrives at once, unchanged); a radio model replaces this phase.
+void network(const SimulationModel& m, SimulationWorkspace& w) {
+  const std::size_t links = m.link_sender.size();
+  for (std::size_t l = 0; l < links; ++l) w.received[l] = w.sent[m.link_sender[l]];
+}
+
+// UAV i's formation coordinates ρ_F = g − s (Eq. 1) of itself and, from what it received,
+// of its neighbours, in its formation axes: G, or the direction of the mean horizontal
+// velocity of itself and its neighbours (decentralized; all agree once the courses agree).
+void formation_view(const SimulationModel& m, SimulationWorkspace& w, int i) {
+  UavWork& u = w.uav[i];
+  const Eigen::Matrix3Xd& offsets = m.spec.offsets;
+  const int begin = m.link_begin[i], end = m.link_begin[i + 1];
+  if (!m.velocity_frame) {
+    u.p_f = w.sent[i].position - offsets.col(i);
+    for (int l = begin; l < end; ++l) {
+      const Broadcast& r = w.received[l];
+      w.neighbours[l] = NeighbourState{r.position - offsets.col(m.link_sender[l]), r.velocity};
+    }
+    return;
+  }
+  Eigen::Vector2d mv = u.meas_v.head<2>();
+  for (int l = begin; l < end; ++l) mv += w.received[l].velocity.head<2>();
+  const double nm = mv.norm();
+  const double cf = nm > 0 ? mv.x() / nm : 1.0, sf = nm > 0 ? mv.y() / nm : 0.0;
+  u.p_f = w.sent[i].position - rotate_offset(offsets.col(i), cf, sf);
+  for (int l = begin; l < end; ++l) {
+    const Broadcast& r = w.received[l];
+    w.neighbours[l] = NeighbourState{
+        r.position - rotate_offset(offsets.col(m.link_sender[l]), cf, sf), r.velocity};
+  }
+}
+
+// The cross-coupled error e* of UAV i (Eqs. 30–32): the consensus error e over the links,
+// plus the estimator's innovation or, with acceleration sync, the offset x̃ from the
+// weighted mean of the neighbours.
+void synchronize(const SimulationModel& m, SimulationWorkspace& w, int i) {
+  UavWork& u = w.uav[i];
+  if (!m.sync_on) {
+    u.estar.setZero();
+    return;
+  }
+  const SyncSpec& sync = m.spec.sync;
+  const auto wt = m.spec.topology.weights(i);
+  const NeighbourState* nb = w.neighbours.data() + m.link_begin[i];
+  Eigen::Vector3d e = Eigen::Vector3d::Zero(), mean_nb = Eigen::Vector3d::Zero();
+  for (std::size_t q = 0; q < wt.size(); ++q) {
+    const Eigen::Vector3d dp = u.p_f - nb[q].p, dv = u.meas_v - nb[q].v;
+    e -= wt[q] * (dp + sync.c * dv);
+    if (!m.estimator) mean_nb += wt[q] * nb[q].p;
+  }
+  Eigen::Vector3d xt;
+  if (m.estimator) {
+    xt = u.meas_p - u.xi;  // innovation
+  } else {
+    const double deg = m.spec.topology.in_degree(i);
+    xt = deg > 0.0 ? Eigen::Vector3d(u.p_f - mean_nb / deg) : Eigen::Vector3d::Zero();
+  }
+  u.estar = xt + sync.d * e;
+}
+
+// Slot positions of the true states in the metrics' formation axes: those of the true mean
+// horizontal velocity in the velocity frame.
+void slot_positions(const SimulationModel& m, SimulationWorkspace& w) {
+  const Eigen::Matrix3Xd& offsets = m.spec.offsets;
+  if (!m.velocity_frame) {
+    for (int i = 0; i < m.n; ++i) w.slot.col(i) = w.uav[i].pos - offsets.col(i);
+    return;
+  }
+  Eigen::Vector2d mv = Eigen::Vector2d::Zero();
+  for (int i = 0; i < m.n; ++i) mv += w.uav[i].vel.head<2>();
+  const double nm = mv.norm();
+  const double cf = nm > 0 ? mv.x() / nm : 1.0, sf = nm > 0 ? mv.y() / nm : 0.0;
+  for (int i = 0; i < m.n; ++i) {
+    w.slot.col(i) = w.uav[i].pos - rotate_offset(offsets.col(i), cf, sf);
+  }
+}
+
+// Row r of a recorded series.
+double* row(SimulationOutput::Series& s, Eigen::Index r) { return s.data() + r * s.cols(); }
+
+// Positions, slot and formation errors (docs/metrics.md), flight variables and e* at t_k
+// into row k / record_every; a slot error beyond the limit ends the run as diverged.
+void record(const SimulationModel& m, SimulationWorkspace& w) {
+  SimulationOutput& out = w.out;
+  const Eigen::Index r = w.k / m.spec.record_every;
+  slot_positions(m, w);
+  const Eigen::Vector3d centre = w.slot.rowwise().mean();
+  w.rel = w.slot.colwise() - centre;
+  out.time[r] = static_cast<double>(w.k) * m.dt;
+  double* pos_r = row(out.position, r);
+  double* slot_r = row(out.slot_error, r);
+  double worst_slot = 0.0, fe = 0.0;
+  for (int i = 0; i < m.n; ++i) {
+    const UavWork& u = w.uav[i];
+    for (int a = 0; a < 3; ++a) pos_r[3 * i + a] = u.pos[a];
+    slot_r[i] = w.rel.col(i).norm();
+    worst_slot = std::max(worst_slot, slot_r[i]);
+    // Largest distance between two slot positions.
+    const Eigen::Vector3d si = w.slot.col(i);
+    for (int j = i + 1; j < m.n; ++j) fe = std::max(fe, (si - w.slot.col(j)).squaredNorm());
+  }
+  out.formation_error[r] = std::sqrt(fe);
+  double* estar_r = row(out.cross_coupled, r);
+  double* V_r = row(out.airspeed, r);
+  double* gamma_r = row(out.flight_path_angle, r);
+  double* chi_r = row(out.course, r);
+  double* theta_r = row(out.pitch, r);
+  double* psi_r = row(out.heading, r);
+  double* phi_r = row(out.bank, r);
+  for (int i = 0; i < m.n; ++i) {
+    const FlightVariables f = flight_variables(m, w.uav[i]);
+    V_r[i] = f.airspeed;
+    gamma_r[i] = f.flight_path_angle;
+    chi_r[i] = f.course;
+    theta_r[i] = f.pitch;
+    psi_r[i] = f.heading;
+    phi_r[i] = f.bank;
+    for (int c = 0; c < 3; ++c) estar_r[3 * i + c] = w.uav[i].estar[c];
+  }
+  out.records = r + 1;
+  if (w.k == 0) w.initial_max_slot = worst_slot;
+  // Divergence of the formation (slot errors), reported with the UAV.
+  const double limit = std::max(m.spec.max_slot_error, 100.0 * w.initial_max_slot);
+  for (int i = 0; i < m.n && !out.diverged; ++i) {
+    if (!(slot_r[i] <= limit)) {
+      out.diverged = true;
+      out.diverged_uav = i;
+      out.reason = "slot error of UAV " + std::to_string(i) + " exceeded " + num(limit) + " m";
+    }
+  }
+}
+
+// ---- Move to t_k+1 ------------------------------------------------------------------------
+
+// The desired acceleration of UAV i (Eq. 2, +γ): consensus over what it received, the
+// virtual leader's term, and with acceleration sync −K3 e* − K4 ∫e*.
+Eigen::Vector3d guidance(const SimulationModel& m, const SimulationWorkspace& w, int i, double t) {
+  const ScenarioSpec& s = m.spec;
+  const UavWork& u = w.uav[i];
+  const auto wt = s.topology.weights(i);
+  const std::span<const NeighbourState> heard(w.neighbours.data() + m.link_begin[i], wt.size());
+  Eigen::Vector3d a = consensus_acceleration(u.p_f, u.meas_v, wt, heard, s.gamma);
+  if (s.leader.enabled && s.leader.weights[i] > 0.0) {
+    a +=
+        leader_acceleration(s.leader.weights[i], u.p_f, u.meas_v,
+                            s.leader.position0 + s.leader.velocity * t, s.leader.velocity, s.gamma);
+  }
+  if (m.acceleration_sync) a -= s.sync.K3 * u.estar + s.sync.K4 * u.e_int;
+  return a;
+}
+
+// The sync integrators over the step: ξ̇ = v̂ + K3 e* + K4 ∫e* (estimator), and ∫e*.
+void advance_sync(const SimulationModel& m, UavWork& u) {
+  if (!m.sync_on) return;
+  if (m.estimator) u.xi += m.dt * (u.meas_v + m.spec.sync.K3 * u.estar + m.spec.sync.K4 * u.e_int);
+  u.e_int += m.dt * u.estar;
+}
+
+// Rate commands from the desired acceleration at the measured (kinematic) or the desired
+// (integrated) velocity.
+RateCommand conversion(const SimulationModel& m, const Eigen::Vector3d& a, const UavWork& u) {
+  return acceleration_to_rates(a, m.kinematic ? u.meas_v : u.v_desired);
+}
+
+// The servo command from the current references (Eq. 19).
+ServoCommand servo(const SimulationModel& m, UavWork& u) {
+  const TrimPoint& trim = m.spec.servo.trim;
+  LonVector x_lon;
+  LatVector x_lat;
+  if (m.linear) {
+    x_lon = u.lon.head<6>();
+    x_lat = u.lat.head<7>();
+  } else {
+    channel_deviations(u.x6, trim, x_lon, x_lat);
+  }
+  const ServoReference ref{u.V_ref, u.gamma_ref + trim.alpha, u.chi_ref};
+  return servo_update(m.spec.servo, x_lon, x_lat, ref, u.z, m.dt);
+}
+
+// The airframe over [t, t + dt) with the command held, in the air `air` (still air is the
+// only case the plants implement today: a wind model enters here).
+void plant_step(const SimulationModel& m, const ServoCommand& cmd,
+                [[maybe_unused]] const AirMotion& air, UavWork& u) {
+  const TrimPoint& trim = m.spec.servo.trim;
+  if (m.linear) {
+    u.lon[6] = cmd.command[kCmdThrottle] - trim.throttle;
+    u.lon[7] = cmd.command[kCmdElevator] - trim.elevator;
+    u.lat[7] = cmd.command[kCmdAileron] - trim.aileron;
+    u.lat[8] = cmd.command[kCmdRudder] - trim.rudder;
+    advance_linear(m.zoh, trim, m.h, m.substeps, u);
+    return;
+  }
+  for (int q = 0; q < m.substeps; ++q) {
+    rk4_step(m.spec.servo.params, u.x6, cmd.command, m.h, m.plant_options);
+  }
+  u.pos = {u.x6[kPn], u.x6[kPe], -u.x6[kPd]};
+  u.vel = nonlinear_velocity(u.x6);
+}
+
+// The point-mass plant: an ideal inner loop, ρ̈ = a, exact under the zero-order hold.
+void point_mass_step(const SimulationModel& m, const Eigen::Vector3d& a,
+                     [[maybe_unused]] const AirMotion& air, UavWork& u) {
+  u.pos += m.dt * u.vel + 0.5 * m.dt * m.dt * a;
+  u.vel += m.dt * a;
+}
+
+// The servo's references: r += dt · ṙ (Eq. 14) with the speed held inside the band, or
+// (integrated) those of the desired velocity v_d += dt · a.
+void references(const SimulationModel& m, const RateCommand& rc, const Eigen::Vector3d& a,
+                UavWork& u) {
+  const ScenarioSpec& s = m.spec;
+  const double dt = m.dt;
+  if (m.kinematic) {
+    double vdot = rc.airspeed_rate;
+    const double next = u.V_ref + dt * vdot;
+    if ((next > s.speed_max && vdot > 0.0) || (next < s.speed_min && vdot < 0.0)) vdot = 0.0;
+    u.V_ref += dt * vdot;
+    u.gamma_ref += dt * rc.flight_path_rate;
+    u.chi_ref += dt * rc.course_rate;
+    return;
+  }
+  u.v_desired += dt * a;
+  const double hv = std::hypot(u.v_desired.x(), u.v_desired.y());
+  u.V_ref = std::clamp(u.v_desired.norm(), s.speed_min, s.speed_max);
+  u.gamma_ref = std::atan2(u.v_desired.z(), hv);
+  // Unwrap the course command: no jump at ±180°.
+  u.chi_ref += wrap_pi(std::atan2(u.v_desired.y(), u.v_desired.x()) - u.chi_ref);
+}
+
+// Whether the vehicle's state is no longer trustworthy, and why (written only then).
+bool vehicle_fault(const SimulationModel& m, const UavWork& u, std::string& why) {
+  constexpr double kHalfPi = std::numbers::pi / 2;
+  if (m.nonlinear) {
+    why = divergence_reason(u.x6, 10.0 * m.spec.servo.trim.airspeed);
+    return !why.empty();
+  }
+  const char* fault = nullptr;
+  if (m.point_mass) {
+    if (!u.pos.allFinite() || !u.vel.allFinite()) fault = "non-finite state";
+  } else if (!all_finite(u.lon.head<6>()) || !all_finite(u.lat.head<7>()) || !all_finite(u.pos)) {
+    fault = "non-finite state";
+  } else if (std::abs(u.lon[0]) > m.max_airspeed_dev) {
+    fault = "airspeed out of range";
+  } else if (std::max(std::abs(u.lon[1]), std::abs(u.lon[2])) > kHalfPi ||
+             std::abs(u.lat[1]) > kHalfPi) {
+    fault = "attitude beyond +/-90 deg: the linear model is invalid";
+  }
+  if (fault) why = fault;
+  return fault != nullptr;
+}
+
+}  // namespace
+
+void observe(const SimulationModel& m, SimulationWorkspace& w) {
+  measure_uavs(m, w);
+  if (w.k == 0 && m.estimator) start_estimators(m, w);
+  broadcast(m, w);
+  network(m, w);
+  for (int i = 0; i < m.n; ++i) {
+    formation_view(m, w, i);
+    synchronize(m, w, i);
+  }
+  if (w.k % m.spec.record_every == 0) record(m, w);
+  if (w.out.diverged) {
+    w.out.diverged_at = static_cast<double>(w.k) * m.dt;
+    w.finished = true;
+  } else if (w.k == m.steps) {
+    w.finished = true;
+    metrics(m.spec, w.out);
+  }
+}
+
+void advance(const SimulationModel& m, SimulationWorkspace& w) {
+  const double t = static_cast<double>(w.k) * m.dt;
+  const AirMotion still_air;
+  int faulty = -1;
+  std::string why;
+  for (int i = 0; i < m.n; ++i) {
+    UavWork& u = w.uav[i];
+    const Eigen::Vector3d a = guidance(m, w, i, t);
+    advance_sync(m, u);
+    if (m.point_mass) {
+      point_mass_step(m, a, still_air, u);
+    } else {
+      const RateCommand rc = conversion(m, a, u);
+      const ServoCommand cmd = servo(m, u);
+      plant_step(m, cmd, still_air, u);
+      references(m, rc, a, u);
+    }
+    // The first UAV found is reported.
+    if (faulty < 0 && vehicle_fault(m, u, why)) faulty = i;
+  }
+  ++w.k;
+  if (faulty >= 0) {
+    w.out.diverged = true;
+    w.out.diverged_uav = faulty;
+    w.out.reason = "UAV " + std::to_string(faulty) + ": " + why;
+    w.out.diverged_at = static_cast<double>(w.k) * m.dt;
+    w.finished = true;
+  }
+}
+
+void metrics(const ScenarioSpec& s, SimulationOutput& out) {
+  const Eigen::Index N = out.records;
+  if (out.diverged || N == 0) return;
+  Eigen::Index last_above = -1;
+  for (Eigen::Index r = 0; r < N; ++r) {
+    if (out.formation_error[r] >= s.settle_threshold) last_above = r;
+  }
+  out.settling_time.reset();
+  if (last_above < N - 1) out.settling_time = out.time[last_above + 1];
+  const double t_start = 0.75 * out.time[N - 1];
+  double acc = 0.0;
+  int count = 0;
+  for (Eigen::Index r = 0; r < N; ++r) {
+    if (out.time[r] >= t_start) {
+      acc += out.formation_error[r] * out.formation_error[r];
+      ++count;
+    }
+  }
+  out.steady_state_error = count ? std::sqrt(acc / count) : 0.0;
+}
+
+}  // namespace uavform::loop

@@ -1,0 +1,204 @@
+// The step API (docs/architecture.md): stepping k at a time gives the arrays of simulate()
+// bit for bit, the state read between steps is what the record phase writes, stepping past
+// the end does nothing, a reset workspace runs like a fresh one, and the output budget and
+// the step count are refused before anything is allocated.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "uavform/simulation.hpp"
+#include "uavform/simulator.hpp"
+
+using namespace uavform;
+
+namespace {
+ScenarioSpec formation(SimPlant plant, SyncMode sync, FormationFrame frame) {
+  ScenarioSpec s;
+  s.plant = plant;
+  const AirframeParams p = paper_uav();
+  s.servo.params = p;
+  s.servo.trim = trim(p, 38.0, 500.0);
+  s.linear = linearize(p, s.servo.trim);
+  s.servo.gains = design_servo_place(s.linear, default_poles_lon(), default_poles_lat());
+  const double chi = 0.9;
+  for (int i = 0; i < 4; ++i) {
+    s.uavs.push_back(
+        UavInit{{10.0 * i, -5.0 * i, 500.0 + i}, 38.0 + 0.5 * i, 0.01 * i, chi + 0.05 * i});
+  }
+  s.offsets = Eigen::Matrix3Xd::Zero(3, 4);
+  s.offsets.col(1) << -5, 5, 0;
+  s.offsets.col(2) << -5, -5, 0;
+  s.offsets.col(3) << -10, 0, 0;
+  s.frame = frame;
+  s.topology = Topology(4, {{0, 1, 0.02}, {1, 0, 0.02}, {0, 2, 0.02}, {1, 3, 0.02}, {2, 3, 0.02}});
+  s.noise.position_std = 1.0;
+  s.noise.velocity_std = 0.1;
+  s.sync.mode = sync;
+  s.sync.K3 = 0.5;
+  s.sync.K4 = 0.05;
+  s.duration = 12.0;
+  s.record_every = 3;
+  return s;
+}
+
+void expect_same(const SimulationOutput& a, const SimulationOutput& b) {
+  ASSERT_EQ(a.records, b.records);
+  EXPECT_EQ(a.time, b.time);
+  EXPECT_EQ(a.position, b.position);
+  EXPECT_EQ(a.cross_coupled, b.cross_coupled);
+  EXPECT_EQ(a.airspeed, b.airspeed);
+  EXPECT_EQ(a.flight_path_angle, b.flight_path_angle);
+  EXPECT_EQ(a.course, b.course);
+  EXPECT_EQ(a.pitch, b.pitch);
+  EXPECT_EQ(a.heading, b.heading);
+  EXPECT_EQ(a.bank, b.bank);
+  EXPECT_EQ(a.slot_error, b.slot_error);
+  EXPECT_EQ(a.formation_error, b.formation_error);
+  EXPECT_EQ(a.diverged, b.diverged);
+  EXPECT_EQ(a.settling_time, b.settling_time);
+  EXPECT_EQ(a.steady_state_error, b.steady_state_error);
+}
+
+const std::vector<ScenarioSpec>& cases() {
+  static const std::vector<ScenarioSpec> c = {
+      formation(SimPlant::kLinear, SyncMode::kEstimator, FormationFrame::kGround),
+      formation(SimPlant::kLinear, SyncMode::kAcceleration, FormationFrame::kVelocity),
+      formation(SimPlant::kNonlinear, SyncMode::kOff, FormationFrame::kGround),
+      formation(SimPlant::kPointMass, SyncMode::kEstimator, FormationFrame::kVelocity),
+  };
+  return c;
+}
+}  // namespace
+
+TEST(SimulationStep, SteppingKAtATimeIsSimulateBitForBit) {
+  for (const ScenarioSpec& s : cases()) {
+    const SimulationOutput whole = simulate(s, 5, 2);
+    for (const std::vector<std::int64_t>& ks :
+         {std::vector<std::int64_t>{1}, {7}, {1000}, {1, 7, 0, 250, 3, 1000}}) {
+      Simulation sim(s, 5, 2);
+      std::size_t q = 0;
+      while (sim.step(ks[q % ks.size()])) ++q;
+      EXPECT_TRUE(sim.finished());
+      if (!whole.diverged) {
+        EXPECT_EQ(sim.steps_done(), sim.total_steps());
+      }
+      expect_same(sim.result(), whole);
+      expect_same(sim.take_result(), whole);
+    }
+  }
+}
+
+TEST(SimulationStep, StateIsWhatTheRecordPhaseWrites) {
+  for (const ScenarioSpec& s : cases()) {
+    const SimulationOutput whole = simulate(s, 1);
+    Simulation sim(s, 1);
+    for (;;) {
+      const std::int64_t k = sim.steps_done();
+      if (k % s.record_every == 0) {
+        const Eigen::Index r = k / s.record_every;
+        const FleetState st = sim.state();
+        EXPECT_EQ(whole.time[r], sim.time());
+        for (int i = 0; i < 4; ++i) {
+          for (int a = 0; a < 3; ++a) EXPECT_EQ(st.position(a, i), whole.position(r, 3 * i + a));
+          EXPECT_EQ(st.airspeed[i], whole.airspeed(r, i));
+          EXPECT_EQ(st.flight_path_angle[i], whole.flight_path_angle(r, i));
+          EXPECT_EQ(st.course[i], whole.course(r, i));
+          EXPECT_EQ(st.pitch[i], whole.pitch(r, i));
+          EXPECT_EQ(st.heading[i], whole.heading(r, i));
+          EXPECT_EQ(st.bank[i], whole.bank(r, i));
+        }
+        // The velocity is the one the airspeed and flight-path angle describe.
+        EXPECT_NEAR(st.velocity.col(0).norm(), st.airspeed[0],
+                    s.plant == SimPlant::kNonlinear ? 1.0 : 1e-9);
+        // The partial result holds exactly the rows recorded so far.
+        const SimulationOutput part = sim.result();
+        ASSERT_EQ(part.records, r + 1);
+        EXPECT_EQ(part.position, whole.position.topRows(r + 1));
+      }
+      if (sim.finished()) break;
+      sim.step();
+    }
+  }
+}
+
+TEST(SimulationStep, SteppingAfterTheEndIsANoOp) {
+  const ScenarioSpec s = cases()[0];
+  Simulation sim(s, 0);
+  sim.run();
+  const double t = sim.time();
+  EXPECT_DOUBLE_EQ(t, s.duration);
+  EXPECT_FALSE(sim.step());
+  EXPECT_FALSE(sim.step(1000));
+  EXPECT_EQ(sim.time(), t);
+  EXPECT_EQ(sim.steps_done(), sim.total_steps());
+  EXPECT_THROW(sim.step(-1), std::invalid_argument);
+}
+
+TEST(SimulationStep, ResetWorkspaceRunsLikeAFreshOne) {
+  const ScenarioSpec& a = cases()[0];
+  ScenarioSpec b = cases()[2];
+  b.duration = 30.0;  // larger buffers: the workspace grows
+  const auto ma = make_simulation_model(a), mb = make_simulation_model(b);
+  Simulation sim(mb, 9, 4);
+  sim.run();
+  using Case = std::pair<std::shared_ptr<const SimulationModel>, const ScenarioSpec*>;
+  for (const Case& c : {Case{ma, &a}, Case{mb, &b}, Case{ma, &a}}) {
+    sim.reset(c.first, 3, 7);
+    sim.run();
+    expect_same(sim.result(), simulate(*c.second, 3, 7));
+  }
+}
+
+TEST(SimulationStep, DivergenceStopsTheSteps) {
+  ScenarioSpec s = cases()[0];
+  s.gamma = -6.0;
+  s.duration = 200.0;
+  const SimulationOutput whole = simulate(s, 0);
+  ASSERT_TRUE(whole.diverged);
+  Simulation sim(s, 0);
+  while (sim.step(13)) {
+  }
+  EXPECT_TRUE(sim.finished());
+  EXPECT_LT(sim.steps_done(), sim.total_steps());
+  expect_same(sim.result(), whole);
+  EXPECT_EQ(sim.result().diverged_at, whole.diverged_at);
+  EXPECT_EQ(sim.result().reason, whole.reason);
+}
+
+TEST(SimulationStep, OutputBeyondTheLimitIsRefusedWithAFittingStride) {
+  ScenarioSpec s = cases()[0];
+  s.record_every = 1;
+  s.duration = 2e6;  // 1e8 steps: 1e8 records of 54 doubles, 43 GB
+  const std::uint64_t need = output_bytes(s);
+  EXPECT_EQ(need, (100000000ull + 1) * 8 * (2 + 13 * 4));
+  const std::uint64_t limit = 1ull << 30;
+  try {
+    Simulation sim(s, 0, 0, limit);
+    FAIL() << "no exception";
+  } catch (const OutputTooLarge& e) {
+    EXPECT_EQ(e.bytes_needed(), need);
+    EXPECT_EQ(e.limit(), limit);
+    const std::string what = e.what();
+    EXPECT_NE(what.find(std::to_string(need)), std::string::npos) << what;
+    EXPECT_NE(what.find(std::to_string(limit)), std::string::npos) << what;
+    EXPECT_NE(what.find("record_every = " + std::to_string(e.record_every_fit())),
+              std::string::npos);
+    // The stride named fits, one less does not.
+    s.record_every = static_cast<int>(e.record_every_fit());
+    EXPECT_LE(output_bytes(s), limit);
+    s.record_every -= 1;
+    EXPECT_GT(output_bytes(s), limit);
+  }
+  EXPECT_THROW(simulate(s, 0, 0, 1000), OutputTooLarge);
+  s.duration = 1e308;
+  try {
+    Simulation sim(s, 0);
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("duration: ", 0), 0u) << e.what();
+  }
+}
