@@ -3,6 +3,8 @@
 
 1. The paper scenario (5 UAVs, 200 s at dt = 0.02 s, linear plant, sigma = 1 m noise,
    estimator sync): wall time of one run of the C++ simulator (spec built once).
+   The same run stepped from Python one step per call (`_core.Simulation.step(1)`): what
+   the step API costs on top.
 2. Per-UAV-step cost at n = 1000 UAVs in a sparse topology (ring plus chords: 4
    neighbours each), linear plant, noise and estimator sync, recording every 100 steps.
 """
@@ -42,6 +44,22 @@ def paper_run(repeat: int) -> dict:
             "seconds": t, "ns_per_uav_step": t / (steps * sc.n) * 1e9}  # fmt: skip
 
 
+def paper_steps(repeat: int) -> dict:
+    sc = uavform.Scenario.paper()
+    sc.sync.mode = "estimator"
+    spec = build_spec(sc)
+    steps = round(sc.duration / sc.dt)
+
+    def stepped() -> None:
+        sim = _core.Simulation(spec, 1, 0)
+        while sim.step(1):
+            pass
+
+    t = best_of(stepped, repeat)
+    return {"name": "paper_stepped_from_python", "uavs": sc.n, "steps": steps,
+            "seconds": t, "ns_per_uav_step": t / (steps * sc.n) * 1e9}  # fmt: skip
+
+
 def large_run(n: int, duration: float, repeat: int, plant: str = "linear") -> dict:
     sc = uavform.Scenario.paper()
     sc.sync.mode = "estimator"
@@ -75,7 +93,7 @@ def main() -> None:
     ap.add_argument("--out", default="bench/results_simulate.json")
     ap.add_argument("--repeat", type=int, default=5)
     args = ap.parse_args()
-    results = [paper_run(args.repeat), large_run(1000, 20.0, 3)]
+    results = [paper_run(args.repeat), paper_steps(args.repeat), large_run(1000, 20.0, 3)]
     info = {
         "machine": platform.machine(),
         "cpus": os.cpu_count(),

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "uavform/simulation.hpp"
 #include "uavform/simulator.hpp"
 
 namespace {
@@ -86,6 +87,23 @@ void BM_PaperRun(benchmark::State& st) {
       5.0 * 10000, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_PaperRun)->Unit(benchmark::kMillisecond);
+
+// The same run through the step API, one step per call, one workspace reset per run (the
+// Monte Carlo workers' pattern): the cost of stepping from outside.
+void BM_PaperSteps(benchmark::State& st) {
+  const auto model = make_simulation_model(paper_spec());
+  std::uint64_t seed = 0;
+  Simulation sim(model, seed);
+  for (auto _ : st) {
+    sim.reset(model, ++seed);
+    while (sim.step(1)) {
+    }
+    benchmark::DoNotOptimize(sim.output().formation_error.data());
+  }
+  st.counters["ns_per_uav_step"] = benchmark::Counter(
+      5.0 * 10000, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_PaperSteps)->Unit(benchmark::kMillisecond);
 
 void BM_Ring(benchmark::State& st) {
   const int n = static_cast<int>(st.range(0));

@@ -120,12 +120,13 @@ struct SimulationModel {
 // The per-run half: the UAVs, the messages of this step, the output buffers.
 struct SimulationWorkspace {
   std::vector<loop::UavWork> uav;
-  std::vector<loop::Broadcast> sent;       // per UAV
-  std::vector<loop::Broadcast> received;   // per link, filled by the network phase
-  std::vector<NeighbourState> neighbours;  // per link, in the receiver's formation axes
-  Eigen::Matrix3Xd slot, rel;              // record phase scratch
-  SimulationOutput out;                    // rows [0, out.records) are valid
-  Eigen::Index k = 0;                      // steps done
+  std::vector<loop::Broadcast> sent;  // per UAV
+  // Per link (the topology's CSR order): the message the network phase delivered, its
+  // position then re-expressed by the receiver in its own formation coordinates.
+  std::vector<NeighbourState> received;
+  Eigen::Matrix3Xd slot, rel;  // record phase scratch
+  SimulationOutput out;        // rows [0, out.records) are valid
+  Eigen::Index k = 0;          // steps done
   double initial_max_slot = 0.0;
   bool finished = false;
 };

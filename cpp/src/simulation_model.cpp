@@ -134,7 +134,6 @@ void allocate(const SimulationModel& m, SimulationWorkspace& w) {
   w.uav.resize(n);
   w.sent.resize(n);
   w.received.resize(m.link_sender.size());
-  w.neighbours.resize(m.link_sender.size());
   w.slot.resize(3, m.n);
   w.rel.resize(3, m.n);
   SimulationOutput& out = w.out;

@@ -41,68 +41,58 @@ inline Eigen::Vector3d rotate_offset(const Eigen::Vector3d& s, double cpsi, doub
 
 // Truth plus noise (Eqs. 27–28). Per UAV the stream gives the position noise (x, y, z),
 // then the velocity noise; the constant bias comes last.
-void measure_uavs(const SimulationModel& m, SimulationWorkspace& w) {
+void measure(const SimulationModel& m, int i, UavWork& u) {
   const NoiseSpec& noise = m.spec.noise;
   const double sigma_p = noise.position_std, sigma_v = noise.velocity_std;
-  for (int i = 0; i < m.n; ++i) {
-    UavWork& u = w.uav[i];
-    u.meas_p = u.pos;
-    u.meas_v = u.vel;
-    if (sigma_p > 0.0) {
-      for (int a = 0; a < 3; ++a) u.meas_p[a] += sigma_p * u.rng.normal();
-    }
-    if (sigma_v > 0.0) {
-      for (int a = 0; a < 3; ++a) u.meas_v[a] += sigma_v * u.rng.normal();
-    }
-    if (m.has_bias) u.meas_p += noise.bias.col(i);
+  u.meas_p = u.pos;
+  u.meas_v = u.vel;
+  if (sigma_p > 0.0) {
+    for (int a = 0; a < 3; ++a) u.meas_p[a] += sigma_p * u.rng.normal();
   }
+  if (sigma_v > 0.0) {
+    for (int a = 0; a < 3; ++a) u.meas_v[a] += sigma_v * u.rng.normal();
+  }
+  if (m.has_bias) u.meas_p += noise.bias.col(i);
 }
 
-// The estimator starts from the first measurement (Eq. 29).
-void start_estimators(const SimulationModel& m, SimulationWorkspace& w) {
-  for (int i = 0; i < m.n; ++i) w.uav[i].xi = w.uav[i].meas_p;
-}
-
-// What each UAV sends: the position its guidance uses (ρ̂, or ξ with the estimator) and its
-// measured velocity.
-void broadcast(const SimulationModel& m, SimulationWorkspace& w) {
-  for (int i = 0; i < m.n; ++i) {
-    const UavWork& u = w.uav[i];
-    w.sent[i] = Broadcast{m.estimator ? u.xi : u.meas_p, u.meas_v};
-  }
+// What a UAV sends: the position its guidance uses (ρ̂, or ξ with the estimator, which
+// starts from the first measurement, Eq. 29) and its measured velocity.
+void broadcast(const SimulationModel& m, SimulationWorkspace& w, int i) {
+  UavWork& u = w.uav[i];
+  if (m.estimator && w.k == 0) u.xi = u.meas_p;
+  w.sent[i] = Broadcast{m.estimator ? u.xi : u.meas_p, u.meas_v};
 }
 
 // The radio: fills, per link j → i, what UAV i received from j this step. An ideal network
 // today (every message arrives at once, unchanged); a radio model replaces this phase.
 void network(const SimulationModel& m, SimulationWorkspace& w) {
   const std::size_t links = m.link_sender.size();
-  for (std::size_t l = 0; l < links; ++l) w.received[l] = w.sent[m.link_sender[l]];
+  for (std::size_t l = 0; l < links; ++l) {
+    const Broadcast& b = w.sent[m.link_sender[l]];
+    w.received[l] = NeighbourState{b.position, b.velocity};
+  }
 }
 
-// UAV i's formation coordinates ρ_F = g − s (Eq. 1) of itself and, from what it received,
-// of its neighbours, in its formation axes: G, or the direction of the mean horizontal
+// UAV i's formation coordinates ρ_F = g − s (Eq. 1) of itself and, in place in what it
+// received, of its neighbours, in its formation axes: G, or the direction of the mean horizontal
 // velocity of itself and its neighbours (decentralized; all agree once the courses agree).
 void formation_view(const SimulationModel& m, SimulationWorkspace& w, int i) {
   UavWork& u = w.uav[i];
   const Eigen::Matrix3Xd& offsets = m.spec.offsets;
+  NeighbourState* heard = w.received.data();
   const int begin = m.link_begin[i], end = m.link_begin[i + 1];
   if (!m.velocity_frame) {
     u.p_f = w.sent[i].position - offsets.col(i);
-    for (int l = begin; l < end; ++l) {
-      const Broadcast& r = w.received[l];
-      w.neighbours[l] = NeighbourState{r.position - offsets.col(m.link_sender[l]), r.velocity};
-    }
+    for (int l = begin; l < end; ++l) heard[l].p -= offsets.col(m.link_sender[l]);
     return;
   }
   Eigen::Vector2d mv = u.meas_v.head<2>();
-  for (int l = begin; l < end; ++l) mv += w.received[l].velocity.head<2>();
+  for (int l = begin; l < end; ++l) mv += heard[l].v.head<2>();
   const double nm = mv.norm();
   const double cf = nm > 0 ? mv.x() / nm : 1.0, sf = nm > 0 ? mv.y() / nm : 0.0;
   u.p_f = w.sent[i].position - rotate_offset(offsets.col(i), cf, sf);
   for (int l = begin; l < end; ++l) {
-    const Broadcast& r = w.received[l];
-    w.neighbours[l] = NeighbourState{
-        r.position - rotate_offset(offsets.col(m.link_sender[l]), cf, sf), r.velocity};
+    heard[l].p -= rotate_offset(offsets.col(m.link_sender[l]), cf, sf);
   }
 }
 
@@ -117,7 +107,7 @@ void synchronize(const SimulationModel& m, SimulationWorkspace& w, int i) {
   }
   const SyncSpec& sync = m.spec.sync;
   const auto wt = m.spec.topology.weights(i);
-  const NeighbourState* nb = w.neighbours.data() + m.link_begin[i];
+  const NeighbourState* nb = w.received.data() + m.link_begin[i];
   Eigen::Vector3d e = Eigen::Vector3d::Zero(), mean_nb = Eigen::Vector3d::Zero();
   for (std::size_t q = 0; q < wt.size(); ++q) {
     const Eigen::Vector3d dp = u.p_f - nb[q].p, dv = u.meas_v - nb[q].v;
@@ -214,7 +204,7 @@ Eigen::Vector3d guidance(const SimulationModel& m, const SimulationWorkspace& w,
   const ScenarioSpec& s = m.spec;
   const UavWork& u = w.uav[i];
   const auto wt = s.topology.weights(i);
-  const std::span<const NeighbourState> heard(w.neighbours.data() + m.link_begin[i], wt.size());
+  const std::span<const NeighbourState> heard(w.received.data() + m.link_begin[i], wt.size());
   Eigen::Vector3d a = consensus_acceleration(u.p_f, u.meas_v, wt, heard, s.gamma);
   if (s.leader.enabled && s.leader.weights[i] > 0.0) {
     a +=
@@ -328,9 +318,10 @@ bool vehicle_fault(const SimulationModel& m, const UavWork& u, std::string& why)
 }  // namespace
 
 void observe(const SimulationModel& m, SimulationWorkspace& w) {
-  measure_uavs(m, w);
-  if (w.k == 0 && m.estimator) start_estimators(m, w);
-  broadcast(m, w);
+  for (int i = 0; i < m.n; ++i) {
+    measure(m, i, w.uav[i]);
+    broadcast(m, w, i);
+  }
   network(m, w);
   for (int i = 0; i < m.n; ++i) {
     formation_view(m, w, i);
