@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AirframeParams', 'BatchControl', 'CONTROL_NAMES', 'ControllabilityError', 'ControllabilityReport', 'Conversion', 'DiffMethod', 'FormationFrame', 'LaplacianSpectrum', 'LinearModelData', 'MAX_STEPS', 'MAX_SUBSTEPS', 'ModelOptions', 'NoiseCovariance', 'NoiseCovarianceMethod', 'NotStableError', 'RIGID_MOTION_COUNT', 'STATE_NAMES', 'SampledLinearization', 'ScenarioSpec', 'ServoConditionReport', 'ServoConfig', 'ServoGainsData', 'SimPlant', 'StabilityMethod', 'StabilityResult', 'SyncMode', 'TopologyData', 'TrimError', 'TrimPoint', 'UavInit', 'UavLinearization', 'aero_state_derivative', 'airframe_fields', 'analyze_stability', 'augmented_pairs', 'check_servo_design', 'consensus_condition', 'consensus_state', 'controllability_report', 'critical_gamma', 'default_poles_lat', 'default_poles_lon', 'derivative', 'design_servo_lqr', 'design_servo_place', 'estimator_gains', 'fly_open_loop', 'formation_matrix', 'is_controllable', 'isa_density', 'laplacian_spectrum', 'linear_model', 'linearize', 'linearize_uav', 'lqr', 'noise_covariance', 'paper_uav', 'place', 'run_batch', 'sample_uav', 'servo_condition', 'servo_condition_report', 'servo_step_response', 'simulate', 'stability_margins', 'stream_normals', 'sync_default_gains', 'trim', 'trim_residual']
+__all__: list[str] = ['AirframeParams', 'BatchControl', 'CONTROL_NAMES', 'ControllabilityError', 'ControllabilityReport', 'Conversion', 'DiffMethod', 'FormationFrame', 'LaplacianSpectrum', 'LinearModelData', 'ModelOptions', 'NoiseCovariance', 'NoiseCovarianceMethod', 'NotStableError', 'OutputTooLarge', 'RIGID_MOTION_COUNT', 'STATE_NAMES', 'SampledLinearization', 'ScenarioSpec', 'ServoConditionReport', 'ServoConfig', 'ServoGainsData', 'SimPlant', 'Simulation', 'StabilityMethod', 'StabilityResult', 'SyncMode', 'TopologyData', 'TrimError', 'TrimPoint', 'UavInit', 'UavLinearization', 'aero_state_derivative', 'airframe_fields', 'analyze_stability', 'augmented_pairs', 'available_memory_bytes', 'check_servo_design', 'consensus_condition', 'consensus_state', 'controllability_report', 'critical_gamma', 'default_poles_lat', 'default_poles_lon', 'derivative', 'design_servo_lqr', 'design_servo_place', 'estimator_gains', 'fly_open_loop', 'formation_matrix', 'is_controllable', 'isa_density', 'laplacian_spectrum', 'linear_model', 'linearize', 'linearize_uav', 'lqr', 'noise_covariance', 'output_bytes', 'paper_uav', 'place', 'run_batch', 'sample_uav', 'servo_condition', 'servo_condition_report', 'servo_step_response', 'simulate', 'stability_margins', 'stream_normals', 'trim', 'trim_residual']
 class AirframeParams:
     """
     Airframe parameter set (SI units, radians).
@@ -927,13 +927,6 @@ class UavInit:
     def position(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
         ...
 class ServoConfig:
-    anti_windup: bool
-    params: AirframeParams
-    saturation: bool
-    @typing.overload
-    def __init__(self) -> None:
-        ...
-    @typing.overload
     def __init__(self, params: AirframeParams, trim_point: TrimPoint, K_lon: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 8]"], K_lat: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 8]"], saturation: bool = True, anti_windup: bool = True) -> None:
         ...
 class ScenarioSpec:
@@ -955,9 +948,7 @@ class ScenarioSpec:
     def set_sync(self, arg0: SyncMode, arg1: typing.SupportsFloat | typing.SupportsIndex, arg2: typing.SupportsFloat | typing.SupportsIndex, arg3: typing.SupportsFloat | typing.SupportsIndex, arg4: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     def validate(self) -> None:
-        """
-        Check every range, shape and consistency rule; raises ConfigError naming the key path.
-        """
+        ...
     @property
     def dt(self) -> float:
         ...
@@ -1019,19 +1010,50 @@ class ScenarioSpec:
     def substeps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
-    def sync_c(self) -> float:
-        ...
-    @property
-    def sync_d(self) -> float:
-        ...
-    @property
-    def sync_mode(self) -> SyncMode:
-        ...
-    @property
     def uavs(self) -> list[UavInit]:
         ...
     @uavs.setter
     def uavs(self, arg0: collections.abc.Sequence[UavInit]) -> None:
+        ...
+class OutputTooLarge(ValueError):
+    pass
+class Simulation:
+    """
+    One run that steps (GIL released inside a step).
+    """
+    def __init__(self, spec: ScenarioSpec, seed: typing.SupportsInt | typing.SupportsIndex = 0, run: typing.SupportsInt | typing.SupportsIndex = 0, max_output_bytes: typing.SupportsInt | typing.SupportsIndex | None = None) -> None:
+        ...
+    def result(self) -> dict:
+        """
+        A copy of what has been recorded so far.
+        """
+    def run(self) -> None:
+        """
+        Step to the end.
+        """
+    def state(self) -> dict:
+        """
+        The fleet's state now (copies).
+        """
+    def step(self, k: typing.SupportsInt | typing.SupportsIndex = 1) -> bool:
+        """
+        Advance k steps; False once the run has finished.
+        """
+    def take_result(self) -> dict:
+        """
+        The output itself (no copy); ends the run.
+        """
+    @property
+    def finished(self) -> bool:
+        ...
+    @property
+    def steps_done(self) -> int:
+        ...
+    @property
+    def time(self) -> float:
+        ...
+    @property
+    def total_steps(self) -> int:
         ...
 class StabilityMethod:
     """
@@ -1331,10 +1353,6 @@ class NoiseCovariance:
     @property
     def uav(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
         ...
-def _set_config_error(arg0: typing.Any) -> None:
-    """
-    Register the exception class SpecError is raised as (called by uavform.errors).
-    """
 def aero_state_derivative(params: AirframeParams, z: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[13, 1]"], controls: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 1]"], altitude: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[13, 1]"]:
     """
     d/dt of z = [V, alpha, beta, phi, theta, psi, p, q, r, de, da, dr, dt].
@@ -1350,6 +1368,10 @@ def analyze_stability(spec: ScenarioSpec, method: StabilityMethod = ..., course:
 def augmented_pairs(linear_model: LinearModelData) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[8, 8]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[8, 2]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[8, 8]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[8, 2]"]]:
     """
     (A_lon_aug, B_lon_aug, A_lat_aug, B_lat_aug) of Eq. (17).
+    """
+def available_memory_bytes() -> int:
+    """
+    Memory the system can still hand out (MemAvailable).
     """
 def check_servo_design(linear_model: LinearModelData) -> None:
     ...
@@ -1407,9 +1429,13 @@ def lqr(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B:
     """
 def noise_covariance(spec: ScenarioSpec, course: typing.SupportsFloat | typing.SupportsIndex = 0.0, method: NoiseCovarianceMethod = ..., joint: bool = True, max_iterations: typing.SupportsInt | typing.SupportsIndex = 100) -> NoiseCovariance:
     ...
+def output_bytes(spec: ScenarioSpec) -> int:
+    """
+    Bytes of the recorded series of one run of `spec`.
+    """
 def paper_uav() -> AirframeParams:
     """
-    The built-in paper UAV parameter set (docs/airframe.md).
+    The built-in paper UAV parameter set (SPEC 2.1).
     """
 def place(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], poles: typing.Annotated[numpy.typing.ArrayLike, numpy.complex128, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     """
@@ -1431,7 +1457,7 @@ def servo_step_response(params: AirframeParams, trim_point: TrimPoint, linear_mo
     """
     One UAV under the inner loop after reference steps; returns (series, diverged, diverged_at, reason).
     """
-def simulate(spec: ScenarioSpec, seed: typing.SupportsInt | typing.SupportsIndex = 0, run: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
+def simulate(spec: ScenarioSpec, seed: typing.SupportsInt | typing.SupportsIndex = 0, run: typing.SupportsInt | typing.SupportsIndex = 0, max_output_bytes: typing.SupportsInt | typing.SupportsIndex | None = None) -> dict:
     """
     Run one simulation (GIL released); returns a dict of arrays and metrics.
     """
@@ -1443,17 +1469,11 @@ def stream_normals(seed: typing.SupportsInt | typing.SupportsIndex, run: typing.
     """
     The first `count` normals of the noise stream of (seed, run, uav).
     """
-def sync_default_gains(mode: SyncMode) -> tuple[float, float]:
-    """
-    (K3, K4) a scenario uses when it does not set them.
-    """
 def trim(params: AirframeParams, airspeed: typing.SupportsFloat | typing.SupportsIndex, altitude: typing.SupportsFloat | typing.SupportsIndex, flight_path_angle: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> TrimPoint:
     ...
 def trim_residual(params: AirframeParams, trim_point: TrimPoint) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
     ...
 CONTROL_NAMES: tuple = ('elevator', 'aileron', 'rudder', 'throttle')
-MAX_STEPS: float = 2147483647.0
-MAX_SUBSTEPS: int = 1000
 RIGID_MOTION_COUNT: int = 6
 STATE_NAMES: tuple = ('north', 'east', 'down', 'u', 'v', 'w', 'roll', 'pitch', 'heading', 'p', 'q', 'r', 'elevator', 'aileron', 'rudder', 'throttle')
 __version__: str = '0.1.0'
