@@ -71,7 +71,6 @@ py::dict state_dict(const FleetState& s) {
 }  // namespace
 
 void bind_simulator(py::module_& m) {
-  py::register_exception<OutputTooLarge>(m, "OutputTooLarge", PyExc_ValueError);
   m.def(
       "simulate",
       [](const ScenarioSpec& s, std::uint64_t seed, std::uint64_t run,

@@ -29,9 +29,9 @@ Eigen::Index step_count(const ScenarioSpec& s) {
   if (!(steps <= kMaxSteps)) {
     std::ostringstream os;
     os.precision(10);
-    os << "duration: duration / dt = " << steps
+    os << "duration / dt = " << steps
        << " steps cannot be counted exactly (at most 2^53 = 9007199254740992)";
-    throw std::invalid_argument(os.str());
+    throw SpecError("duration", os.str());
   }
   return static_cast<Eigen::Index>(std::llround(steps));
 }
@@ -58,7 +58,7 @@ std::string what_of(std::uint64_t needed, std::uint64_t limit, std::int64_t fit)
 
 OutputTooLarge::OutputTooLarge(std::uint64_t bytes_needed, std::uint64_t limit,
                                std::int64_t record_every_fit)
-    : std::runtime_error(what_of(bytes_needed, limit, record_every_fit)),
+    : SpecError("record_every", what_of(bytes_needed, limit, record_every_fit)),
       bytes_needed_(bytes_needed),
       limit_(limit),
       record_every_fit_(record_every_fit) {}

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AirframeParams', 'BatchControl', 'CONTROL_NAMES', 'ControllabilityError', 'ControllabilityReport', 'Conversion', 'DiffMethod', 'FormationFrame', 'LaplacianSpectrum', 'LinearModelData', 'ModelOptions', 'NoiseCovariance', 'NoiseCovarianceMethod', 'NotStableError', 'OutputTooLarge', 'RIGID_MOTION_COUNT', 'STATE_NAMES', 'SampledLinearization', 'ScenarioSpec', 'ServoConditionReport', 'ServoConfig', 'ServoGainsData', 'SimPlant', 'Simulation', 'StabilityMethod', 'StabilityResult', 'SyncMode', 'TopologyData', 'TrimError', 'TrimPoint', 'UavInit', 'UavLinearization', 'aero_state_derivative', 'airframe_fields', 'analyze_stability', 'augmented_pairs', 'available_memory_bytes', 'check_servo_design', 'consensus_condition', 'consensus_state', 'controllability_report', 'critical_gamma', 'default_poles_lat', 'default_poles_lon', 'derivative', 'design_servo_lqr', 'design_servo_place', 'estimator_gains', 'fly_open_loop', 'formation_matrix', 'is_controllable', 'isa_density', 'laplacian_spectrum', 'linear_model', 'linearize', 'linearize_uav', 'lqr', 'noise_covariance', 'output_bytes', 'paper_uav', 'place', 'run_batch', 'sample_uav', 'servo_condition', 'servo_condition_report', 'servo_step_response', 'simulate', 'stability_margins', 'stream_normals', 'trim', 'trim_residual']
+__all__: list[str] = ['AirframeParams', 'BatchControl', 'CONTROL_NAMES', 'ControllabilityError', 'ControllabilityReport', 'Conversion', 'DiffMethod', 'FormationFrame', 'LaplacianSpectrum', 'LinearModelData', 'MAX_STEPS', 'MAX_SUBSTEPS', 'ModelOptions', 'NoiseCovariance', 'NoiseCovarianceMethod', 'NotStableError', 'RIGID_MOTION_COUNT', 'STATE_NAMES', 'SampledLinearization', 'ScenarioSpec', 'ServoConditionReport', 'ServoConfig', 'ServoGainsData', 'SimPlant', 'Simulation', 'StabilityMethod', 'StabilityResult', 'SyncMode', 'TopologyData', 'TrimError', 'TrimPoint', 'UavInit', 'UavLinearization', 'aero_state_derivative', 'airframe_fields', 'analyze_stability', 'augmented_pairs', 'available_memory_bytes', 'check_servo_design', 'consensus_condition', 'consensus_state', 'controllability_report', 'critical_gamma', 'default_poles_lat', 'default_poles_lon', 'derivative', 'design_servo_lqr', 'design_servo_place', 'estimator_gains', 'fly_open_loop', 'formation_matrix', 'is_controllable', 'isa_density', 'laplacian_spectrum', 'linear_model', 'linearize', 'linearize_uav', 'lqr', 'noise_covariance', 'output_bytes', 'paper_uav', 'place', 'run_batch', 'sample_uav', 'servo_condition', 'servo_condition_report', 'servo_step_response', 'simulate', 'stability_margins', 'stream_normals', 'sync_default_gains', 'trim', 'trim_residual']
 class AirframeParams:
     """
     Airframe parameter set (SI units, radians).
@@ -927,6 +927,13 @@ class UavInit:
     def position(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
         ...
 class ServoConfig:
+    anti_windup: bool
+    params: AirframeParams
+    saturation: bool
+    @typing.overload
+    def __init__(self) -> None:
+        ...
+    @typing.overload
     def __init__(self, params: AirframeParams, trim_point: TrimPoint, K_lon: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 8]"], K_lat: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 8]"], saturation: bool = True, anti_windup: bool = True) -> None:
         ...
 class ScenarioSpec:
@@ -948,7 +955,9 @@ class ScenarioSpec:
     def set_sync(self, arg0: SyncMode, arg1: typing.SupportsFloat | typing.SupportsIndex, arg2: typing.SupportsFloat | typing.SupportsIndex, arg3: typing.SupportsFloat | typing.SupportsIndex, arg4: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     def validate(self) -> None:
-        ...
+        """
+        Check every range, shape and consistency rule; raises ConfigError naming the key path.
+        """
     @property
     def dt(self) -> float:
         ...
@@ -1010,13 +1019,20 @@ class ScenarioSpec:
     def substeps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
+    def sync_c(self) -> float:
+        ...
+    @property
+    def sync_d(self) -> float:
+        ...
+    @property
+    def sync_mode(self) -> SyncMode:
+        ...
+    @property
     def uavs(self) -> list[UavInit]:
         ...
     @uavs.setter
     def uavs(self, arg0: collections.abc.Sequence[UavInit]) -> None:
         ...
-class OutputTooLarge(ValueError):
-    pass
 class Simulation:
     """
     One run that steps (GIL released inside a step).
@@ -1353,6 +1369,10 @@ class NoiseCovariance:
     @property
     def uav(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
         ...
+def _set_config_error(arg0: typing.Any) -> None:
+    """
+    Register the exception class SpecError is raised as (called by uavform.errors).
+    """
 def aero_state_derivative(params: AirframeParams, z: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[13, 1]"], controls: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 1]"], altitude: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[13, 1]"]:
     """
     d/dt of z = [V, alpha, beta, phi, theta, psi, p, q, r, de, da, dr, dt].
@@ -1435,7 +1455,7 @@ def output_bytes(spec: ScenarioSpec) -> int:
     """
 def paper_uav() -> AirframeParams:
     """
-    The built-in paper UAV parameter set (SPEC 2.1).
+    The built-in paper UAV parameter set (docs/airframe.md).
     """
 def place(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], poles: typing.Annotated[numpy.typing.ArrayLike, numpy.complex128, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     """
@@ -1469,11 +1489,17 @@ def stream_normals(seed: typing.SupportsInt | typing.SupportsIndex, run: typing.
     """
     The first `count` normals of the noise stream of (seed, run, uav).
     """
+def sync_default_gains(mode: SyncMode) -> tuple[float, float]:
+    """
+    (K3, K4) a scenario uses when it does not set them.
+    """
 def trim(params: AirframeParams, airspeed: typing.SupportsFloat | typing.SupportsIndex, altitude: typing.SupportsFloat | typing.SupportsIndex, flight_path_angle: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> TrimPoint:
     ...
 def trim_residual(params: AirframeParams, trim_point: TrimPoint) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
     ...
 CONTROL_NAMES: tuple = ('elevator', 'aileron', 'rudder', 'throttle')
+MAX_STEPS: float = 2147483647.0
+MAX_SUBSTEPS: int = 1000
 RIGID_MOTION_COUNT: int = 6
 STATE_NAMES: tuple = ('north', 'east', 'down', 'u', 'v', 'w', 'roll', 'pitch', 'heading', 'p', 'q', 'r', 'elevator', 'aileron', 'rudder', 'throttle')
 __version__: str = '0.1.0'

@@ -17,7 +17,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import _core
-from .errors import ConfigError
 from .scenario import Scenario
 from .spec import InnerLoop, build_spec, inner_loop
 
@@ -178,12 +177,9 @@ class Simulation:
         spec = build_spec(scenario)
         self._scenario = scenario.copy()
         self._final: SimulationResult | None = None
-        try:
-            self._sim = _core.Simulation(spec, self._seed, 0, limit)
-        except _core.OutputTooLarge as exc:
-            raise ConfigError(f"record_every: {exc}") from None
-        except ValueError as exc:
-            raise ConfigError(str(exc)) from None
+        # Scenario errors (the output budget at record_every, an uncountable duration)
+        # arrive as ConfigError with their key path.
+        self._sim = _core.Simulation(spec, self._seed, 0, limit)
 
     def step(self, k: int = 1) -> bool:
         """Advance ``k`` steps (fewer at the end or a divergence); False once finished."""

@@ -180,6 +180,7 @@ TEST(SimulationStep, OutputBeyondTheLimitIsRefusedWithAFittingStride) {
     Simulation sim(s, 0, 0, limit);
     FAIL() << "no exception";
   } catch (const OutputTooLarge& e) {
+    EXPECT_EQ(e.path(), "record_every");
     EXPECT_EQ(e.bytes_needed(), need);
     EXPECT_EQ(e.limit(), limit);
     const std::string what = e.what();

@@ -113,6 +113,7 @@ def test_output_beyond_the_limit_is_refused_at_once() -> None:
     with pytest.raises(uavform.ConfigError, match="^record_every: ") as info:
         uavform.simulate(sc, max_output_bytes=2**30)
     assert time.perf_counter() - t0 < 10.0  # nothing was run
+    assert info.value.path == "record_every"
     msg = str(info.value)
     need = (100_000_000 + 1) * 8 * (2 + 13 * 5)
     assert str(need) in msg and str(2**30) in msg
@@ -123,9 +124,12 @@ def test_output_beyond_the_limit_is_refused_at_once() -> None:
     assert uavform._core.output_bytes(uavform.spec.build_spec(sc)) > 2**30
     # The default limit is the available memory: 24 GB of records do not fit here either.
     sc.record_every = 1
-    sc.duration = 2e8
+    sc.duration = 4e7  # 2e9 steps: countable, but a terabyte of records
     with pytest.raises(uavform.ConfigError, match="^record_every: "):
         uavform.Simulation(sc)
+    # A batch checks every worker's buffers the same way before it starts.
+    with pytest.raises(uavform.ConfigError, match="^record_every: "):
+        uavform.monte_carlo(sc, runs=2, workers=1, progress=False)
 
 
 @pytest.mark.parametrize("limit", [-1, 1.5, True, 2**64])

@@ -17,8 +17,10 @@
 
 namespace uavform {
 
-// The recorded series of a run would not fit: thrown before anything is allocated.
-class OutputTooLarge : public std::runtime_error {
+// The recorded series of a run would not fit: thrown before anything is allocated. A
+// SpecError at record_every (the field that makes them fit), so every entry point reports
+// it as a scenario error with its key path.
+class OutputTooLarge : public SpecError {
  public:
   OutputTooLarge(std::uint64_t bytes_needed, std::uint64_t limit, std::int64_t record_every_fit);
   [[nodiscard]] std::uint64_t bytes_needed() const { return bytes_needed_; }
