@@ -1,5 +1,6 @@
 // Monte Carlo batches: independence of the worker count and of the chunking, metrics
-// against a direct simulate() per run, cancellation and input checks (SPEC §6, §10, §11).
+// against a direct simulate() per run, cancellation and input checks (docs/synchronization.md,
+// docs/metrics.md, docs/montecarlo.md).
 #include "uavform/monte_carlo.hpp"
 
 #include <gtest/gtest.h>

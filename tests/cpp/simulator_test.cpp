@@ -1,5 +1,6 @@
 // Simulator step invariants: a hand-computed point-mass step, determinism, recording
-// stride, divergence reporting (SPEC §5, §6, §10).
+// stride, divergence reporting (docs/guidance.md, docs/synchronization.md,
+// docs/metrics.md).
 #include "uavform/simulator.hpp"
 
 #include <gtest/gtest.h>

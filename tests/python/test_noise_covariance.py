@@ -1,5 +1,5 @@
-"""uavform.noise_covariance (docs/synchronization.md): the steady-state slot-error covariance from the
-discrete Lyapunov equation, checked against an independent covariance recursion, against
+"""uavform.noise_covariance (docs/synchronization.md): the steady-state slot-error covariance
+from the discrete Lyapunov equation, checked against an independent covariance recursion, against
 Monte Carlo studies of the simulator, and for its invariances and bad input."""
 
 from __future__ import annotations
@@ -117,11 +117,12 @@ def test_matches_scipy_on_the_sampled_model(plant: str, mode: str) -> None:
 @pytest.mark.parametrize("plant", ["point_mass", "linear"])
 @pytest.mark.parametrize("mode", ["off", "estimator"])
 def test_monte_carlo_variance_within_its_confidence_interval(plant: str, mode: str) -> None:
-    """Issue 6 acceptance: ≥ 500 runs, small noise (σ = 0.1 m, linear regime). Each run's
-    mean-square slot error over the steady-state window (the last quarter, 75–100 s: the
-    covariance has converged to e^−7 of its final value by 75 s) estimates trace P_i;
-    the runs are independent, so the normal CI over runs is valid. Checked: the formation
-    mean at 95% and each UAV at 95% family-wise (Bonferroni over the five UAVs)."""
+    """The acceptance check of the analytic covariance: ≥ 500 runs, small noise (σ = 0.1 m,
+    linear regime). Each run's mean-square slot error over the steady-state window (the last
+    quarter, 75–100 s: the covariance has converged to e^−7 of its final value by 75 s)
+    estimates trace P_i; the runs are independent, so the normal CI over runs is valid.
+    Checked: the formation mean at 95% and each UAV at 95% family-wise (Bonferroni over the
+    five UAVs)."""
     sc = in_formation(plant, mode, 0.1)
     P = uavform.noise_covariance(sc, course=CHI)
     expected = np.trace(P, axis1=1, axis2=2)
