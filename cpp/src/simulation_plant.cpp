@@ -42,7 +42,7 @@ namespace {
 // 1e-18, i.e. within rounding of the libm values); larger angles go to libm. The common
 // |x| <= 1/32 (flight-path angles in formation, course changes over a step) needs only
 // the terms through x^7 / x^8 for the same truncation.
-inline void sincos_small(double x, double& s, double& c) {
+[[gnu::always_inline]] inline void sincos_small(double x, double& s, double& c) {
   const double x2 = x * x;
   if (std::abs(x) <= 0x1p-5) {
     s = x * (1.0 + x2 * (-1.0 / 6 + x2 * (1.0 / 120 + x2 * (-1.0 / 5040))));
