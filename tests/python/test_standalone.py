@@ -15,7 +15,8 @@ TREES = ("cpp", "python", "tests", "docs")
 TEXT_SUFFIXES = {".py", ".pyi", ".cpp", ".hpp", ".h", ".md", ".toml", ".txt", ".cmake", ".json"}
 THIS = Path(__file__).resolve()
 
-# A citation of the project's private specification ("SPEC §4", "SPEC 2.1") or of an issue
+# A citation of the project's private specification (the word SPEC followed by a section
+# sign or a section number, e.g. "SPEC 2.1") or of an issue
 # number ("issue 5", "Issue #6", "issues 4 and 5").
 FORBIDDEN = {
     "specification citation": re.compile(r"\bSPEC\s*(?:§|\d)"),
@@ -50,9 +51,9 @@ def test_the_scan_sees_the_trees() -> None:
 @pytest.mark.parametrize(
     ("text", "kind"),
     [
-        ("see SPEC §4 for the law", "specification citation"),
+        ("see SPEC \u00a74 for the law", "specification citation"),
         ("(SPEC 2.1)", "specification citation"),
-        ("SPEC§12", "specification citation"),
+        ("SPEC\u00a712", "specification citation"),
         ("fixed in issue 5", "issue-number citation"),
         ("Issue #6 acceptance", "issue-number citation"),
         ("target (issues 4)", "issue-number citation"),
