@@ -7,6 +7,8 @@
 
 #include <cmath>
 
+#include "formation_test_support.hpp"
+
 using namespace uavform;
 
 namespace {
@@ -23,23 +25,7 @@ ScenarioSpec two_point_masses() {
 }
 
 ScenarioSpec linear_formation(double gamma, double sigma) {
-  ScenarioSpec s;
-  s.plant = SimPlant::kLinear;
-  const AirframeParams p = paper_uav();
-  s.servo.params = p;
-  s.servo.trim = trim(p, 38.0, 500.0);
-  s.linear = linearize(p, s.servo.trim);
-  s.servo.gains = design_servo_place(s.linear, default_poles_lon(), default_poles_lat());
-  const double chi = 0.9;
-  for (int i = 0; i < 4; ++i) {
-    s.uavs.push_back(
-        UavInit{{10.0 * i, -5.0 * i, 500.0 + i}, 38.0 + 0.5 * i, 0.01 * i, chi + 0.05 * i});
-  }
-  s.offsets = Eigen::Matrix3Xd::Zero(3, 4);
-  s.offsets.col(1) << -5, 5, 0;
-  s.offsets.col(2) << -5, -5, 0;
-  s.offsets.col(3) << -10, 0, 0;
-  s.topology = Topology(4, {{0, 1, 0.02}, {1, 0, 0.02}, {0, 2, 0.02}, {1, 3, 0.02}, {2, 3, 0.02}});
+  ScenarioSpec s = test::four_uav_formation(SimPlant::kLinear);
   s.gamma = gamma;
   s.noise.position_std = sigma;
   s.duration = 60.0;
