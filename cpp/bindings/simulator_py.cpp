@@ -45,6 +45,30 @@ py::dict output_dict(std::unique_ptr<SimulationOutput> owned) {
   d["bank"] = view(o->bank.data(), {N, n}, owner);
   d["slot_error"] = view(o->slot_error.data(), {N, n}, owner);
   d["formation_error"] = view(o->formation_error.data(), {N}, owner);
+  // The series of features that are off are None.
+  const auto optional = [&](const SimulationOutput::Series& s, py::ssize_t per_uav) {
+    if (s.size() == 0) return py::object(py::none());
+    if (per_uav == 1) return py::object(view(s.data(), {N, n}, owner));
+    return py::object(view(s.data(), {N, n, per_uav}, owner));
+  };
+  d["wind"] = optional(o->wind, 3);
+  d["ground_speed"] = optional(o->ground_speed, 1);
+  d["active"] = optional(o->active, 1);
+  d["message_age"] = optional(o->message_age, 1);
+  if (o->links.sender.empty()) {
+    d["link_stats"] = py::none();
+  } else {
+    const SimulationOutput::LinkStats& l = o->links;
+    py::dict ls;
+    ls["sender"] = py::array(py::cast(l.sender));
+    ls["receiver"] = py::array(py::cast(l.receiver));
+    ls["sent"] = py::array(py::cast(l.sent));
+    ls["delivered"] = py::array(py::cast(l.delivered));
+    ls["lost"] = py::array(py::cast(l.lost));
+    ls["mean_age"] = py::array(py::cast(l.mean_age));
+    ls["max_age"] = py::array(py::cast(l.max_age));
+    d["link_stats"] = ls;
+  }
   d["diverged"] = o->diverged;
   d["diverged_at"] = o->diverged ? py::object(py::float_(o->diverged_at)) : py::none();
   d["diverged_uav"] = o->diverged ? py::object(py::int_(o->diverged_uav)) : py::none();

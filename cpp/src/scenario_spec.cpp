@@ -10,44 +10,12 @@
 #include <sstream>
 #include <string>
 
+#include "spec_checks.hpp"
+
 namespace uavform {
 namespace {
 
-[[noreturn]] void bad(const std::string& path, const std::string& detail) {
-  throw SpecError(path, detail);
-}
-
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
-}
-
-void require_finite(double v, const std::string& path) {
-  if (!std::isfinite(v)) bad(path, num(v) + " must be finite");
-}
-
-void require_positive(double v, const std::string& path) {
-  require_finite(v, path);
-  if (!(v > 0.0)) bad(path, num(v) + " must be > 0");
-}
-
-void require_non_negative(double v, const std::string& path) {
-  require_finite(v, path);
-  if (!(v >= 0.0)) bad(path, num(v) + " must be >= 0");
-}
-
-void require_vector(const Eigen::Vector3d& v, const std::string& path) {
-  for (int k = 0; k < 3; ++k) require_finite(v[k], path + "[" + std::to_string(k) + "]");
-}
-
-// A 3 x n block given in TOML as n rows of 3 numbers: entry [i][k] is column i, row k.
-void require_rows(const Eigen::Matrix3Xd& m, const std::string& path) {
-  for (Eigen::Index i = 0; i < m.cols(); ++i) {
-    require_vector(m.col(i), path + "[" + std::to_string(i) + "]");
-  }
-}
+using namespace spec_checks;
 
 void validate_uavs(const ScenarioSpec& s, int n) {
   if (n < 1) bad("uavs", "at least one UAV is needed");
@@ -159,6 +127,8 @@ void validate(const ScenarioSpec& s) {
   validate_noise(s, n);
   validate_sync(s.sync);
   validate_run(s);
+  spec_checks::validate_air(s, n);
+  spec_checks::validate_network(s, n);
   if (s.plant == SimPlant::kPointMass) return;
   try {
     validate(s.servo.params);

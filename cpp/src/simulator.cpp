@@ -102,6 +102,12 @@ SimulationOutput Simulation::result() const {
   r.heading = o.heading.topRows(N);
   r.bank = o.bank.topRows(N);
   r.slot_error = o.slot_error.topRows(N);
+  for (auto [from, to] :
+       {std::pair{&o.wind, &r.wind}, std::pair{&o.ground_speed, &r.ground_speed},
+        std::pair{&o.active, &r.active}, std::pair{&o.message_age, &r.message_age}}) {
+    if (from->size() != 0) *to = from->topRows(N);
+  }
+  r.links = o.links;
   r.diverged = o.diverged;
   r.diverged_at = o.diverged_at;
   r.diverged_uav = o.diverged_uav;
@@ -120,8 +126,9 @@ SimulationOutput Simulation::take_result() {
     out.time.conservativeResize(N);
     out.formation_error.conservativeResize(N);
     for (auto* s : {&out.airspeed, &out.flight_path_angle, &out.course, &out.pitch, &out.heading,
-                    &out.bank, &out.slot_error, &out.position, &out.cross_coupled}) {
-      s->conservativeResize(N, Eigen::NoChange);
+                    &out.bank, &out.slot_error, &out.position, &out.cross_coupled, &out.wind,
+                    &out.ground_speed, &out.active, &out.message_age}) {
+      if (s->size() != 0) s->conservativeResize(N, Eigen::NoChange);
     }
   }
   if (!work_->finished) loop::metrics(model_->spec, out);

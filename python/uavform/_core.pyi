@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AirframeParams', 'BatchControl', 'CONTROL_NAMES', 'ControllabilityError', 'ControllabilityReport', 'Conversion', 'DiffMethod', 'FormationFrame', 'LaplacianSpectrum', 'LinearModelData', 'MAX_STEPS', 'MAX_SUBSTEPS', 'ModelOptions', 'NoiseCovariance', 'NoiseCovarianceMethod', 'NotStableError', 'RIGID_MOTION_COUNT', 'STATE_NAMES', 'SampledLinearization', 'ScenarioSpec', 'ServoConditionReport', 'ServoConfig', 'ServoGainsData', 'SimPlant', 'Simulation', 'StabilityMethod', 'StabilityResult', 'SyncMode', 'TopologyData', 'TrimError', 'TrimPoint', 'UavInit', 'UavLinearization', 'aero_state_derivative', 'airframe_fields', 'analyze_stability', 'augmented_pairs', 'available_memory_bytes', 'check_servo_design', 'consensus_condition', 'consensus_state', 'controllability_report', 'critical_gamma', 'default_poles_lat', 'default_poles_lon', 'derivative', 'design_servo_lqr', 'design_servo_place', 'estimator_gains', 'fly_open_loop', 'formation_matrix', 'is_controllable', 'isa_density', 'laplacian_spectrum', 'linear_model', 'linearize', 'linearize_uav', 'lqr', 'noise_covariance', 'output_bytes', 'paper_uav', 'place', 'run_batch', 'sample_uav', 'servo_condition', 'servo_condition_report', 'servo_step_response', 'simulate', 'stability_margins', 'stream_normals', 'sync_default_gains', 'trim', 'trim_residual']
+__all__: list[str] = ['AirframeParams', 'BatchControl', 'CONTROL_NAMES', 'CommSpec', 'ControllabilityError', 'ControllabilityReport', 'Conversion', 'DiffMethod', 'EventKind', 'EventSpec', 'FormationFrame', 'GustSpec', 'LaplacianSpectrum', 'LinearModelData', 'LinkOverride', 'LossModel', 'MAX_STEPS', 'MAX_SUBSTEPS', 'ModelOptions', 'NoiseCovariance', 'NoiseCovarianceMethod', 'NoiseModel', 'NoiseSpec', 'NotStableError', 'OnLoss', 'Placement', 'RIGID_MOTION_COUNT', 'STATE_NAMES', 'SampledLinearization', 'ScenarioSpec', 'ServoConditionReport', 'ServoConfig', 'ServoGainsData', 'SimPlant', 'Simulation', 'StabilityMethod', 'StabilityResult', 'SyncMode', 'TopologyData', 'TrimError', 'TrimPoint', 'TurbulenceCorrelation', 'TurbulenceIntensity', 'TurbulenceModel', 'TurbulenceSpec', 'UavInit', 'UavLinearization', 'WindSpec', 'aero_state_derivative', 'airframe_fields', 'analyze_stability', 'augmented_pairs', 'available_memory_bytes', 'check_servo_design', 'consensus_condition', 'consensus_state', 'controllability_report', 'critical_gamma', 'default_poles_lat', 'default_poles_lon', 'derivative', 'design_servo_lqr', 'design_servo_place', 'estimator_gains', 'fly_open_loop', 'formation_matrix', 'is_controllable', 'isa_density', 'laplacian_spectrum', 'linear_model', 'linearize', 'linearize_uav', 'lqr', 'noise_covariance', 'output_bytes', 'paper_uav', 'place', 'run_batch', 'sample_uav', 'servo_condition', 'servo_condition_report', 'servo_step_response', 'simulate', 'stability_margins', 'stream_normals', 'sync_default_gains', 'trim', 'trim_residual']
 class AirframeParams:
     """
     Airframe parameter set (SI units, radians).
@@ -713,6 +713,617 @@ class TopologyData:
     @property
     def n(self) -> int:
         ...
+class NoiseModel:
+    """
+    Members:
+    
+      white
+    
+      gauss_markov
+    """
+    __members__: typing.ClassVar[dict[str, NoiseModel]]
+    gauss_markov: typing.ClassVar[NoiseModel]
+    white: typing.ClassVar[NoiseModel]
+    @typing.overload
+    def __eq__(self, other: NoiseModel) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: NoiseModel) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class TurbulenceModel:
+    """
+    Members:
+    
+      none
+    
+      dryden
+    """
+    __members__: typing.ClassVar[dict[str, TurbulenceModel]]
+    dryden: typing.ClassVar[TurbulenceModel]
+    none: typing.ClassVar[TurbulenceModel]
+    @typing.overload
+    def __eq__(self, other: TurbulenceModel) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: TurbulenceModel) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class TurbulenceIntensity:
+    """
+    Members:
+    
+      explicit
+    
+      light
+    
+      moderate
+    """
+    __members__: typing.ClassVar[dict[str, TurbulenceIntensity]]
+    explicit: typing.ClassVar[TurbulenceIntensity]
+    light: typing.ClassVar[TurbulenceIntensity]
+    moderate: typing.ClassVar[TurbulenceIntensity]
+    @typing.overload
+    def __eq__(self, other: TurbulenceIntensity) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: TurbulenceIntensity) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class TurbulenceCorrelation:
+    """
+    Members:
+    
+      independent
+    
+      common
+    
+      frozen
+    """
+    __members__: typing.ClassVar[dict[str, TurbulenceCorrelation]]
+    common: typing.ClassVar[TurbulenceCorrelation]
+    frozen: typing.ClassVar[TurbulenceCorrelation]
+    independent: typing.ClassVar[TurbulenceCorrelation]
+    @typing.overload
+    def __eq__(self, other: TurbulenceCorrelation) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: TurbulenceCorrelation) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class LossModel:
+    """
+    Members:
+    
+      bernoulli
+    
+      gilbert_elliott
+    """
+    __members__: typing.ClassVar[dict[str, LossModel]]
+    bernoulli: typing.ClassVar[LossModel]
+    gilbert_elliott: typing.ClassVar[LossModel]
+    @typing.overload
+    def __eq__(self, other: LossModel) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: LossModel) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class OnLoss:
+    """
+    Members:
+    
+      hold
+    
+      drop
+    """
+    __members__: typing.ClassVar[dict[str, OnLoss]]
+    drop: typing.ClassVar[OnLoss]
+    hold: typing.ClassVar[OnLoss]
+    @typing.overload
+    def __eq__(self, other: OnLoss) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: OnLoss) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class Placement:
+    """
+    Members:
+    
+      transmitted
+    
+      all
+    """
+    __members__: typing.ClassVar[dict[str, Placement]]
+    all: typing.ClassVar[Placement]
+    transmitted: typing.ClassVar[Placement]
+    @typing.overload
+    def __eq__(self, other: Placement) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: Placement) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class EventKind:
+    """
+    Members:
+    
+      link_down
+    
+      link_up
+    
+      uav_lost
+    
+      set_offsets
+    
+      set_gamma
+    """
+    __members__: typing.ClassVar[dict[str, EventKind]]
+    link_down: typing.ClassVar[EventKind]
+    link_up: typing.ClassVar[EventKind]
+    set_gamma: typing.ClassVar[EventKind]
+    set_offsets: typing.ClassVar[EventKind]
+    uav_lost: typing.ClassVar[EventKind]
+    @typing.overload
+    def __eq__(self, other: EventKind) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: EventKind) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class NoiseSpec:
+    model: NoiseModel
+    def __init__(self) -> None:
+        ...
+    @property
+    def bias(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, n]"]:
+        ...
+    @bias.setter
+    def bias(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, n]"]) -> None:
+        ...
+    @property
+    def common_fraction(self) -> float:
+        ...
+    @common_fraction.setter
+    def common_fraction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def correlation_time(self) -> float:
+        ...
+    @correlation_time.setter
+    def correlation_time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def position_std(self) -> float:
+        ...
+    @position_std.setter
+    def position_std(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def velocity_std(self) -> float:
+        ...
+    @velocity_std.setter
+    def velocity_std(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class GustSpec:
+    @typing.overload
+    def __init__(self) -> None:
+        ...
+    @typing.overload
+    def __init__(self, start: typing.SupportsFloat | typing.SupportsIndex, length: typing.SupportsFloat | typing.SupportsIndex, amplitude: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def amplitude(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @amplitude.setter
+    def amplitude(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def length(self) -> float:
+        ...
+    @length.setter
+    def length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def start(self) -> float:
+        ...
+    @start.setter
+    def start(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class WindSpec:
+    def __init__(self) -> None:
+        ...
+    @property
+    def gusts(self) -> list[GustSpec]:
+        ...
+    @gusts.setter
+    def gusts(self, arg0: collections.abc.Sequence[GustSpec]) -> None:
+        ...
+    @property
+    def steady(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @steady.setter
+    def steady(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+class TurbulenceSpec:
+    correlation: TurbulenceCorrelation
+    intensity: TurbulenceIntensity
+    model: TurbulenceModel
+    def __init__(self) -> None:
+        ...
+    @property
+    def altitude(self) -> float:
+        ...
+    @altitude.setter
+    def altitude(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def length(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @length.setter
+    def length(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def sigma(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @sigma.setter
+    def sigma(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+class LinkOverride:
+    @typing.overload
+    def __init__(self) -> None:
+        ...
+    @typing.overload
+    def __init__(self, sender: typing.SupportsInt | typing.SupportsIndex, receiver: typing.SupportsInt | typing.SupportsIndex, delay: typing.SupportsFloat | typing.SupportsIndex | None = None, loss: typing.SupportsFloat | typing.SupportsIndex | None = None) -> None:
+        ...
+    @property
+    def delay(self) -> float | None:
+        ...
+    @delay.setter
+    def delay(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
+        ...
+    @property
+    def loss(self) -> float | None:
+        ...
+    @loss.setter
+    def loss(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
+        ...
+    @property
+    def receiver(self) -> int:
+        ...
+    @receiver.setter
+    def receiver(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def sender(self) -> int:
+        ...
+    @sender.setter
+    def sender(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class CommSpec:
+    extrapolate: bool
+    loss_model: LossModel
+    on_loss: OnLoss
+    placement: Placement
+    def __init__(self) -> None:
+        ...
+    @property
+    def delay(self) -> float:
+        ...
+    @delay.setter
+    def delay(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def jitter(self) -> float:
+        ...
+    @jitter.setter
+    def jitter(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def links(self) -> list[LinkOverride]:
+        ...
+    @links.setter
+    def links(self, arg0: collections.abc.Sequence[LinkOverride]) -> None:
+        ...
+    @property
+    def loss(self) -> float:
+        ...
+    @loss.setter
+    def loss(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def loss_bad(self) -> float:
+        ...
+    @loss_bad.setter
+    def loss_bad(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_age(self) -> float:
+        ...
+    @max_age.setter
+    def max_age(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def p_bad_to_good(self) -> float:
+        ...
+    @p_bad_to_good.setter
+    def p_bad_to_good(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def p_good_to_bad(self) -> float:
+        ...
+    @p_good_to_bad.setter
+    def p_good_to_bad(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def period(self) -> float:
+        ...
+    @period.setter
+    def period(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def range(self) -> float:
+        ...
+    @range.setter
+    def range(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class EventSpec:
+    kind: EventKind
+    def __init__(self) -> None:
+        ...
+    @property
+    def edges(self) -> list[tuple[int, int]]:
+        ...
+    @edges.setter
+    def edges(self, arg0: collections.abc.Sequence[tuple[typing.SupportsInt | typing.SupportsIndex, typing.SupportsInt | typing.SupportsIndex]]) -> None:
+        ...
+    @property
+    def gamma(self) -> float:
+        ...
+    @gamma.setter
+    def gamma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def offsets(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, n]"]:
+        ...
+    @offsets.setter
+    def offsets(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, n]"]) -> None:
+        ...
+    @property
+    def time(self) -> float:
+        ...
+    @time.setter
+    def time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def transition(self) -> float:
+        ...
+    @transition.setter
+    def transition(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def uav(self) -> int:
+        ...
+    @uav.setter
+    def uav(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
 class SimPlant:
     """
     Members:
@@ -940,12 +1551,16 @@ class ScenarioSpec:
     """
     Validated run parameters (see uavform.Scenario).
     """
+    comm: CommSpec
     conversion: Conversion
     frame: FormationFrame
     linear: LinearModelData
+    noise: NoiseSpec
     plant: SimPlant
     servo: ServoConfig
     topology: TopologyData
+    turbulence: TurbulenceSpec
+    wind: WindSpec
     def __init__(self) -> None:
         ...
     def set_leader(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], arg2: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
@@ -969,6 +1584,12 @@ class ScenarioSpec:
         ...
     @duration.setter
     def duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def events(self) -> list[EventSpec]:
+        ...
+    @events.setter
+    def events(self, arg0: collections.abc.Sequence[EventSpec]) -> None:
         ...
     @property
     def gamma(self) -> float:

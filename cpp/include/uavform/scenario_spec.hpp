@@ -10,6 +10,8 @@
 #include <utility>
 #include <vector>
 
+#include "uavform/air_spec.hpp"
+#include "uavform/network_spec.hpp"
 #include "uavform/servo.hpp"
 #include "uavform/topology.hpp"
 
@@ -34,10 +36,17 @@ struct LeaderSpec {
   std::vector<double> weights;  // b_i >= 0 per UAV
 };
 
+// white: a fresh normal every step (the paper); gauss_markov: a first-order Gauss–Markov
+// process per axis with correlation time τ, started stationary (docs/sensors.md).
+enum class NoiseModel { kWhite, kGaussMarkov };
+
 struct NoiseSpec {
-  double position_std = 0.0;  // σ per axis [m]
-  double velocity_std = 0.0;  // σ_v per axis [m/s]
-  Eigen::Matrix3Xd bias;      // constant position bias per UAV (3 x n) or empty
+  double position_std = 0.0;              // σ per axis [m]
+  double velocity_std = 0.0;              // σ_v per axis [m/s]
+  Eigen::Matrix3Xd bias;                  // constant position bias per UAV (3 x n) or empty
+  NoiseModel model = NoiseModel::kWhite;  // of the position error
+  double correlation_time = 60.0;         // τ [s] (gauss_markov)
+  double common_fraction = 0.0;           // c in [0, 1]: the share every UAV has in common
 };
 
 // K3, K4 used when a scenario does not set them (docs/synchronization.md): the estimator's
@@ -74,6 +83,10 @@ struct ScenarioSpec {
   int record_every = 1;
   double settle_threshold = 1.0;   // formation-error threshold of the settling time [m]
   double max_slot_error = 1000.0;  // a slot error above this is reported as divergence [m]
+  WindSpec wind;                   // still air by default (air_spec.hpp)
+  TurbulenceSpec turbulence;
+  CommSpec comm;                  // an ideal network by default (network_spec.hpp)
+  std::vector<EventSpec> events;  // in time order
 };
 
 // Limits of a run's size: more substeps than this per step buys no accuracy, and more steps

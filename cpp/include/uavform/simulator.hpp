@@ -22,6 +22,18 @@ struct SimulationOutput {
   Series cross_coupled;  // (N, 3 n): e*_i, zeros when sync is off
   Series airspeed, flight_path_angle, course, pitch, heading, bank, slot_error;  // (N, n)
   Eigen::VectorXd formation_error;                                               // (N)
+  // Series of the real-world conditions, recorded only when their feature is on (else 0 x 0):
+  Series wind;          // (N, 3 n): the total wind at each UAV, G [m/s] (wind or turbulence on)
+  Series ground_speed;  // (N, n): |ground velocity| [m/s] (wind or turbulence on)
+  Series active;        // (N, n): 1 while the UAV is in the formation, 0 once lost (events on)
+  Series message_age;   // (N, n): mean age of the neighbour data a UAV used [s] (network on)
+  // Per link of the topology (its CSR order: receivers in turn, senders in order), when the
+  // network or events are on (else empty).
+  struct LinkStats {
+    std::vector<int> sender, receiver;
+    std::vector<std::int64_t> sent, delivered, lost;
+    std::vector<double> mean_age, max_age;  // of the data used [s]
+  } links;
   bool diverged = false;
   double diverged_at = 0.0;
   int diverged_uav = -1;

@@ -1,0 +1,52 @@
+// The radio between the UAVs and the scheduled events of a mission (docs/network.md):
+// message period, delay, jitter, loss, range, what a receiver does with old data, and
+// events that take links or UAVs away, change the formation's shape or its gain. All off
+// by default (an ideal network: every message arrives at once).
+#pragma once
+
+#include <Eigen/Core>
+#include <limits>
+#include <optional>
+#include <utility>
+#include <vector>
+
+namespace uavform {
+
+enum class LossModel { kBernoulli, kGilbertElliott };
+enum class OnLoss { kHold, kDrop };
+enum class Placement { kTransmitted, kAll };
+
+// Per-link override of the delay and loss of the link sender → receiver.
+struct LinkOverride {
+  int sender = -1, receiver = -1;  // TOML: edge = [sender, receiver] as topology.edges
+  std::optional<double> delay, loss;
+};
+
+struct CommSpec {
+  double period = 0.0;  // [s]; 0: every control step (dt)
+  double delay = 0.0;   // [s]
+  double jitter = 0.0;  // [s], uniform in [0, jitter] added to the delay
+  double loss = 0.0;    // Bernoulli loss probability per message
+  LossModel loss_model = LossModel::kBernoulli;
+  double p_good_to_bad = 0.0, p_bad_to_good = 1.0, loss_bad = 1.0;  // Gilbert–Elliott
+  double range = std::numeric_limits<double>::infinity();           // [m], at send time
+  OnLoss on_loss = OnLoss::kHold;
+  double max_age = std::numeric_limits<double>::infinity();  // [s]
+  bool extrapolate = true;
+  Placement placement = Placement::kTransmitted;
+  std::vector<LinkOverride> links;
+};
+
+enum class EventKind { kLinkDown, kLinkUp, kUavLost, kSetOffsets, kSetGamma };
+
+struct EventSpec {
+  double time = 0.0;  // [s]; applied at the first control step at or after it
+  EventKind kind = EventKind::kLinkDown;
+  std::vector<std::pair<int, int>> edges;  // link_down / link_up: (sender, receiver)
+  int uav = -1;                            // uav_lost
+  Eigen::Matrix3Xd offsets;                // set_offsets: 3 x n
+  double transition = 0.0;                 // set_offsets [s]
+  double gamma = 0.0;                      // set_gamma
+};
+
+}  // namespace uavform
