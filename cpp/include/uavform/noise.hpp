@@ -26,6 +26,22 @@ inline constexpr std::uint64_t stream_key(std::uint64_t seed, std::uint64_t run,
   return splitmix64(splitmix64(splitmix64(seed) ^ run) ^ uav);
 }
 
+// The streams of the real-world conditions are keyed apart from the measurement noise's, so
+// that switching one on never changes another's realization (docs/montecarlo.md):
+//   key = splitmix64(stream_key(seed, run, index) ^ domain)
+// with one constant per domain; index is the UAV, the link (the topology's CSR order), or 0
+// for a stream a whole formation shares.
+enum class StreamDomain : std::uint64_t {
+  kTurbulence = 0x5475726275ULL,   // "Turbu": Dryden turbulence
+  kCommonNoise = 0x436f6d6d6fULL,  // "Commo": the common part of the position error
+  kNetwork = 0x4e6574776fULL,      // "Netwo": delays' jitter and losses of the radio
+};
+
+inline constexpr std::uint64_t domain_stream_key(StreamDomain domain, std::uint64_t seed,
+                                                 std::uint64_t run, std::uint64_t index) {
+  return splitmix64(stream_key(seed, run, index) ^ static_cast<std::uint64_t>(domain));
+}
+
 class NormalStream {
  public:
   NormalStream() : NormalStream(0) {}
