@@ -56,10 +56,12 @@ struct AirMotion {
 };
 
 // What a UAV sends its neighbours each step: the position its guidance uses (measured ρ̂
-// or the estimator's ξ, Eqs. 27–32) and its measured velocity, both in G.
+// or the estimator's ξ, Eqs. 27–32) and its measured velocity, both in G. In the ground
+// frame every receiver forms the same formation coordinates ρ_F = position − s_i from it
+// (Eq. 1), so they are formed once, by the sender, in `ground` (with the velocity).
 struct Broadcast {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
-  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+  NeighbourState ground;  // (position − s_i, measured velocity)
 };
 
 // Everything one UAV carries through a run.
@@ -88,6 +90,9 @@ struct UavWork {
   Eigen::Vector3d meas_v = Eigen::Vector3d::Zero();
   Eigen::Vector3d p_f = Eigen::Vector3d::Zero();
   Eigen::Vector3d estar = Eigen::Vector3d::Zero();
+  // The consensus sum of Eq. (2) over what the UAV holds about its neighbours at t_k, formed
+  // with the sync error in one pass over the links and used by the guidance phase.
+  Eigen::Vector3d consensus = Eigen::Vector3d::Zero();
 };
 
 // Airspeed, flight-path angle, course, pitch, heading and bank of one UAV.
@@ -109,6 +114,8 @@ struct SimulationModel {
   bool linear = false, nonlinear = false, point_mass = false;
   bool sync_on = false, estimator = false, acceleration_sync = false;
   bool kinematic = false, velocity_frame = false, has_bias = false;
+  // The receivers read the senders' broadcasts in place (ideal network, ground frame).
+  bool messages_shared = false;
   double max_airspeed_dev = 0.0;  // linear plant: |V − V*| beyond this is divergence
   loop::LinearStep zoh;           // linear plant's transition over h
   ModelOptions plant_options;
@@ -121,9 +128,13 @@ struct SimulationModel {
 struct SimulationWorkspace {
   std::vector<loop::UavWork> uav;
   std::vector<loop::Broadcast> sent;  // per UAV
-  // Per link (the topology's CSR order): the message the network phase delivered, its
-  // position then re-expressed by the receiver in its own formation coordinates.
+  // Per link (the topology's CSR order): what the receiver holds about the sender, its
+  // position in the receiver's formation coordinates. `heard[l]` points at it: at the
+  // sender's own `ground` entry when the network is ideal and the frame is G (nothing is
+  // copied), else at `received[l]`, which the network phase fills and the receiver then
+  // re-expresses in its formation axes.
   std::vector<NeighbourState> received;
+  std::vector<const NeighbourState*> heard;
   Eigen::Matrix3Xd slot, rel;  // record phase scratch
   SimulationOutput out;        // rows [0, out.records) are valid
   Eigen::Index k = 0;          // steps done

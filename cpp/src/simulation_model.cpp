@@ -104,6 +104,7 @@ std::shared_ptr<const SimulationModel> make_simulation_model(const ScenarioSpec&
   m.kinematic = s.conversion == Conversion::kKinematic;
   m.velocity_frame = s.frame == FormationFrame::kVelocity;
   m.has_bias = s.noise.bias.size() != 0;
+  m.messages_shared = !m.velocity_frame;
   m.max_airspeed_dev = 9.0 * s.servo.trim.airspeed;
   if (m.linear) m.zoh = loop::LinearStep::make(s.linear, m.h);
   m.plant_options.clip_commands = s.servo.saturation;
@@ -134,6 +135,11 @@ void allocate(const SimulationModel& m, SimulationWorkspace& w) {
   w.uav.resize(n);
   w.sent.resize(n);
   w.received.resize(m.link_sender.size());
+  w.heard.resize(m.link_sender.size());
+  for (std::size_t l = 0; l < w.heard.size(); ++l) {
+    w.heard[l] = m.messages_shared ? &w.sent[static_cast<std::size_t>(m.link_sender[l])].ground
+                                   : &w.received[l];
+  }
   w.slot.resize(3, m.n);
   w.rel.resize(3, m.n);
   SimulationOutput& out = w.out;

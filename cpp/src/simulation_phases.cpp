@@ -56,20 +56,27 @@ void measure(const SimulationModel& m, int i, UavWork& u) {
 }
 
 // What a UAV sends: the position its guidance uses (ρ̂, or ξ with the estimator, which
-// starts from the first measurement, Eq. 29) and its measured velocity.
+// starts from the first measurement, Eq. 29) and its measured velocity, with the formation
+// coordinates every receiver in the ground frame forms from them.
 void broadcast(const SimulationModel& m, SimulationWorkspace& w, int i) {
   UavWork& u = w.uav[i];
   if (m.estimator && w.k == 0) u.xi = u.meas_p;
-  w.sent[i] = Broadcast{m.estimator ? u.xi : u.meas_p, u.meas_v};
+  Broadcast& b = w.sent[i];
+  b.position = m.estimator ? u.xi : u.meas_p;
+  b.ground.p = b.position - m.spec.offsets.col(i);
+  b.ground.v = u.meas_v;
 }
 
 // The radio: fills, per link j → i, what UAV i received from j this step. An ideal network
-// today (every message arrives at once, unchanged); a radio model replaces this phase.
+// today (every message arrives at once, unchanged): in the ground frame the receivers read
+// the senders' broadcasts in place (w.heard), so there is nothing to deliver; a radio model
+// replaces this phase.
 void network(const SimulationModel& m, SimulationWorkspace& w) {
+  if (m.messages_shared) return;
   const std::size_t links = m.link_sender.size();
   for (std::size_t l = 0; l < links; ++l) {
     const Broadcast& b = w.sent[m.link_sender[l]];
-    w.received[l] = NeighbourState{b.position, b.velocity};
+    w.received[l] = NeighbourState{b.position, b.ground.v};
   }
 }
 
@@ -82,7 +89,8 @@ void formation_view(const SimulationModel& m, SimulationWorkspace& w, int i) {
   NeighbourState* heard = w.received.data();
   const int begin = m.link_begin[i], end = m.link_begin[i + 1];
   if (!m.velocity_frame) {
-    u.p_f = w.sent[i].position - offsets.col(i);
+    u.p_f = w.sent[i].ground.p;
+    if (m.messages_shared) return;  // the senders formed them
     for (int l = begin; l < end; ++l) heard[l].p -= offsets.col(m.link_sender[l]);
     return;
   }
@@ -96,32 +104,46 @@ void formation_view(const SimulationModel& m, SimulationWorkspace& w, int i) {
   }
 }
 
-// The cross-coupled error e* of UAV i (Eqs. 30–32): the consensus error e over the links,
-// plus the estimator's innovation or, with acceleration sync, the offset x̃ from the
-// weighted mean of the neighbours.
-void synchronize(const SimulationModel& m, SimulationWorkspace& w, int i) {
+// The consensus sums over the links of UAV i, in one pass: the consensus acceleration of
+// Eq. (2) (gain γ) into u.consensus for the guidance phase and, when sync is on, the
+// consensus error e of Eq. (31) (gain c), which is returned.
+Eigen::Vector3d consensus(const SimulationModel& m, SimulationWorkspace& w, int i) {
+  UavWork& u = w.uav[i];
+  const ScenarioSpec& s = m.spec;
+  const auto wt = s.topology.weights(i);
+  const NeighbourState* const* heard = w.heard.data() + m.link_begin[i];
+  const auto nb = [heard](std::size_t q) -> const NeighbourState& { return *heard[q]; };
+  if (!m.sync_on) {
+    u.consensus = consensus_sums<1>(u.p_f, u.meas_v, wt, nb, {s.gamma})[0];
+    return Eigen::Vector3d::Zero();
+  }
+  const auto sums = consensus_sums<2>(u.p_f, u.meas_v, wt, nb, {s.gamma, s.sync.c});
+  u.consensus = sums[0];
+  return sums[1];
+}
+
+// The cross-coupled error e* of UAV i (Eqs. 30–32) from the consensus error e: plus the
+// estimator's innovation or, with acceleration sync, the offset x̃ from the weighted mean of
+// the neighbours.
+void synchronize(const SimulationModel& m, SimulationWorkspace& w, int i,
+                 const Eigen::Vector3d& e) {
   UavWork& u = w.uav[i];
   if (!m.sync_on) {
     u.estar.setZero();
     return;
   }
-  const SyncSpec& sync = m.spec.sync;
-  const auto wt = m.spec.topology.weights(i);
-  const NeighbourState* nb = w.received.data() + m.link_begin[i];
-  Eigen::Vector3d e = Eigen::Vector3d::Zero(), mean_nb = Eigen::Vector3d::Zero();
-  for (std::size_t q = 0; q < wt.size(); ++q) {
-    const Eigen::Vector3d dp = u.p_f - nb[q].p, dv = u.meas_v - nb[q].v;
-    e -= wt[q] * (dp + sync.c * dv);
-    if (!m.estimator) mean_nb += wt[q] * nb[q].p;
-  }
   Eigen::Vector3d xt;
   if (m.estimator) {
     xt = u.meas_p - u.xi;  // innovation
   } else {
+    const auto wt = m.spec.topology.weights(i);
+    const NeighbourState* const* heard = w.heard.data() + m.link_begin[i];
+    Eigen::Vector3d mean_nb = Eigen::Vector3d::Zero();
+    for (std::size_t q = 0; q < wt.size(); ++q) mean_nb += wt[q] * heard[q]->p;
     const double deg = m.spec.topology.in_degree(i);
     xt = deg > 0.0 ? Eigen::Vector3d(u.p_f - mean_nb / deg) : Eigen::Vector3d::Zero();
   }
-  u.estar = xt + sync.d * e;
+  u.estar = xt + m.spec.sync.d * e;
 }
 
 // Slot positions of the true states in the metrics' formation axes: those of the true mean
@@ -198,14 +220,12 @@ void record(const SimulationModel& m, SimulationWorkspace& w) {
 
 // ---- Move to t_k+1 ------------------------------------------------------------------------
 
-// The desired acceleration of UAV i (Eq. 2, +γ): consensus over what it received, the
+// The desired acceleration of UAV i (Eq. 2, +γ): the consensus sum formed at t_k, the
 // virtual leader's term, and with acceleration sync −K3 e* − K4 ∫e*.
 Eigen::Vector3d guidance(const SimulationModel& m, const SimulationWorkspace& w, int i, double t) {
   const ScenarioSpec& s = m.spec;
   const UavWork& u = w.uav[i];
-  const auto wt = s.topology.weights(i);
-  const std::span<const NeighbourState> heard(w.received.data() + m.link_begin[i], wt.size());
-  Eigen::Vector3d a = consensus_acceleration(u.p_f, u.meas_v, wt, heard, s.gamma);
+  Eigen::Vector3d a = u.consensus;
   if (s.leader.enabled && s.leader.weights[i] > 0.0) {
     a +=
         leader_acceleration(s.leader.weights[i], u.p_f, u.meas_v,
@@ -325,7 +345,7 @@ void observe(const SimulationModel& m, SimulationWorkspace& w) {
   network(m, w);
   for (int i = 0; i < m.n; ++i) {
     formation_view(m, w, i);
-    synchronize(m, w, i);
+    synchronize(m, w, i, consensus(m, w, i));
   }
   if (w.k % m.spec.record_every == 0) record(m, w);
   if (w.out.diverged) {

@@ -3,7 +3,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <span>
 
 namespace uavform {
@@ -16,21 +18,38 @@ struct NeighbourState {
   Eigen::Vector3d v = Eigen::Vector3d::Zero();
 };
 
+// The consensus sums of UAV i for one or more velocity gains in one pass over its links:
+//   sums[g] = −Σ_k w_k [(p_i − p_k) + gains[g] (v_i − v_k)],
+// with p_i, v_i UAV i's own coordination variable and velocity, w_k the weight of its k-th
+// in-link (Topology::weights(i)) and neighbour(k) the NeighbourState it holds about that
+// neighbour. With the gain γ this is the consensus acceleration of Eq. (2); with the sync
+// gain c, the consensus error of Eq. (31), which the simulator forms in the same pass.
+template <std::size_t G, class Neighbour>
+inline std::array<Eigen::Vector3d, G> consensus_sums(const Eigen::Vector3d& p_i,
+                                                     const Eigen::Vector3d& v_i,
+                                                     std::span<const double> weights,
+                                                     Neighbour&& neighbour,
+                                                     const std::array<double, G>& gains) {
+  std::array<Eigen::Vector3d, G> sums;
+  for (auto& s : sums) s.setZero();
+  for (std::size_t k = 0; k < weights.size(); ++k) {
+    const NeighbourState& nb = neighbour(k);
+    const Eigen::Vector3d dp = p_i - nb.p, dv = v_i - nb.v;
+    for (std::size_t g = 0; g < G; ++g) sums[g] -= weights[k] * (dp + gains[g] * dv);
+  }
+  return sums;
+}
+
 // a_i = −Σ_j a_ij [(p_i − p_j) + γ (v_i − v_j)] (Eq. 2, +γ as corrected in docs/errata.md):
-// p_i, v_i UAV i's own coordination variable and velocity, `received` what it holds about
-// its neighbours, one entry per in-link in the order of Topology::neighbours(i), with the
-// link weights `weights` (Topology::weights(i)). The simulator's guidance phase calls this.
+// `received` holds what UAV i has about its neighbours, one entry per in-link in the order
+// of Topology::neighbours(i), with the link weights `weights` (Topology::weights(i)).
 inline Eigen::Vector3d consensus_acceleration(const Eigen::Vector3d& p_i,
                                               const Eigen::Vector3d& v_i,
                                               std::span<const double> weights,
                                               std::span<const NeighbourState> received,
                                               double gamma) {
-  Eigen::Vector3d a = Eigen::Vector3d::Zero();
-  for (std::size_t k = 0; k < weights.size(); ++k) {
-    const NeighbourState& nb = received[k];
-    a -= weights[k] * ((p_i - nb.p) + gamma * (v_i - nb.v));
-  }
-  return a;
+  const auto at = [&](std::size_t k) -> const NeighbourState& { return received[k]; };
+  return consensus_sums<1>(p_i, v_i, weights, at, {gamma})[0];
 }
 
 // Virtual leader term −b [(p_i − ρ_L) + γ (v_i − v_L)].
