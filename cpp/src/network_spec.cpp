@@ -1,8 +1,138 @@
-// Validation of the [comm] and [[events]] sections (docs/network.md).
+// Validation of the [comm] and [[events]] sections (docs/network.md). Each failure names
+// the key path as a scenario TOML file spells it: "comm.links[2].delay", "events[3].uav".
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
+
 #include "spec_checks.hpp"
 
 namespace uavform::spec_checks {
+namespace {
 
-void validate_network([[maybe_unused]] const ScenarioSpec& s, [[maybe_unused]] int n) {}
+std::string at(const std::string& path, std::size_t k) {
+  return path + "[" + std::to_string(k) + "]";
+}
+
+void require_probability(double v, const std::string& path) {
+  require_finite(v, path);
+  if (!(v >= 0.0 && v <= 1.0)) bad(path, num(v) + " must be in [0, 1]");
+}
+
+// > 0, +inf allowed (a range or an age without limit).
+void require_positive_or_inf(double v, const std::string& path) {
+  if (!(v > 0.0)) bad(path, num(v) + " must be > 0 (inf: no limit)");
+}
+
+// The link sender -> receiver is an edge of the topology: the receiver hears the sender.
+bool is_edge(const Topology& t, int sender, int receiver) {
+  const int n = t.n();
+  if (sender < 0 || sender >= n || receiver < 0 || receiver >= n) return false;
+  const auto nb = t.neighbours(receiver);
+  return std::binary_search(nb.begin(), nb.end(), sender);
+}
+
+void require_edge(const Topology& t, int sender, int receiver, const std::string& path) {
+  if (!is_edge(t, sender, receiver)) {
+    bad(path, "[" + std::to_string(sender) + ", " + std::to_string(receiver) +
+                  "] is not an edge of the topology (edge [j, i]: UAV i hears UAV j)");
+  }
+}
+
+// comm.period: 0 (every control step) or a positive multiple of dt, with the tolerance
+// the duration has.
+void validate_period(double period, double dt) {
+  const std::string path = "comm.period";
+  require_non_negative(period, path);
+  if (period == 0.0 || !(dt > 0.0)) return;
+  const double steps = period / dt;
+  const double whole = std::round(steps);
+  if (whole < 1.0 || std::abs(steps - whole) > 1e-6 * std::max(1.0, steps)) {
+    bad(path, num(period) + " must be 0 (every step) or a positive multiple of dt = " + num(dt));
+  }
+}
+
+void validate_comm(const ScenarioSpec& s) {
+  const CommSpec& c = s.comm;
+  validate_period(c.period, s.dt);
+  require_non_negative(c.delay, "comm.delay");
+  require_non_negative(c.jitter, "comm.jitter");
+  require_probability(c.loss, "comm.loss");
+  require_probability(c.p_good_to_bad, "comm.p_good_to_bad");
+  require_probability(c.p_bad_to_good, "comm.p_bad_to_good");
+  require_probability(c.loss_bad, "comm.loss_bad");
+  if (c.loss_model == LossModel::kGilbertElliott && !(c.p_bad_to_good > 0.0)) {
+    bad("comm.p_bad_to_good",
+        "must be > 0 with loss_model = gilbert_elliott (else the chain "
+        "never leaves the bad state)");
+  }
+  require_positive_or_inf(c.range, "comm.range");
+  require_positive_or_inf(c.max_age, "comm.max_age");
+  std::vector<std::pair<int, int>> seen;
+  seen.reserve(c.links.size());
+  for (std::size_t k = 0; k < c.links.size(); ++k) {
+    const LinkOverride& l = c.links[k];
+    const std::string w = at("comm.links", k) + ".";
+    require_edge(s.topology, l.sender, l.receiver, w + "edge");
+    const std::pair<int, int> e{l.sender, l.receiver};
+    if (std::find(seen.begin(), seen.end(), e) != seen.end()) {
+      bad(w + "edge", "[" + std::to_string(l.sender) + ", " + std::to_string(l.receiver) +
+                          "] is overridden twice");
+    }
+    seen.push_back(e);
+    if (l.delay) require_non_negative(*l.delay, w + "delay");
+    if (l.loss) require_probability(*l.loss, w + "loss");
+  }
+}
+
+void validate_events(const ScenarioSpec& s, int n) {
+  std::vector<char> lost(static_cast<std::size_t>(std::max(n, 0)), 0);
+  double previous = 0.0;
+  for (std::size_t k = 0; k < s.events.size(); ++k) {
+    const EventSpec& e = s.events[k];
+    const std::string w = at("events", k) + ".";
+    require_non_negative(e.time, w + "time");
+    if (k > 0 && e.time < previous) {
+      bad(w + "time", num(e.time) + " s is before the previous event's " + num(previous) +
+                          " s (events are listed in time order)");
+    }
+    previous = e.time;
+    switch (e.kind) {
+      case EventKind::kLinkDown:
+      case EventKind::kLinkUp:
+        if (e.edges.empty()) bad(w + "edges", "must list at least one edge [j, i]");
+        for (std::size_t q = 0; q < e.edges.size(); ++q) {
+          require_edge(s.topology, e.edges[q].first, e.edges[q].second, at(w + "edges", q));
+        }
+        break;
+      case EventKind::kUavLost:
+        if (e.uav < 0 || e.uav >= n) {
+          bad(w + "uav", std::to_string(e.uav) + " must be in [0, " + std::to_string(n) + ")");
+        }
+        if (lost[e.uav]) bad(w + "uav", "UAV " + std::to_string(e.uav) + " is lost twice");
+        lost[e.uav] = 1;
+        break;
+      case EventKind::kSetOffsets:
+        if (e.offsets.cols() != n) {
+          bad(w + "offsets", "expected " + std::to_string(n) + " rows (one per UAV), got " +
+                                 std::to_string(e.offsets.cols()));
+        }
+        require_rows(e.offsets, w + "offsets");
+        require_non_negative(e.transition, w + "transition");
+        break;
+      case EventKind::kSetGamma:
+        require_finite(e.gamma, w + "gamma");
+        break;
+    }
+  }
+}
+
+}  // namespace
+
+void validate_network(const ScenarioSpec& s, int n) {
+  validate_comm(s);
+  validate_events(s, n);
+}
 
 }  // namespace uavform::spec_checks

@@ -21,6 +21,7 @@ from .scenario import Scenario
 from .spec import InnerLoop, build_spec, inner_loop
 
 FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
 
 _SERIES_2D = ("airspeed", "flight_path_angle", "course", "pitch", "heading", "bank", "slot_error")
 
@@ -49,6 +50,11 @@ class SimulationResult:
     steady_state_error: float
     seed: int
     scenario: Scenario = field(repr=False)
+    # The radio and the events (docs/network.md): whether each UAV is in the formation,
+    # the mean age [s] of the neighbour data it used, and the per-link counts.
+    active: BoolArray = field(repr=False)  # (N, n)
+    message_age: FloatArray = field(repr=False)  # (N, n) [s]
+    link_stats: Any = field(repr=False)  # pandas DataFrame, or a dict of arrays
 
     @property
     def n(self) -> int:
@@ -78,14 +84,18 @@ class SimulationResult:
         xr = require("xarray", "io", "to_xarray needs xarray")
 
         coords = {"time": self.time, "uav": np.arange(self.n), "axis": ["x", "y", "z"]}
-        data = {
+        data: dict[str, Any] = {
             "position": (("time", "uav", "axis"), self.position),
             "cross_coupled_error": (("time", "uav", "axis"), self.cross_coupled_error),
             "formation_error": (("time",), self.formation_error),
         }
         for name in _SERIES_2D:
             data[name] = (("time", "uav"), getattr(self, name))
+        data["active"] = (("time", "uav"), self.active)
+        data["message_age"] = (("time", "uav"), self.message_age)
         ds = xr.Dataset(data, coords=coords)
+        ds["active"].attrs.update(units="1", description="1: the UAV is in the formation")
+        ds["message_age"].attrs["units"] = "s"
         units = {"position": "m", "airspeed": "m/s", "slot_error": "m", "formation_error": "m",
                  "cross_coupled_error": "m", "flight_path_angle": "rad", "course": "rad",
                  "pitch": "rad", "heading": "rad", "bank": "rad", "time": "s"}  # fmt: skip
@@ -232,7 +242,38 @@ def simulate(
     return Simulation(scenario, seed, max_output_bytes=max_output_bytes).run()
 
 
+#: The columns of ``SimulationResult.link_stats`` and their dtypes.
+LINK_STATS_COLUMNS = {"sender": np.int64, "receiver": np.int64, "sent": np.int64,
+                      "delivered": np.int64, "lost": np.int64, "mean_age": np.float64,
+                      "max_age": np.float64}  # fmt: skip
+
+
+def link_stats_table(raw: Any) -> Any:
+    """Per link (CSR order: by receiver, then sender): messages sent, delivered, lost and
+    the mean and max age [s] of the data used — a pandas DataFrame when pandas is
+    installed (the ``[io]`` extra), otherwise a dict of numpy arrays; empty without a
+    network (``raw`` None)."""
+    cols = {
+        k: np.asarray([] if raw is None else raw[k], dtype=t) for k, t in LINK_STATS_COLUMNS.items()
+    }
+    try:
+        import pandas as pd
+    except ImportError:
+        return cols
+    return pd.DataFrame(cols)
+
+
+def _network(out: dict[str, Any], shape: tuple[int, int]) -> dict[str, Any]:
+    active, age = out.get("active"), out.get("message_age")
+    return {
+        "active": np.ones(shape, dtype=bool) if active is None else np.asarray(active) != 0,
+        "message_age": np.zeros(shape) if age is None else np.asarray(age),
+        "link_stats": link_stats_table(out.get("link_stats")),
+    }
+
+
 def _result(out: dict[str, Any], scenario: Scenario, seed: int) -> SimulationResult:
+    slot = np.asarray(out["slot_error"])
     return SimulationResult(
         time=np.asarray(out["time"]),
         position=np.asarray(out["position"]),
@@ -247,6 +288,7 @@ def _result(out: dict[str, Any], scenario: Scenario, seed: int) -> SimulationRes
         steady_state_error=float(out["steady_state_error"]),
         seed=seed,
         scenario=scenario,
+        **_network(out, (slot.shape[0], slot.shape[1])),
     )
 
 

@@ -56,7 +56,8 @@ _SCALARS = st.one_of(
     _FLOATS, _INTS, st.booleans(), st.none(), st.text(max_size=8),
     st.sampled_from(["linear", "nonlinear", "point_mass", "off", "estimator", "acceleration",
                      "ground", "velocity", "kinematic", "integrated", "place", "lqr", "paper_uav",
-                     "", "nope"]),
+                     "", "nope", "bernoulli", "gilbert_elliott", "hold", "drop", "transmitted",
+                     "all", "link_down", "link_up", "uav_lost", "set_offsets", "set_gamma"]),
 )  # fmt: skip
 
 
@@ -90,8 +91,24 @@ def _paths(node: Any, prefix: tuple[Any, ...] = ()) -> list[tuple[Any, ...]]:
     return out
 
 
-#: The paper scenario, and the same with its airframe written out as a table.
-BASES = [PAPER, {**PAPER, "airframe": uavform.Airframe.paper_uav().to_dict()}]
+#: The paper scenario with a radio, per-link overrides and one event of every kind
+#: (docs/network.md).
+NETWORK = {
+    **PAPER,
+    "comm": {"period": 0.04, "delay": 0.3, "jitter": 0.02, "loss": 0.1,
+             "loss_model": "gilbert_elliott", "p_good_to_bad": 0.05, "p_bad_to_good": 0.5,
+             "loss_bad": 0.9, "range": 2000.0, "on_loss": "drop", "max_age": 2.0,
+             "extrapolate": False, "placement": "all",
+             "links": [{"edge": [0, 1], "delay": 0.1, "loss": 0.2}, {"edge": [4, 3]}]},
+    "events": [{"time": 0.1, "kind": "link_down", "edges": [[4, 3]]},
+               {"time": 0.2, "kind": "link_up", "edges": [[4, 3]]},
+               {"time": 0.2, "kind": "set_gamma", "gamma": 5.0},
+               {"time": 0.3, "kind": "set_offsets", "offsets": PAPER["formation"]["offsets"],
+                "transition": 0.1},
+               {"time": 0.3, "kind": "uav_lost", "uav": 4}],
+}  # fmt: skip
+#: The paper scenario, the same with its airframe written out as a table, and with a radio.
+BASES = [PAPER, {**PAPER, "airframe": uavform.Airframe.paper_uav().to_dict()}, NETWORK]
 BASE_PATHS = [_paths(b) for b in BASES]
 
 
@@ -105,7 +122,7 @@ def _parent(d: Any, path: tuple[Any, ...]) -> Any:
 def mutated(draw: st.DrawFn) -> dict[str, Any]:
     """The paper scenario with 1–3 edits: a value replaced, a key removed, a key added, a
     number scaled, or a whole table replaced by something odd."""
-    base = draw(st.sampled_from([0, 1]))
+    base = draw(st.sampled_from(range(len(BASES))))
     d = copy.deepcopy(BASES[base])
     for _ in range(draw(st.integers(1, 3))):
         path = draw(st.sampled_from(BASE_PATHS[base]))
@@ -133,6 +150,13 @@ def mutated(draw: st.DrawFn) -> dict[str, Any]:
                 "airframe",
                 "",
                 "n",
+                "delay",
+                "edges",
+                "uav",
+                "gamma",
+                "offsets",
+                "transition",
+                "links",
             ]
             name = draw(st.sampled_from(names))
             target = current if isinstance(current, dict) else parent
@@ -239,3 +263,28 @@ def test_known_leaks_are_closed() -> None:
         assert exc.path == "scenario.duration" and "steps" in str(exc)
     else:
         raise AssertionError("duration = 1e308 must be a ConfigError")
+
+
+# The same for the radio and the events (docs/network.md): edits of a loaded scenario with
+# a [comm] table and one event of every kind.
+_NETWORK_FIELDS = [
+    ("comm", "period"), ("comm", "delay"), ("comm", "jitter"), ("comm", "loss"),
+    ("comm", "loss_model"), ("comm", "p_bad_to_good"), ("comm", "range"), ("comm", "on_loss"),
+    ("comm", "max_age"), ("comm", "extrapolate"), ("comm", "placement"), ("comm", "links"),
+    ("comm", "links", 0, "edge"), ("comm", "links", 1, "loss"), ("events",),
+    ("events", 0, "time"), ("events", 0, "edges"), ("events", 1, "kind"),
+    ("events", 2, "gamma"), ("events", 3, "offsets"), ("events", 3, "transition"),
+    ("events", 4, "uav"), ("events", 4, "gamma"),
+]  # fmt: skip
+NETWORK_BASE = uavform.Scenario.from_dict(NETWORK)
+
+
+@FUZZ
+@given(st.sampled_from(_NETWORK_FIELDS), VALUES)
+def test_edited_network_scenarios_fail_cleanly_or_run(path: tuple[Any, ...], value: Any) -> None:
+    sc = NETWORK_BASE.copy()
+    obj: Any = sc
+    for key in path[:-1]:
+        obj = obj[key] if isinstance(key, int) else getattr(obj, key)
+    setattr(obj, path[-1], value)
+    event(_check_outcome(lambda: _short_run(sc)))

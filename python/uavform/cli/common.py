@@ -1,5 +1,6 @@
 """What every command shares: the scenario and airframe loaders, the scenario options
-(``--sync``, ``--noise``, ``--plant``), the exit codes and the mapping of errors to them."""
+(``--sync``, ``--noise``, ``--plant``; the radio's in ``network``), the exit codes and the
+mapping of errors to them."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ from .._extras import require
 from ..airframe import Airframe
 from ..covariance import NotStableError
 from ..scenario import Scenario
+from .network import apply_network
 
 #: Exit codes of every command.
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
@@ -56,6 +58,7 @@ def scenario_from(args: argparse.Namespace) -> Scenario:
         sc.noise.position_std = args.noise
     if getattr(args, "plant", None) is not None:
         sc.plant = args.plant
+    apply_network(sc, args)  # --delay, --loss, --period, --range (run, montecarlo)
     return sc
 
 

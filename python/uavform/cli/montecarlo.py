@@ -11,6 +11,7 @@ from typing import Any
 from .._extras import require
 from ..montecarlo import MonteCarloResult, monte_carlo
 from .common import EXIT_FAILED, EXIT_OK, add_scenario, scenario_from, use_file_backend
+from .network import add_network
 
 #: ``--variants sync``: the three synchronization modes side by side.
 SYNC_VARIANTS: dict[str, dict[str, Any]] = {
@@ -102,6 +103,7 @@ def register(sub: Any) -> None:
         "montecarlo", help="Monte Carlo noise study of a scenario; prints the summary table"
     )
     add_scenario(p)
+    add_network(p)
     p.add_argument("--runs", type=int, required=True, help="noise realizations per variant")
     p.add_argument("--seed", type=int, default=0, help="study seed")
     p.add_argument("--workers", type=int, help="threads (default: one per core)")

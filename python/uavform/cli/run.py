@@ -9,6 +9,7 @@ from typing import Any
 
 from ..simulation import SimulationResult, simulate
 from .common import EXIT_FAILED, EXIT_OK, add_scenario, scenario_from, use_file_backend
+from .network import add_network
 
 
 def _print_summary(r: SimulationResult) -> None:
@@ -60,6 +61,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 def register(sub: Any) -> None:
     p = sub.add_parser("run", help="simulate a formation scenario and print a summary")
     add_scenario(p)
+    add_network(p)
     p.add_argument("--seed", type=int, default=0, help="noise seed")
     p.add_argument("--out", metavar="FILE.nc", help="write the results as netCDF")
     p.add_argument("--plots", metavar="DIR", help="write trajectory and error figures here")

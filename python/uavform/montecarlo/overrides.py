@@ -1,5 +1,6 @@
 """Variants of a scenario: overrides of its fields by dotted path (``sync.mode``,
-``uavs[2].airspeed``, ``airframe.mass``) — docs/montecarlo.md."""
+``uavs[2].airspeed``, ``airframe.mass``, ``comm.delay``, ``events[0].time``) —
+docs/montecarlo.md."""
 
 from __future__ import annotations
 
@@ -12,10 +13,23 @@ import numpy as np
 
 from ..airframe import FIELDS as _AIRFRAME_FIELDS
 from ..airframe import Airframe
-from ..scenario import Scenario
+from ..scenario import Comm, Event, Link, Scenario
 
 _PART = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[-?\d+\])*)$")
 _AIRFRAME_NAMES = {name for name, _, _ in _AIRFRAME_FIELDS}
+#: Lists of tables a whole list may replace: (holder class, field) → item class; tables
+#: given as mappings are parsed as in a scenario file ({"events": [{"time": 100.0, ...}]}).
+_TABLE_LISTS: dict[tuple[type, str], Any] = {(Scenario, "events"): Event, (Comm, "links"): Link}
+
+
+def _table_list(obj: Any, name: str, value: Any, where: str) -> Any:
+    item = _TABLE_LISTS.get((type(obj), name))
+    if item is None or not isinstance(value, (list, tuple)):
+        return value
+    return [
+        item.from_dict(x, f"{where}[{k}]") if isinstance(x, Mapping) else x
+        for k, x in enumerate(value)
+    ]
 
 
 def _field_names(obj: Any) -> list[str]:
@@ -57,7 +71,7 @@ def _set_path(root: Scenario, key: str, value: Any) -> None:
                 for sub, v in value.items():
                     _set_path(root, f"{key}.{sub}", v)
                 return
-            setattr(obj, name, value)
+            setattr(obj, name, _table_list(obj, name, value, key))
             return
         holder = (obj, name)
         child = getattr(obj, name)
@@ -68,6 +82,8 @@ def _set_path(root: Scenario, key: str, value: Any) -> None:
             if not -len(child) <= i < len(child):
                 raise KeyError(f"{where}[{i}] is out of range (length {len(child)})")
             if last and j == len(idx) - 1:
+                if len(idx) == 1 and isinstance(value, Mapping):
+                    value = _table_list(obj, name, [value], f"{where}[{i}]")[0]
                 if isinstance(child, np.ndarray):
                     child = child.astype(float)
                     child[i] = value

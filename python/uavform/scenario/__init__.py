@@ -6,11 +6,14 @@
 naming the key path; ranges and consistency are checked by the C++ library, its errors
 naming the key path too. One module per section: ``uavs``, ``formation`` (and the
 topology), ``guidance`` (and the leader), ``noise``, ``sync``, ``servo``, ``run``, the root
-in ``root``; the enum names and defaults in ``names``.
+in ``root``; the enum names and defaults in ``names``. The radio is ``comm`` (``[comm]``,
+``[[comm.links]]``) and the mission's schedule ``events`` (``[[events]]``), docs/network.md.
 """
 
 from __future__ import annotations
 
+from .comm import LOSS_MODELS, ON_LOSSES, PLACEMENTS, Comm, Link
+from .events import EVENT_KINDS, Event
 from .formation import Formation
 from .guidance import Guidance, Leader
 from .names import (
@@ -32,4 +35,5 @@ __all__ = [
     "CONVERSIONS", "FRAMES", "Formation", "Guidance", "Leader", "Noise", "PLANTS",
     "SECTIONS", "SERVO_METHODS", "SYNC_DEFAULT_GAINS", "SYNC_MODES", "Scenario", "ServoSpec",
     "Sync", "UavInitial", "sync_default_gains",
+    "Comm", "EVENT_KINDS", "Event", "LOSS_MODELS", "Link", "ON_LOSSES", "PLACEMENTS",
 ]  # fmt: skip

@@ -26,6 +26,8 @@ from ..airframe import Airframe
 from ..errors import ConfigError
 from ..topology import Topology
 from ._parse import as_table, check_keys, fail
+from .comm import Comm
+from .events import Event, warn_cut_off
 from .formation import Formation, topology_from_dict, topology_to_dict, topology_to_spec
 from .guidance import Guidance
 from .names import AIRFRAME_DEFAULT
@@ -37,6 +39,12 @@ from .uavs import UavInitial, uavs_from_list, uavs_to_spec
 
 #: The optional tables: name → section class.
 SECTIONS: dict[str, Any] = {"guidance": Guidance, "noise": Noise, "sync": Sync, "servo": ServoSpec}
+# The radio and the events (docs/network.md). A section whose value has ``is_default()``
+# true is left out of ``to_dict`` (a scenario without it keeps its hash); the names in
+# ``ARRAY_SECTIONS`` are arrays of tables (``[[events]]``): a list of the class, [] by
+# default, left out when empty.
+SECTIONS.update({"comm": Comm, "events": Event})
+ARRAY_SECTIONS = {"events"}
 _REQUIRED = {"uavs", "formation", "topology"}
 _TOP_KEYS = {*KEYS, "airframe", *_REQUIRED, *SECTIONS}
 
@@ -56,6 +64,20 @@ def _airframe_from(value: Any, where: str) -> Airframe:
     if isinstance(value, Mapping):
         return Airframe.from_dict(value, where=where)
     fail(where, f"expected a built-in name or a table, got {type(value).__name__}")
+
+
+def _check_array(value: Any, name: str, section: Any) -> None:
+    if not isinstance(value, list):
+        fail(name, f"expected a list of uavform.scenario.{section.__name__}, got {value!r}")
+    for k, x in enumerate(value):
+        if not isinstance(x, section):
+            fail(f"{name}[{k}]", f"expected uavform.scenario.{section.__name__}, got {x!r}")
+
+
+def _array_from(value: Any, where: str, section: Any) -> list[Any]:
+    if not isinstance(value, list):
+        fail(where, f"expected an array of tables [[{where.rsplit('.', 1)[-1]}]]")
+    return [section.from_dict(x, f"{where}[{k}]") for k, x in enumerate(value)]
 
 
 @dataclass
@@ -79,6 +101,8 @@ class Scenario:
     substeps: int = INTS["substeps"]
     settle_threshold: float = FLOATS["settle_threshold"]
     max_slot_error: float = FLOATS["max_slot_error"]
+    comm: Comm = field(default_factory=Comm)
+    events: list[Event] = field(default_factory=list)
 
     # ---------------------------------------------------------------- construction
     @classmethod
@@ -110,11 +134,15 @@ class Scenario:
         topology_to_spec(self.topology, spec)
         for name, section in SECTIONS.items():
             value = getattr(self, name)
-            if not isinstance(value, section):
+            if name in ARRAY_SECTIONS:
+                _check_array(value, name, section)
+            elif not isinstance(value, section):
                 fail(name, f"expected uavform.scenario.{section.__name__}, got {value!r}")
         self.guidance.to_spec(spec)
         self.noise.to_spec(spec)
         self.sync.to_spec(spec)
+        self.comm.to_spec(spec)
+        spec.events = [e.to_spec(f"events[{k}]") for k, e in enumerate(self.events)]
         self.servo.check()
         if not isinstance(self.airframe, Airframe):
             fail("airframe", f"expected uavform.Airframe, got {type(self.airframe).__name__}")
@@ -149,7 +177,12 @@ class Scenario:
             fail("topology", "expected uavform.Topology")
         d["topology"] = topology_to_dict(self.topology)
         for name in SECTIONS:
-            d[name] = getattr(self, name).to_dict()
+            value = getattr(self, name)
+            if name in ARRAY_SECTIONS:
+                if value:
+                    d[name] = [x.to_dict() for x in value]
+            elif not getattr(value, "is_default", lambda: False)():
+                d[name] = value.to_dict()
         return d
 
     @classmethod
@@ -158,18 +191,23 @@ class Scenario:
         t = as_table(data, where)
         check_keys(t, _TOP_KEYS, _REQUIRED, where)
         uavs = uavs_from_list(t["uavs"], f"{where}.uavs")
+        sections: dict[str, Any] = {
+            name: _array_from(t.get(name, []), f"{where}.{name}", s)
+            if name in ARRAY_SECTIONS
+            else s.from_dict(t.get(name, {}), f"{where}.{name}")
+            for name, s in SECTIONS.items()
+        }
         sc = cls(
             uavs=uavs,
             formation=Formation.from_dict(t["formation"], f"{where}.formation"),
             topology=topology_from_dict(t["topology"], f"{where}.topology", len(uavs)),
             airframe=_airframe_from(t.get("airframe", AIRFRAME_DEFAULT), f"{where}.airframe"),
-            **{
-                name: s.from_dict(t.get(name, {}), f"{where}.{name}")
-                for name, s in SECTIONS.items()
-            },
+            **sections,
             **run_from_dict(t, where),
         )
-        return sc.validate(where)
+        sc.validate(where)
+        warn_cut_off(sc.topology, sc.events, f"{where}.events")
+        return sc
 
     @classmethod
     def from_toml(cls, path: str | os.PathLike[str]) -> Scenario:
