@@ -96,6 +96,11 @@ class SimulationResult:
         ds = xr.Dataset(data, coords=coords)
         ds["active"].attrs.update(units="1", description="1: the UAV is in the formation")
         ds["message_age"].attrs["units"] = "s"
+        stats = {k: np.asarray(self.link_stats[k]) for k in LINK_STATS_COLUMNS}
+        if len(stats["sender"]):  # per link, sender → receiver
+            for k, v in stats.items():
+                ds[f"link_{k}"] = (("link",), v)
+            ds["link_mean_age"].attrs["units"] = ds["link_max_age"].attrs["units"] = "s"
         units = {"position": "m", "airspeed": "m/s", "slot_error": "m", "formation_error": "m",
                  "cross_coupled_error": "m", "flight_path_angle": "rad", "course": "rad",
                  "pitch": "rad", "heading": "rad", "bank": "rad", "time": "s"}  # fmt: skip

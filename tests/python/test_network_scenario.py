@@ -6,6 +6,7 @@ dotted path, and the result fields ``active``, ``message_age`` and ``link_stats`
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 import re
 import sys
@@ -367,7 +368,11 @@ def test_cli_run_with_radio_options(tmp_path: Path, capsys: pytest.CaptureFixtur
     sc.duration = 2.0
     sc.to_toml(f)
     assert main(["run", str(f), "--delay", "0.2", "--period", "0.04", "--range", "5000"]) == 0
-    assert "status              ok" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "status              ok" in out
+    assert "radio               period 0.04 s, delay 0.2 s, jitter 0 s, loss 0, range 5000 m" in out
+    assert main(["run", str(f)]) == 0
+    assert "radio" not in capsys.readouterr().out  # the ideal radio is not mentioned
     assert main(["run", str(f), "--loss", "1.5"]) == 2
     assert "comm.loss" in capsys.readouterr().err
     assert main(["montecarlo", str(f), "--runs", "2", "--period", "0.03", "--no-progress"]) == 2
@@ -436,6 +441,19 @@ def test_result_fields_shapes_and_dtypes() -> None:
     assert isinstance(ds, xr.Dataset)
     assert ds["active"].dims == ("time", "uav") and ds["active"].attrs["units"] == "1"
     assert ds["message_age"].attrs["units"] == "s" and ds["active"].dtype == np.bool_
+
+
+def test_link_stats_reach_the_dataset() -> None:
+    pytest.importorskip("xarray")
+    sc = Scenario.paper()
+    sc.duration = 0.2
+    r = uavform.simulate(sc, seed=0)
+    assert "link_sender" not in r.to_xarray()  # no links recorded: no link dimension
+    raw = {"sender": [0, 1], "receiver": [1, 0], "sent": [10, 10], "delivered": [7, 10],
+           "lost": [3, 0], "mean_age": [0.1, 0.0], "max_age": [0.4, 0.0]}  # fmt: skip
+    ds = dataclasses.replace(r, link_stats=link_stats_table(raw)).to_xarray()
+    assert ds["link_lost"].dims == ("link",) and list(ds["link_lost"].values) == [3, 0]
+    assert ds["link_max_age"].attrs["units"] == "s"
 
 
 def test_link_stats_without_pandas_is_a_dict_of_arrays(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -6,6 +6,8 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+import numpy as np
+
 from ..scenario import Scenario
 
 #: option → (comm field, metavar, help).
@@ -30,3 +32,37 @@ def apply_network(sc: Scenario, args: Any) -> Scenario:
         if value is not None:
             setattr(sc.comm, name, value)
     return sc
+
+
+def network_summary(r: Any) -> list[str]:
+    """Lines of ``uavform run``'s summary about the radio and the events (none when the
+    scenario has neither)."""
+    sc = r.scenario
+    lines = []
+    c = sc.comm
+    if not c.is_default():
+        period = "every step" if c.period == 0 else f"{c.period:g} s"
+        loss = f"{c.loss:g}" if c.loss_model == "bernoulli" else (
+            f"gilbert_elliott (p_gb {c.p_good_to_bad:g}, p_bg {c.p_bad_to_good:g}, "
+            f"bad {c.loss_bad:g})"
+        )  # fmt: skip
+        lines.append(
+            f"radio               period {period}, delay {c.delay:g} s, jitter {c.jitter:g} s, "
+            f"loss {loss}, range {c.range:g} m, on_loss {c.on_loss}"
+        )
+        ls = r.link_stats
+        sent = int(np.asarray(ls["sent"]).sum())
+        if sent:
+            got = int(np.asarray(ls["delivered"]).sum())
+            age = np.asarray(ls["max_age"])
+            lines.append(
+                f"messages            {sent} sent, {got} delivered ({100.0 * got / sent:.1f} %), "
+                f"largest age {age.max():.3f} s"
+            )
+    if sc.events:
+        last = sc.events[-1]
+        lines.append(
+            f"events              {len(sc.events)} (the last, {last.kind}, at {last.time:g} s); "
+            f"{int(r.active[-1].sum())} of {r.n} UAVs in the formation at the end"
+        )
+    return lines

@@ -9,7 +9,7 @@ from typing import Any
 
 from ..simulation import SimulationResult, simulate
 from .common import EXIT_FAILED, EXIT_OK, add_scenario, scenario_from, use_file_backend
-from .network import add_network
+from .network import add_network, network_summary
 
 
 def _print_summary(r: SimulationResult) -> None:
@@ -24,6 +24,8 @@ def _print_summary(r: SimulationResult) -> None:
     print(f"settling time       {st} (formation error below {sc.settle_threshold:g} m)")
     print(f"steady-state error  {r.steady_state_error:.4f} m (RMS over the last quarter)")
     print(f"final formation err {r.formation_error[-1]:.4f} m at t = {r.time[-1]:g} s")
+    for line in network_summary(r):
+        print(line)
     print(
         f"{'UAV':>4} {'V [m/s]':>9} {'gamma [deg]':>12} {'course [deg]':>13} {'slot err [m]':>13}"
     )
