@@ -9,6 +9,7 @@ from typing import Any
 
 from ..simulation import SimulationResult, simulate
 from .common import EXIT_FAILED, EXIT_OK, add_scenario, scenario_from, use_file_backend
+from .network import add_network, network_summary
 
 
 def _print_summary(r: SimulationResult) -> None:
@@ -23,6 +24,8 @@ def _print_summary(r: SimulationResult) -> None:
     print(f"settling time       {st} (formation error below {sc.settle_threshold:g} m)")
     print(f"steady-state error  {r.steady_state_error:.4f} m (RMS over the last quarter)")
     print(f"final formation err {r.formation_error[-1]:.4f} m at t = {r.time[-1]:g} s")
+    for line in network_summary(r):
+        print(line)
     print(
         f"{'UAV':>4} {'V [m/s]':>9} {'gamma [deg]':>12} {'course [deg]':>13} {'slot err [m]':>13}"
     )
@@ -60,6 +63,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 def register(sub: Any) -> None:
     p = sub.add_parser("run", help="simulate a formation scenario and print a summary")
     add_scenario(p)
+    add_network(p)
     p.add_argument("--seed", type=int, default=0, help="noise seed")
     p.add_argument("--out", metavar="FILE.nc", help="write the results as netCDF")
     p.add_argument("--plots", metavar="DIR", help="write trajectory and error figures here")
