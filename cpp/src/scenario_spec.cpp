@@ -67,6 +67,16 @@ void validate_guidance(const ScenarioSpec& s, int n) {
 void validate_noise(const ScenarioSpec& s, int n) {
   require_non_negative(s.noise.position_std, "noise.position_std");
   require_non_negative(s.noise.velocity_std, "noise.velocity_std");
+  // The correlation time is used by the Gauss-Markov model only, but kept (and so checked
+  // to be finite) when a scenario switches its model.
+  require_finite(s.noise.correlation_time, "noise.correlation_time");
+  if (s.noise.model == NoiseModel::kGaussMarkov) {
+    require_positive(s.noise.correlation_time, "noise.correlation_time");
+  }
+  require_finite(s.noise.common_fraction, "noise.common_fraction");
+  if (!(s.noise.common_fraction >= 0.0 && s.noise.common_fraction <= 1.0)) {
+    bad("noise.common_fraction", num(s.noise.common_fraction) + " must be in [0, 1]");
+  }
   if (s.noise.bias.size() == 0) return;
   if (s.noise.bias.cols() != n) {
     bad("noise.bias", "expected " + std::to_string(n) + " rows (one per UAV), got " +

@@ -10,6 +10,7 @@ from . import _core
 from .airframe import Airframe
 from .control import ControllabilityError, controllability_report, is_controllable, lqr, place
 from .covariance import NotStableError, consensus_state, noise_covariance
+from .dryden import dryden_psd
 from .errors import ConfigError, TrimError
 from .flight import LinearModel, Mode, OpenLoopResult, TrimPoint, fly_open_loop, linearize, trim
 from .montecarlo import MonteCarloResult, monte_carlo
@@ -40,6 +41,7 @@ __all__ = [
     "Topology",
     "controllability_report",
     "design_servo",
+    "dryden_psd",
     "is_controllable",
     "lqr",
     "monte_carlo",

@@ -23,6 +23,21 @@ from .spec import InnerLoop, build_spec, inner_loop
 FloatArray = NDArray[np.float64]
 
 _SERIES_2D = ("airspeed", "flight_path_angle", "course", "pitch", "heading", "bank", "slot_error")
+#: What each recorded series is (the ``description`` attribute in :meth:`to_xarray`).
+_DESCRIPTIONS = {
+    "position": "ground position",
+    "airspeed": "airspeed V, relative to the air",
+    "flight_path_angle": "flight-path angle of the ground velocity",
+    "course": "course of the ground velocity, from north towards east",
+    "pitch": "pitch angle theta",
+    "heading": "heading psi (yaw angle of the body axes)",
+    "bank": "bank angle phi",
+    "slot_error": "distance of each UAV from its slot",
+    "formation_error": "formation error (docs/metrics.md)",
+    "cross_coupled_error": "cross-coupled error of each UAV",
+    "wind": "total wind at each UAV (steady, gusts, turbulence), G frame",
+    "ground_speed": "norm of the ground velocity",
+}
 
 
 @dataclass(frozen=True)
@@ -41,6 +56,8 @@ class SimulationResult:
     slot_error: FloatArray  # (N, n)
     formation_error: FloatArray  # (N,)
     cross_coupled_error: FloatArray  # (N, n, 3)
+    wind: FloatArray  # (N, n, 3), G frame; zeros in still air
+    ground_speed: FloatArray  # (N, n); the airspeed in still air
     status: str
     diverged_at: float | None
     diverged_uav: int | None
@@ -81,6 +98,8 @@ class SimulationResult:
         data = {
             "position": (("time", "uav", "axis"), self.position),
             "cross_coupled_error": (("time", "uav", "axis"), self.cross_coupled_error),
+            "wind": (("time", "uav", "axis"), np.asarray(self.wind)),
+            "ground_speed": (("time", "uav"), self.ground_speed),
             "formation_error": (("time",), self.formation_error),
         }
         for name in _SERIES_2D:
@@ -88,10 +107,14 @@ class SimulationResult:
         ds = xr.Dataset(data, coords=coords)
         units = {"position": "m", "airspeed": "m/s", "slot_error": "m", "formation_error": "m",
                  "cross_coupled_error": "m", "flight_path_angle": "rad", "course": "rad",
-                 "pitch": "rad", "heading": "rad", "bank": "rad", "time": "s"}  # fmt: skip
+                 "pitch": "rad", "heading": "rad", "bank": "rad", "time": "s",
+                 "wind": "m/s", "ground_speed": "m/s"}  # fmt: skip
         for k, u in units.items():
             ds[k].attrs["units"] = u
+        for k, text in _DESCRIPTIONS.items():
+            ds[k].attrs["description"] = text
         ds["position"].attrs["frame"] = "G: x north, y east, z up"
+        ds["wind"].attrs["frame"] = "G: x north, y east, z up"
         ds.attrs.update(
             {
                 "uavform_version": __version__,
@@ -232,13 +255,28 @@ def simulate(
     return Simulation(scenario, seed, max_output_bytes=max_output_bytes).run()
 
 
+def _air_series(out: dict[str, Any]) -> tuple[FloatArray, FloatArray]:
+    """The wind and the ground speed, or (while the air is still, the C++ recording
+    neither) zeros and the airspeed, as read-only views that cost no memory."""
+    if out["wind"] is not None and out["ground_speed"] is not None:
+        return np.asarray(out["wind"]), np.asarray(out["ground_speed"])
+    airspeed = np.asarray(out["airspeed"])
+    wind = np.broadcast_to(np.zeros((), dtype=np.float64), (*airspeed.shape, 3))
+    ground = airspeed.view()
+    ground.flags.writeable = False
+    return wind, ground
+
+
 def _result(out: dict[str, Any], scenario: Scenario, seed: int) -> SimulationResult:
+    wind, ground_speed = _air_series(out)
     return SimulationResult(
         time=np.asarray(out["time"]),
         position=np.asarray(out["position"]),
         **{k: np.asarray(out[k]) for k in _SERIES_2D},
         formation_error=np.asarray(out["formation_error"]),
         cross_coupled_error=np.asarray(out["cross_coupled_error"]),
+        wind=wind,
+        ground_speed=ground_speed,
         status="diverged" if out["diverged"] else "ok",
         diverged_at=out["diverged_at"],
         diverged_uav=out["diverged_uav"],

@@ -56,7 +56,8 @@ _SCALARS = st.one_of(
     _FLOATS, _INTS, st.booleans(), st.none(), st.text(max_size=8),
     st.sampled_from(["linear", "nonlinear", "point_mass", "off", "estimator", "acceleration",
                      "ground", "velocity", "kinematic", "integrated", "place", "lqr", "paper_uav",
-                     "", "nope"]),
+                     "dryden", "none", "light", "moderate", "explicit", "frozen", "common",
+                     "independent", "white", "gauss_markov", "", "nope"]),
 )  # fmt: skip
 
 
@@ -90,8 +91,23 @@ def _paths(node: Any, prefix: tuple[Any, ...] = ()) -> list[tuple[Any, ...]]:
     return out
 
 
-#: The paper scenario, and the same with its airframe written out as a table.
-BASES = [PAPER, {**PAPER, "airframe": uavform.Airframe.paper_uav().to_dict()}]
+#: The air and the position-error model (docs/wind.md, docs/sensors.md) on the paper scenario.
+CONDITIONS = {
+    "wind": {
+        "steady": [0.0, 10.0, 0.0],
+        "gusts": [{"start": 1.0, "length": 30.0, "amplitude": [0.0, 5.0, -1.0]}],
+    },
+    "turbulence": {"model": "dryden", "sigma": [1.0, 1.0, 0.7], "length": [200.0, 200.0, 50.0]},
+    "noise": {**PAPER["noise"], "model": "gauss_markov", "correlation_time": 30.0,
+              "common_fraction": 0.5},
+}  # fmt: skip
+#: The paper scenario, the same with its airframe written out as a table, and with the
+#: conditions.
+BASES = [
+    PAPER,
+    {**PAPER, "airframe": uavform.Airframe.paper_uav().to_dict()},
+    {**PAPER, **CONDITIONS},
+]
 BASE_PATHS = [_paths(b) for b in BASES]
 
 
@@ -105,7 +121,7 @@ def _parent(d: Any, path: tuple[Any, ...]) -> Any:
 def mutated(draw: st.DrawFn) -> dict[str, Any]:
     """The paper scenario with 1–3 edits: a value replaced, a key removed, a key added, a
     number scaled, or a whole table replaced by something odd."""
-    base = draw(st.sampled_from([0, 1]))
+    base = draw(st.sampled_from(range(len(BASES))))
     d = copy.deepcopy(BASES[base])
     for _ in range(draw(st.integers(1, 3))):
         path = draw(st.sampled_from(BASE_PATHS[base]))
@@ -133,6 +149,10 @@ def mutated(draw: st.DrawFn) -> dict[str, Any]:
                 "airframe",
                 "",
                 "n",
+                "gusts",
+                "intensity",
+                "common_fraction",
+                "correlation_time",
             ]
             name = draw(st.sampled_from(names))
             target = current if isinstance(current, dict) else parent
@@ -206,7 +226,10 @@ _FIELDS = [
     ("noise", "bias"), ("sync", "mode"), ("sync", "c"), ("sync", "d"), ("sync", "K3"),
     ("formation", "offsets"), ("formation", "frame"), ("servo", "poles_lon"),
     ("servo", "K_lon"), ("servo", "saturation"), ("uavs", 0, "airspeed"),
-    ("uavs", 1, "position"), ("uavs", 2, "flight_path_angle"),
+    ("uavs", 1, "position"), ("uavs", 2, "flight_path_angle"), ("wind", "steady"),
+    ("wind", "gusts"), ("turbulence", "model"), ("turbulence", "intensity"),
+    ("turbulence", "sigma"), ("turbulence", "length"), ("turbulence", "correlation"),
+    ("noise", "model"), ("noise", "correlation_time"), ("noise", "common_fraction"),
 ]  # fmt: skip
 BASE = uavform.Scenario.paper()
 

@@ -12,6 +12,8 @@ from .._extras import require
 from ..airframe import Airframe
 from ..covariance import NotStableError
 from ..scenario import Scenario
+from ..scenario.root import BUILTIN_SCENARIOS
+from .air import apply_air_options
 
 #: Exit codes of every command.
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
@@ -21,8 +23,11 @@ PLANTS = ("linear", "nonlinear", "point_mass")
 
 
 def load_scenario(spec: str) -> Scenario:
-    """``"paper"`` (the built-in paper scenario) or the path of a scenario TOML file."""
-    return Scenario.paper() if spec == "paper" else Scenario.from_toml(spec)
+    """A built-in scenario's name (``paper``, ``paper_crosswind``, ``paper_turbulence``) or
+    the path of a scenario TOML file."""
+    if spec in BUILTIN_SCENARIOS:
+        return Scenario.builtin(spec)
+    return Scenario.from_toml(spec)
 
 
 def load_airframe(spec: str) -> Airframe:
@@ -38,7 +43,12 @@ def add_scenario(
     plant: Sequence[str] | None = PLANTS,
 ) -> None:
     """The scenario argument and the options that change it (only those a command takes)."""
-    p.add_argument("scenario", nargs="?", default="paper", help="paper or a scenario TOML file")
+    p.add_argument(
+        "scenario",
+        nargs="?",
+        default="paper",
+        help="a built-in scenario (paper, paper_crosswind, paper_turbulence) or a TOML file",
+    )
     if sync:
         p.add_argument("--sync", choices=list(sync), help="override sync.mode")
     if noise:
@@ -56,6 +66,7 @@ def scenario_from(args: argparse.Namespace) -> Scenario:
         sc.noise.position_std = args.noise
     if getattr(args, "plant", None) is not None:
         sc.plant = args.plant
+    apply_air_options(args, sc)
     return sc
 
 

@@ -10,6 +10,7 @@ from typing import Any
 
 from .._extras import require
 from ..montecarlo import MonteCarloResult, monte_carlo
+from .air import add_air_options
 from .common import EXIT_FAILED, EXIT_OK, add_scenario, scenario_from, use_file_backend
 
 #: ``--variants sync``: the three synchronization modes side by side.
@@ -102,6 +103,7 @@ def register(sub: Any) -> None:
         "montecarlo", help="Monte Carlo noise study of a scenario; prints the summary table"
     )
     add_scenario(p)
+    add_air_options(p)
     p.add_argument("--runs", type=int, required=True, help="noise realizations per variant")
     p.add_argument("--seed", type=int, default=0, help="study seed")
     p.add_argument("--workers", type=int, help="threads (default: one per core)")

@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from ..simulation import SimulationResult, simulate
+from .air import add_air_options
 from .common import EXIT_FAILED, EXIT_OK, add_scenario, scenario_from, use_file_backend
 
 
@@ -60,6 +61,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 def register(sub: Any) -> None:
     p = sub.add_parser("run", help="simulate a formation scenario and print a summary")
     add_scenario(p)
+    add_air_options(p)
     p.add_argument("--seed", type=int, default=0, help="noise seed")
     p.add_argument("--out", metavar="FILE.nc", help="write the results as netCDF")
     p.add_argument("--plots", metavar="DIR", help="write trajectory and error figures here")

@@ -5,8 +5,9 @@
 ``flight_path_angle_deg`` instead (never both). Unknown keys and wrong types are errors
 naming the key path; ranges and consistency are checked by the C++ library, its errors
 naming the key path too. One module per section: ``uavs``, ``formation`` (and the
-topology), ``guidance`` (and the leader), ``noise``, ``sync``, ``servo``, ``run``, the root
-in ``root``; the enum names and defaults in ``names``.
+topology), ``guidance`` (and the leader), ``noise``, ``sync``, ``servo``, ``wind`` and
+``turbulence`` (the air, docs/wind.md), ``run``, the root in ``root``; the enum names and
+defaults in ``names``.
 """
 
 from __future__ import annotations
@@ -26,10 +27,12 @@ from .noise import Noise
 from .root import SECTIONS, Scenario
 from .servo import ServoSpec
 from .sync import Sync
+from .turbulence import Turbulence
 from .uavs import UavInitial
+from .wind import Gust, Wind
 
 __all__ = [
-    "CONVERSIONS", "FRAMES", "Formation", "Guidance", "Leader", "Noise", "PLANTS",
+    "CONVERSIONS", "FRAMES", "Formation", "Guidance", "Gust", "Leader", "Noise", "PLANTS",
     "SECTIONS", "SERVO_METHODS", "SYNC_DEFAULT_GAINS", "SYNC_MODES", "Scenario", "ServoSpec",
-    "Sync", "UavInitial", "sync_default_gains",
+    "Sync", "Turbulence", "UavInitial", "Wind", "sync_default_gains",
 ]  # fmt: skip

@@ -17,6 +17,10 @@ PLANT: dict[str, Any] = dict(_core.SimPlant.__members__)
 CONVERSION: dict[str, Any] = dict(_core.Conversion.__members__)
 SYNC_MODE: dict[str, Any] = dict(_core.SyncMode.__members__)
 FRAME: dict[str, Any] = dict(_core.FormationFrame.__members__)
+NOISE_MODEL: dict[str, Any] = dict(_core.NoiseModel.__members__)
+TURBULENCE_MODEL: dict[str, Any] = dict(_core.TurbulenceModel.__members__)
+TURBULENCE_INTENSITY: dict[str, Any] = dict(_core.TurbulenceIntensity.__members__)
+TURBULENCE_CORRELATION: dict[str, Any] = dict(_core.TurbulenceCorrelation.__members__)
 #: Inner-loop design methods (docs/inner_loop.md); explicit gains need no method.
 SERVO_METHOD: dict[str, str] = {"place": "place", "lqr": "lqr"}
 
@@ -24,6 +28,10 @@ PLANTS = tuple(PLANT)
 CONVERSIONS = tuple(CONVERSION)
 SYNC_MODES = tuple(SYNC_MODE)
 FRAMES = tuple(FRAME)
+NOISE_MODELS = tuple(NOISE_MODEL)
+TURBULENCE_MODELS = tuple(TURBULENCE_MODEL)
+TURBULENCE_INTENSITIES = tuple(TURBULENCE_INTENSITY)
+TURBULENCE_CORRELATIONS = tuple(TURBULENCE_CORRELATION)
 SERVO_METHODS = tuple(SERVO_METHOD)
 
 #: The C++ defaults, read once.
@@ -53,7 +61,9 @@ def name_of(value: Any) -> str:
 
 
 __all__ = [
-    "CONVERSION", "CONVERSIONS", "FRAME", "FRAMES", "PLANT", "PLANTS", "SERVO_METHOD",
-    "SERVO_METHODS", "SYNC_DEFAULT_GAINS", "SYNC_MODE", "SYNC_MODES", "name_of",
+    "CONVERSION", "CONVERSIONS", "FRAME", "FRAMES", "NOISE_MODEL", "NOISE_MODELS", "PLANT",
+    "PLANTS", "SERVO_METHOD", "SERVO_METHODS", "SYNC_DEFAULT_GAINS", "SYNC_MODE", "SYNC_MODES",
+    "TURBULENCE_CORRELATION", "TURBULENCE_CORRELATIONS", "TURBULENCE_INTENSITIES",
+    "TURBULENCE_INTENSITY", "TURBULENCE_MODEL", "TURBULENCE_MODELS", "name_of",
     "sync_default_gains",
 ]  # fmt: skip

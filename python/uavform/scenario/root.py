@@ -25,7 +25,7 @@ from .._toml import read_toml, write_toml
 from ..airframe import Airframe
 from ..errors import ConfigError
 from ..topology import Topology
-from ._parse import as_table, check_keys, fail
+from ._parse import as_float, as_table, check_keys, fail
 from .formation import Formation, topology_from_dict, topology_to_dict, topology_to_spec
 from .guidance import Guidance
 from .names import AIRFRAME_DEFAULT
@@ -33,10 +33,15 @@ from .noise import Noise
 from .run import FLOATS, INTS, KEYS, PLANT_DEFAULT, run_from_dict, run_to_dict, run_to_spec
 from .servo import ServoSpec
 from .sync import Sync
+from .turbulence import Turbulence
 from .uavs import UavInitial, uavs_from_list, uavs_to_spec
+from .wind import Wind
 
 #: The optional tables: name → section class.
 SECTIONS: dict[str, Any] = {"guidance": Guidance, "noise": Noise, "sync": Sync, "servo": ServoSpec}
+SECTIONS.update({"wind": Wind, "turbulence": Turbulence})
+#: The scenarios shipped in ``uavform/data`` (:meth:`Scenario.builtin`).
+BUILTIN_SCENARIOS = ("paper", "paper_crosswind", "paper_turbulence")
 _REQUIRED = {"uavs", "formation", "topology"}
 _TOP_KEYS = {*KEYS, "airframe", *_REQUIRED, *SECTIONS}
 
@@ -79,6 +84,8 @@ class Scenario:
     substeps: int = INTS["substeps"]
     settle_threshold: float = FLOATS["settle_threshold"]
     max_slot_error: float = FLOATS["max_slot_error"]
+    wind: Wind = field(default_factory=Wind)
+    turbulence: Turbulence = field(default_factory=Turbulence)
 
     # ---------------------------------------------------------------- construction
     @classmethod
@@ -86,6 +93,19 @@ class Scenario:
         """The paper's scenario (docs/scenarios.md): five paper UAVs, Table 1, the assumed
         topology, γ = 6, σ = 1 m, sync off."""
         ref = resources.files("uavform") / "data" / "paper.toml"
+        with resources.as_file(ref) as p:
+            return cls.from_toml(p)
+
+    @classmethod
+    def builtin(cls, name: str) -> Scenario:
+        """A scenario shipped with the package (``BUILTIN_SCENARIOS``): ``"paper"``,
+        ``"paper_crosswind"`` (10 m/s across the course), ``"paper_turbulence"`` (moderate,
+        frozen); docs/scenarios.md."""
+        if name not in BUILTIN_SCENARIOS:
+            raise ConfigError(
+                f"scenario: unknown built-in {name!r} (one of {', '.join(BUILTIN_SCENARIOS)})"
+            )
+        ref = resources.files("uavform") / "data" / f"{name}.toml"
         with resources.as_file(ref) as p:
             return cls.from_toml(p)
 
@@ -115,6 +135,8 @@ class Scenario:
         self.guidance.to_spec(spec)
         self.noise.to_spec(spec)
         self.sync.to_spec(spec)
+        self.wind.to_spec(spec)
+        self.turbulence.to_spec(spec, as_float(self.trim_altitude, "trim_altitude"))
         self.servo.check()
         if not isinstance(self.airframe, Airframe):
             fail("airframe", f"expected uavform.Airframe, got {type(self.airframe).__name__}")
@@ -149,7 +171,9 @@ class Scenario:
             fail("topology", "expected uavform.Topology")
         d["topology"] = topology_to_dict(self.topology)
         for name in SECTIONS:
-            d[name] = getattr(self, name).to_dict()
+            table = getattr(self, name).to_dict()
+            if table:  # a section that is off writes nothing (wind, turbulence, ...)
+                d[name] = table
         return d
 
     @classmethod

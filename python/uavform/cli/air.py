@@ -1,0 +1,57 @@
+"""The options of ``run`` and ``montecarlo`` that set the air and the position error:
+``--wind VX,VY,VZ``, ``--turbulence light|moderate``, ``--gps-correlation-time T``
+(docs/wind.md, docs/sensors.md)."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+import numpy as np
+
+from ..scenario import Scenario
+
+TURBULENCE_INTENSITIES = ("light", "moderate")
+
+
+def wind_vector(text: str) -> list[float]:
+    """``"VX,VY,VZ"`` → three finite numbers (m/s, G frame: north, east, up)."""
+    parts = [p.strip() for p in text.split(",")]
+    try:
+        values = [float(p) for p in parts]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected VX,VY,VZ (three numbers), got {text!r}"
+        ) from None
+    if len(values) != 3 or not all(math.isfinite(v) for v in values):
+        raise argparse.ArgumentTypeError(
+            f"expected VX,VY,VZ (three finite numbers), got {text!r}"
+        )
+    return values
+
+
+def add_air_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--wind", type=wind_vector, metavar="VX,VY,VZ",
+        help="steady wind in m/s, G frame (north, east, up)",
+    )  # fmt: skip
+    p.add_argument(
+        "--turbulence", choices=list(TURBULENCE_INTENSITIES),
+        help="Dryden turbulence of this intensity (correlation as in the scenario, default frozen)",
+    )  # fmt: skip
+    p.add_argument(
+        "--gps-correlation-time", type=float, metavar="T",
+        help="Gauss-Markov position error with correlation time T [s]",
+    )  # fmt: skip
+
+
+def apply_air_options(args: argparse.Namespace, sc: Scenario) -> None:
+    """Set the scenario's fields from the options of :func:`add_air_options` (those given)."""
+    if getattr(args, "wind", None) is not None:
+        sc.wind.steady = np.array(args.wind, dtype=np.float64)
+    if getattr(args, "turbulence", None) is not None:
+        sc.turbulence.model = "dryden"
+        sc.turbulence.intensity = args.turbulence
+    if getattr(args, "gps_correlation_time", None) is not None:
+        sc.noise.model = "gauss_markov"
+        sc.noise.correlation_time = args.gps_correlation_time

@@ -1,0 +1,109 @@
+"""The ``[turbulence]`` table: Dryden turbulence and its correlation across the formation
+(docs/wind.md). Off by default (``model = "none"``)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ._parse import FloatArray, as_table, check_keys, choice, fail, vector
+from .names import (
+    SPEC_DEFAULTS,
+    TURBULENCE_CORRELATION,
+    TURBULENCE_CORRELATIONS,
+    TURBULENCE_INTENSITIES,
+    TURBULENCE_INTENSITY,
+    TURBULENCE_MODEL,
+    TURBULENCE_MODELS,
+    name_of,
+)
+
+_KEYS = {"model", "intensity", "sigma", "length", "correlation"}
+_DEFAULTS = SPEC_DEFAULTS.turbulence
+
+
+def _sigma_default() -> FloatArray:
+    return np.array(_DEFAULTS.sigma, dtype=np.float64)
+
+
+def _length_default() -> FloatArray:
+    return np.array(_DEFAULTS.length, dtype=np.float64)
+
+
+@dataclass
+class Turbulence:
+    """Dryden turbulence. ``intensity`` ``"light"`` / ``"moderate"`` reads σ and L from the
+    intensity tables at the trim altitude; ``"explicit"`` uses ``sigma`` (σ_u, σ_v, σ_w in
+    m/s) and ``length`` (L_u, L_v, L_w in m). ``correlation``: ``independent``, ``common``
+    or ``frozen`` (docs/wind.md)."""
+
+    model: str = name_of(_DEFAULTS.model)
+    intensity: str = name_of(_DEFAULTS.intensity)
+    sigma: FloatArray = field(default_factory=_sigma_default)
+    length: FloatArray = field(default_factory=_length_default)
+    correlation: str = name_of(_DEFAULTS.correlation)
+
+    def __post_init__(self) -> None:
+        self.sigma = np.asarray(self.sigma, dtype=np.float64)
+        self.length = np.asarray(self.length, dtype=np.float64)
+
+    @classmethod
+    def from_dict(cls, table: Mapping[str, Any], where: str) -> Turbulence:
+        t = as_table(table, where)
+        check_keys(t, _KEYS, set(), where)
+        explicit = "sigma" in t or "length" in t
+        default = name_of(_DEFAULTS.intensity) if explicit or "intensity" not in t else None
+        intensity = choice(
+            t.get("intensity", default), f"{where}.intensity", TURBULENCE_INTENSITIES
+        )
+        if explicit and intensity != "explicit":
+            key = "sigma" if "sigma" in t else "length"
+            fail(f"{where}.{key}", f"give intensity = {intensity!r} or sigma and length, not both")
+        return cls(
+            model=choice(t.get("model", cls.model), f"{where}.model", TURBULENCE_MODELS),
+            intensity=intensity,
+            sigma=vector(t["sigma"], f"{where}.sigma") if "sigma" in t else _sigma_default(),
+            length=vector(t["length"], f"{where}.length") if "length" in t else _length_default(),
+            correlation=choice(
+                t.get("correlation", cls.correlation),
+                f"{where}.correlation",
+                TURBULENCE_CORRELATIONS,
+            ),  # fmt: skip
+        )
+
+    def _fields(self) -> dict[str, Any]:
+        return {
+            "model": self.model,
+            "intensity": self.intensity,
+            "correlation": self.correlation,
+            "sigma": np.asarray(self.sigma, dtype=float).tolist(),
+            "length": np.asarray(self.length, dtype=float).tolist(),
+        }
+
+    def to_dict(self) -> dict[str, Any]:
+        """Nothing when every field has its default (a Part I scenario's file and hash stay
+        as they were); ``sigma`` and ``length`` only with the explicit intensity."""
+        d = self._fields()
+        if d == Turbulence()._fields():
+            return {}
+        if self.intensity != "explicit":
+            del d["sigma"], d["length"]
+        return d
+
+    def to_spec(self, spec: Any, altitude: float, where: str = "turbulence") -> None:
+        """Fill ``spec.turbulence``; ``altitude`` is where the intensity tables are read
+        (the scenario's trim altitude)."""
+        tu = spec.turbulence
+        tu.model = TURBULENCE_MODEL[choice(self.model, f"{where}.model", TURBULENCE_MODELS)]
+        tu.intensity = TURBULENCE_INTENSITY[
+            choice(self.intensity, f"{where}.intensity", TURBULENCE_INTENSITIES)
+        ]
+        tu.sigma = vector(self.sigma, f"{where}.sigma")
+        tu.length = vector(self.length, f"{where}.length")
+        tu.correlation = TURBULENCE_CORRELATION[
+            choice(self.correlation, f"{where}.correlation", TURBULENCE_CORRELATIONS)
+        ]
+        tu.altitude = float(altitude)
