@@ -55,6 +55,9 @@ def test_the_paper_scenario_has_still_air_and_white_noise() -> None:
     assert "wind" not in d and "turbulence" not in d
     assert set(d["noise"]) == {"position_std", "velocity_std"}
     assert set(d) == set(PAPER)
+    # The paper scenario's hash as the code before these sections wrote it (checkpoints and
+    # result files of Part I studies stay valid).
+    assert sc.hash() == "0eaecf6224cd332009b7cc79134325df582ca67642afb5638e4621a15e3410f3"
 
 
 def test_defaults_are_the_cpp_defaults() -> None:
@@ -81,6 +84,29 @@ def test_a_still_run_reports_zero_wind_and_ground_speed_equal_to_airspeed() -> N
     vel = np.diff(r.position, axis=0) / np.diff(r.time)[:, None, None]
     mid = 0.5 * (r.ground_speed[1:] + r.ground_speed[:-1])
     assert np.allclose(np.linalg.norm(vel, axis=2), mid, rtol=1e-3)
+
+
+def test_the_air_series_are_in_the_dataset_with_units_and_descriptions(tmp_path: Path) -> None:
+    xr = pytest.importorskip("xarray")
+    sc = uavform.Scenario.paper()
+    sc.duration, sc.record_every = 1.0, 5
+    r = uavform.simulate(sc, seed=1)
+    ds = r.to_xarray()
+    assert ds["wind"].dims == ("time", "uav", "axis") and ds["wind"].attrs["units"] == "m/s"
+    assert ds["ground_speed"].dims == ("time", "uav")
+    assert ds["ground_speed"].attrs["units"] == "m/s"
+    assert "G frame" in ds["wind"].attrs["description"]
+    assert "air" in ds["airspeed"].attrs["description"]
+    assert "ground velocity" in ds["course"].attrs["description"]
+    assert "ground velocity" in ds["flight_path_angle"].attrs["description"]
+    assert "psi" in ds["heading"].attrs["description"]
+    for name in ds.data_vars:
+        assert ds[name].attrs.get("units") and ds[name].attrs.get("description"), name
+    path = tmp_path / "run.nc"
+    r.to_netcdf(path)
+    with xr.open_dataset(path) as back:
+        assert np.array_equal(back["wind"].values, np.zeros((r.time.size, 5, 3)))
+        assert np.array_equal(back["ground_speed"].values, r.airspeed)
 
 
 # ------------------------------------------------------------------------ TOML
@@ -385,6 +411,17 @@ def test_cli_rejects_bad_condition_options(argv: list[str], capsys: Any) -> None
         build_parser().parse_args(argv)
     assert exc.value.code == 2
     assert argv[1] in capsys.readouterr().err
+
+
+def test_cli_run_names_the_conditions(capsys: Any) -> None:
+    from uavform.cli import main
+
+    code = main(["run", "paper_crosswind", "--noise", "0", "--gps-correlation-time", "20"])
+    out = capsys.readouterr().out
+    assert code == 0 and "Conditions: wind (-8.22144, 5.6928, 0) m/s" in out
+    assert "gauss_markov position error, tau 20 s" in out
+    main(["run", "--noise", "0"])
+    assert "Conditions" not in capsys.readouterr().out
 
 
 def test_cli_bad_correlation_time_is_a_bad_input_exit(capsys: Any) -> None:

@@ -24,9 +24,7 @@ def wind_vector(text: str) -> list[float]:
             f"expected VX,VY,VZ (three numbers), got {text!r}"
         ) from None
     if len(values) != 3 or not all(math.isfinite(v) for v in values):
-        raise argparse.ArgumentTypeError(
-            f"expected VX,VY,VZ (three finite numbers), got {text!r}"
-        )
+        raise argparse.ArgumentTypeError(f"expected VX,VY,VZ (three finite numbers), got {text!r}")
     return values
 
 
@@ -55,3 +53,23 @@ def apply_air_options(args: argparse.Namespace, sc: Scenario) -> None:
     if getattr(args, "gps_correlation_time", None) is not None:
         sc.noise.model = "gauss_markov"
         sc.noise.correlation_time = args.gps_correlation_time
+
+
+def describe_air(sc: Scenario) -> str | None:
+    """One line naming the conditions that are on (None in still air with white noise)."""
+    parts = []
+    if not sc.wind.still:
+        w = np.asarray(sc.wind.steady, dtype=float)
+        parts.append(f"wind ({w[0]:g}, {w[1]:g}, {w[2]:g}) m/s")
+        if sc.wind.gusts:
+            parts.append(f"{len(sc.wind.gusts)} gust(s)")
+    t = sc.turbulence
+    if t.model != "none":
+        size = t.intensity if t.intensity != "explicit" else "explicit sigma"
+        parts.append(f"{t.model} turbulence ({size}, {t.correlation})")
+    if sc.noise.model != "white" or sc.noise.common_fraction:
+        tau = f", tau {sc.noise.correlation_time:g} s" if sc.noise.model != "white" else ""
+        parts.append(
+            f"{sc.noise.model} position error{tau}, common fraction {sc.noise.common_fraction:g}"
+        )
+    return "Conditions: " + "; ".join(parts) if parts else None

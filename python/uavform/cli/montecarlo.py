@@ -10,7 +10,7 @@ from typing import Any
 
 from .._extras import require
 from ..montecarlo import MonteCarloResult, monte_carlo
-from .air import add_air_options
+from .air import add_air_options, describe_air
 from .common import EXIT_FAILED, EXIT_OK, add_scenario, scenario_from, use_file_backend
 
 #: ``--variants sync``: the three synchronization modes side by side.
@@ -77,6 +77,9 @@ def cmd_montecarlo(args: argparse.Namespace) -> int:
         f"{sc.noise.position_std:g} m, seed {mc.seed}, {mc.requested_runs} runs per variant"
         + (f" ({mc.resumed} from the checkpoint)" if mc.resumed else "")
     )
+    air = describe_air(sc)
+    if air:
+        print(air)
     print(format_summary(mc))
     if args.out:
         mc.to_netcdf(args.out)

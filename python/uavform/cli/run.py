@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from ..simulation import SimulationResult, simulate
-from .air import add_air_options
+from .air import add_air_options, describe_air
 from .common import EXIT_FAILED, EXIT_OK, add_scenario, scenario_from, use_file_backend
 
 
@@ -18,6 +18,9 @@ def _print_summary(r: SimulationResult) -> None:
         f"Scenario: {sc.n} UAVs, plant {sc.plant}, conversion {sc.guidance.conversion}, "
         f"sync {sc.sync.mode}, position noise sigma {sc.noise.position_std:g} m, seed {r.seed}"
     )
+    air = describe_air(sc)
+    if air:
+        print(air)
     print(f"status              {r.status}" + (f" at t = {r.diverged_at:g} s: {r.reason}"
                                                 if r.status != "ok" else ""))  # fmt: skip
     st = "not settled" if r.settling_time is None else f"{r.settling_time:.2f} s"
