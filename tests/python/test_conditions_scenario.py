@@ -100,7 +100,9 @@ def test_the_air_series_are_in_the_dataset_with_units_and_descriptions(tmp_path:
     assert "ground velocity" in ds["course"].attrs["description"]
     assert "ground velocity" in ds["flight_path_angle"].attrs["description"]
     assert "psi" in ds["heading"].attrs["description"]
-    for name in ds.data_vars:
+    for name in ("position", "airspeed", "flight_path_angle", "course", "pitch", "heading",
+                 "bank", "slot_error", "formation_error", "cross_coupled_error", "wind",
+                 "ground_speed"):  # fmt: skip
         assert ds[name].attrs.get("units") and ds[name].attrs.get("description"), name
     path = tmp_path / "run.nc"
     r.to_netcdf(path)

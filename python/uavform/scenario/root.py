@@ -170,10 +170,12 @@ class Scenario:
         if not isinstance(self.topology, Topology):
             fail("topology", "expected uavform.Topology")
         d["topology"] = topology_to_dict(self.topology)
+        # A section whose value has ``is_default()`` true (the air, when still) is left out,
+        # so that a scenario without it keeps its file and hash.
         for name in SECTIONS:
-            table = getattr(self, name).to_dict()
-            if table:  # a section that is off writes nothing (wind, turbulence, ...)
-                d[name] = table
+            value = getattr(self, name)
+            if not getattr(value, "is_default", lambda: False)():
+                d[name] = value.to_dict()
         return d
 
     @classmethod

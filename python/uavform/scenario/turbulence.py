@@ -83,12 +83,17 @@ class Turbulence:
             "length": np.asarray(self.length, dtype=float).tolist(),
         }
 
+    def is_default(self) -> bool:
+        """Every field has its default: the scenario file leaves the table out (and keeps
+        its hash)."""
+        try:
+            return self._fields() == Turbulence()._fields()
+        except (TypeError, ValueError):
+            return False  # not numbers: to_dict and to_spec name the field
+
     def to_dict(self) -> dict[str, Any]:
-        """Nothing when every field has its default (a Part I scenario's file and hash stay
-        as they were); ``sigma`` and ``length`` only with the explicit intensity."""
+        """``sigma`` and ``length`` only with the explicit intensity."""
         d = self._fields()
-        if d == Turbulence()._fields():
-            return {}
         if self.intensity != "explicit":
             del d["sigma"], d["length"]
         return d

@@ -98,10 +98,11 @@ class Wind:
             gusts=[Gust.from_dict(g, f"{where}.gusts[{k}]") for k, g in enumerate(gusts)],
         )
 
+    def is_default(self) -> bool:
+        """Still air: the scenario file leaves the table out (and keeps its hash)."""
+        return self.still
+
     def to_dict(self) -> dict[str, Any]:
-        """Nothing in still air (a still-air scenario's file and hash stay as they were)."""
-        if self.still:
-            return {}
         d: dict[str, Any] = {"steady": vector(self.steady, "wind.steady").tolist()}
         if self.gusts:
             d["gusts"] = [_gust(g, f"wind.gusts[{k}]").to_dict() for k, g in enumerate(self.gusts)]
