@@ -226,10 +226,7 @@ _FIELDS = [
     ("noise", "bias"), ("sync", "mode"), ("sync", "c"), ("sync", "d"), ("sync", "K3"),
     ("formation", "offsets"), ("formation", "frame"), ("servo", "poles_lon"),
     ("servo", "K_lon"), ("servo", "saturation"), ("uavs", 0, "airspeed"),
-    ("uavs", 1, "position"), ("uavs", 2, "flight_path_angle"), ("wind", "steady"),
-    ("wind", "gusts"), ("turbulence", "model"), ("turbulence", "intensity"),
-    ("turbulence", "sigma"), ("turbulence", "length"), ("turbulence", "correlation"),
-    ("noise", "model"), ("noise", "correlation_time"), ("noise", "common_fraction"),
+    ("uavs", 1, "position"), ("uavs", 2, "flight_path_angle"),
 ]  # fmt: skip
 BASE = uavform.Scenario.paper()
 
@@ -262,3 +259,26 @@ def test_known_leaks_are_closed() -> None:
         assert exc.path == "scenario.duration" and "steps" in str(exc)
     else:
         raise AssertionError("duration = 1e308 must be a ConfigError")
+
+
+# The same for the air and the position-error model (docs/wind.md, docs/sensors.md): edits of
+# a loaded scenario with a wind, a gust, Dryden turbulence and a common Gauss–Markov error.
+_CONDITION_FIELDS = [
+    ("wind", "steady"), ("wind", "gusts"), ("wind", "gusts", 0, "start"),
+    ("wind", "gusts", 0, "length"), ("wind", "gusts", 0, "amplitude"), ("turbulence", "model"),
+    ("turbulence", "intensity"), ("turbulence", "sigma"), ("turbulence", "length"),
+    ("turbulence", "correlation"), ("noise", "model"), ("noise", "correlation_time"),
+    ("noise", "common_fraction"),
+]  # fmt: skip
+CONDITIONS_BASE = uavform.Scenario.from_dict({**PAPER, **CONDITIONS})
+
+
+@FUZZ
+@given(st.sampled_from(_CONDITION_FIELDS), VALUES)
+def test_edited_condition_scenarios_fail_cleanly_or_run(path: tuple[Any, ...], value: Any) -> None:
+    sc = CONDITIONS_BASE.copy()
+    obj: Any = sc
+    for key in path[:-1]:
+        obj = obj[key] if isinstance(key, int) else getattr(obj, key)
+    setattr(obj, path[-1], value)
+    event(_check_outcome(lambda: _short_run(sc)))
