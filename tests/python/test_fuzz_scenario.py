@@ -57,7 +57,9 @@ _SCALARS = st.one_of(
     st.sampled_from(["linear", "nonlinear", "point_mass", "off", "estimator", "acceleration",
                      "ground", "velocity", "kinematic", "integrated", "place", "lqr", "paper_uav",
                      "", "nope", "bernoulli", "gilbert_elliott", "hold", "drop", "transmitted",
-                     "all", "link_down", "link_up", "uav_lost", "set_offsets", "set_gamma"]),
+                     "all", "link_down", "link_up", "uav_lost", "set_offsets", "set_gamma",
+                     "dryden", "none", "light", "moderate", "explicit", "frozen", "common",
+                     "independent", "white", "gauss_markov"]),
 )  # fmt: skip
 
 
@@ -107,8 +109,24 @@ NETWORK = {
                 "transition": 0.1},
                {"time": 0.3, "kind": "uav_lost", "uav": 4}],
 }  # fmt: skip
-#: The paper scenario, the same with its airframe written out as a table, and with a radio.
-BASES = [PAPER, {**PAPER, "airframe": uavform.Airframe.paper_uav().to_dict()}, NETWORK]
+#: The air and the position-error model (docs/wind.md, docs/sensors.md) on the paper scenario.
+CONDITIONS = {
+    "wind": {
+        "steady": [0.0, 10.0, 0.0],
+        "gusts": [{"start": 1.0, "length": 30.0, "amplitude": [0.0, 5.0, -1.0]}],
+    },
+    "turbulence": {"model": "dryden", "sigma": [1.0, 1.0, 0.7], "length": [200.0, 200.0, 50.0]},
+    "noise": {**PAPER["noise"], "model": "gauss_markov", "correlation_time": 30.0,
+              "common_fraction": 0.5},
+}  # fmt: skip
+#: The paper scenario, the same with its airframe written out as a table, with a radio, and
+#: with the conditions.
+BASES = [
+    PAPER,
+    {**PAPER, "airframe": uavform.Airframe.paper_uav().to_dict()},
+    NETWORK,
+    {**PAPER, **CONDITIONS},
+]
 BASE_PATHS = [_paths(b) for b in BASES]
 
 
@@ -157,6 +175,10 @@ def mutated(draw: st.DrawFn) -> dict[str, Any]:
                 "offsets",
                 "transition",
                 "links",
+                "gusts",
+                "intensity",
+                "common_fraction",
+                "correlation_time",
             ]
             name = draw(st.sampled_from(names))
             target = current if isinstance(current, dict) else parent
@@ -283,6 +305,29 @@ NETWORK_BASE = uavform.Scenario.from_dict(NETWORK)
 @given(st.sampled_from(_NETWORK_FIELDS), VALUES)
 def test_edited_network_scenarios_fail_cleanly_or_run(path: tuple[Any, ...], value: Any) -> None:
     sc = NETWORK_BASE.copy()
+    obj: Any = sc
+    for key in path[:-1]:
+        obj = obj[key] if isinstance(key, int) else getattr(obj, key)
+    setattr(obj, path[-1], value)
+    event(_check_outcome(lambda: _short_run(sc)))
+
+
+# The same for the air and the position-error model (docs/wind.md, docs/sensors.md): edits of
+# a loaded scenario with a wind, a gust, Dryden turbulence and a common Gauss–Markov error.
+_CONDITION_FIELDS = [
+    ("wind", "steady"), ("wind", "gusts"), ("wind", "gusts", 0, "start"),
+    ("wind", "gusts", 0, "length"), ("wind", "gusts", 0, "amplitude"), ("turbulence", "model"),
+    ("turbulence", "intensity"), ("turbulence", "sigma"), ("turbulence", "length"),
+    ("turbulence", "correlation"), ("noise", "model"), ("noise", "correlation_time"),
+    ("noise", "common_fraction"),
+]  # fmt: skip
+CONDITIONS_BASE = uavform.Scenario.from_dict({**PAPER, **CONDITIONS})
+
+
+@FUZZ
+@given(st.sampled_from(_CONDITION_FIELDS), VALUES)
+def test_edited_condition_scenarios_fail_cleanly_or_run(path: tuple[Any, ...], value: Any) -> None:
+    sc = CONDITIONS_BASE.copy()
     obj: Any = sc
     for key in path[:-1]:
         obj = obj[key] if isinstance(key, int) else getattr(obj, key)

@@ -10,6 +10,7 @@ from typing import Any
 
 from .._extras import require
 from ..montecarlo import MonteCarloResult, monte_carlo
+from .air import add_air_options, describe_air
 from .common import EXIT_FAILED, EXIT_OK, add_scenario, scenario_from, use_file_backend
 from .network import add_network
 
@@ -77,6 +78,9 @@ def cmd_montecarlo(args: argparse.Namespace) -> int:
         f"{sc.noise.position_std:g} m, seed {mc.seed}, {mc.requested_runs} runs per variant"
         + (f" ({mc.resumed} from the checkpoint)" if mc.resumed else "")
     )
+    air = describe_air(sc)
+    if air:
+        print(air)
     print(format_summary(mc))
     if args.out:
         mc.to_netcdf(args.out)
@@ -104,6 +108,7 @@ def register(sub: Any) -> None:
     )
     add_scenario(p)
     add_network(p)
+    add_air_options(p)
     p.add_argument("--runs", type=int, required=True, help="noise realizations per variant")
     p.add_argument("--seed", type=int, default=0, help="study seed")
     p.add_argument("--workers", type=int, help="threads (default: one per core)")

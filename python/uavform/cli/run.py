@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from ..simulation import SimulationResult, simulate
+from .air import add_air_options, describe_air
 from .common import EXIT_FAILED, EXIT_OK, add_scenario, scenario_from, use_file_backend
 from .network import add_network, network_summary
 
@@ -18,6 +19,9 @@ def _print_summary(r: SimulationResult) -> None:
         f"Scenario: {sc.n} UAVs, plant {sc.plant}, conversion {sc.guidance.conversion}, "
         f"sync {sc.sync.mode}, position noise sigma {sc.noise.position_std:g} m, seed {r.seed}"
     )
+    air = describe_air(sc)
+    if air:
+        print(air)
     print(f"status              {r.status}" + (f" at t = {r.diverged_at:g} s: {r.reason}"
                                                 if r.status != "ok" else ""))  # fmt: skip
     st = "not settled" if r.settling_time is None else f"{r.settling_time:.2f} s"
@@ -64,6 +68,7 @@ def register(sub: Any) -> None:
     p = sub.add_parser("run", help="simulate a formation scenario and print a summary")
     add_scenario(p)
     add_network(p)
+    add_air_options(p)
     p.add_argument("--seed", type=int, default=0, help="noise seed")
     p.add_argument("--out", metavar="FILE.nc", help="write the results as netCDF")
     p.add_argument("--plots", metavar="DIR", help="write trajectory and error figures here")

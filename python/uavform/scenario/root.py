@@ -25,7 +25,7 @@ from .._toml import read_toml, write_toml
 from ..airframe import Airframe
 from ..errors import ConfigError
 from ..topology import Topology
-from ._parse import as_table, check_keys, fail
+from ._parse import as_float, as_table, check_keys, fail
 from .comm import Comm
 from .events import Event, warn_cut_off
 from .formation import Formation, topology_from_dict, topology_to_dict, topology_to_spec
@@ -35,7 +35,9 @@ from .noise import Noise
 from .run import FLOATS, INTS, KEYS, PLANT_DEFAULT, run_from_dict, run_to_dict, run_to_spec
 from .servo import ServoSpec
 from .sync import Sync
+from .turbulence import Turbulence
 from .uavs import UavInitial, uavs_from_list, uavs_to_spec
+from .wind import Wind
 
 #: The optional tables: name → section class.
 SECTIONS: dict[str, Any] = {"guidance": Guidance, "noise": Noise, "sync": Sync, "servo": ServoSpec}
@@ -45,6 +47,9 @@ SECTIONS: dict[str, Any] = {"guidance": Guidance, "noise": Noise, "sync": Sync, 
 # default, left out when empty.
 SECTIONS.update({"comm": Comm, "events": Event})
 ARRAY_SECTIONS = {"events"}
+SECTIONS.update({"wind": Wind, "turbulence": Turbulence})
+#: The scenarios shipped in ``uavform/data`` (:meth:`Scenario.builtin`).
+BUILTIN_SCENARIOS = ("paper", "paper_crosswind", "paper_turbulence")
 _REQUIRED = {"uavs", "formation", "topology"}
 _TOP_KEYS = {*KEYS, "airframe", *_REQUIRED, *SECTIONS}
 
@@ -103,6 +108,8 @@ class Scenario:
     max_slot_error: float = FLOATS["max_slot_error"]
     comm: Comm = field(default_factory=Comm)
     events: list[Event] = field(default_factory=list)
+    wind: Wind = field(default_factory=Wind)
+    turbulence: Turbulence = field(default_factory=Turbulence)
 
     # ---------------------------------------------------------------- construction
     @classmethod
@@ -110,6 +117,19 @@ class Scenario:
         """The paper's scenario (docs/scenarios.md): five paper UAVs, Table 1, the assumed
         topology, γ = 6, σ = 1 m, sync off."""
         ref = resources.files("uavform") / "data" / "paper.toml"
+        with resources.as_file(ref) as p:
+            return cls.from_toml(p)
+
+    @classmethod
+    def builtin(cls, name: str) -> Scenario:
+        """A scenario shipped with the package (``BUILTIN_SCENARIOS``): ``"paper"``,
+        ``"paper_crosswind"`` (10 m/s across the course), ``"paper_turbulence"`` (moderate,
+        frozen); docs/scenarios.md."""
+        if name not in BUILTIN_SCENARIOS:
+            raise ConfigError(
+                f"scenario: unknown built-in {name!r} (one of {', '.join(BUILTIN_SCENARIOS)})"
+            )
+        ref = resources.files("uavform") / "data" / f"{name}.toml"
         with resources.as_file(ref) as p:
             return cls.from_toml(p)
 
@@ -143,6 +163,8 @@ class Scenario:
         self.sync.to_spec(spec)
         self.comm.to_spec(spec)
         spec.events = [e.to_spec(f"events[{k}]") for k, e in enumerate(self.events)]
+        self.wind.to_spec(spec)
+        self.turbulence.to_spec(spec, as_float(self.trim_altitude, "trim_altitude"))
         self.servo.check()
         if not isinstance(self.airframe, Airframe):
             fail("airframe", f"expected uavform.Airframe, got {type(self.airframe).__name__}")
@@ -176,6 +198,8 @@ class Scenario:
         if not isinstance(self.topology, Topology):
             fail("topology", "expected uavform.Topology")
         d["topology"] = topology_to_dict(self.topology)
+        # A section whose value has ``is_default()`` true (the air, when still) is left out,
+        # so that a scenario without it keeps its file and hash.
         for name in SECTIONS:
             value = getattr(self, name)
             if name in ARRAY_SECTIONS:
