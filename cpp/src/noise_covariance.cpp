@@ -11,6 +11,7 @@
 #include <string>
 #include <unsupported/Eigen/KroneckerProduct>
 
+#include "position_error.hpp"
 #include "uavform/stability.hpp"
 
 namespace uavform {
@@ -76,10 +77,28 @@ double stein_residual(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Q,
          std::max(P.norm(), std::numeric_limits<double>::min());
 }
 
+// The position error's shaping state appended to a loop x⁺ = A x + G_p e + (velocity noise,
+// covariance Qv): [x; e]⁺ = [A, G_p; 0, φ I] [x; e] + [n; σ √(1 − φ²) ξ] (docs/sensors.md),
+// the weights √(1 − c), √c already in G_p. White noise is φ = 0: e_k = σ ξ_k is then the
+// same held white noise, one step later, and the steady state is the same.
+void append_shaping(const loop::PositionErrorModel& pe, const Eigen::MatrixXd& Gp,
+                    const Eigen::MatrixXd& Qv, Eigen::MatrixXd& A, Eigen::MatrixXd& Q) {
+  const Eigen::Index r = A.rows(), q = Gp.cols();
+  Eigen::MatrixXd Aa = Eigen::MatrixXd::Zero(r + q, r + q);
+  Aa.topLeftCorner(r, r) = A;
+  Aa.topRightCorner(r, q) = Gp;
+  Aa.bottomRightCorner(q, q).diagonal().setConstant(pe.phi);
+  Q = Eigen::MatrixXd::Zero(r + q, r + q);
+  Q.topLeftCorner(r, r) = Qv;
+  Q.bottomRightCorner(q, q).diagonal().setConstant(pe.drive * pe.drive);
+  A = std::move(Aa);
+}
+
 // Modal solution for symmetric weights (NoiseCovarianceMethod::kDecomposed).
 void decomposed(const ScenarioSpec& s, const UavLinearization& m, const SampledLinearization& d,
-                const NoiseInputs& e, const Eigen::Matrix<double, 6, 6>& W0, int max_iterations,
-                bool joint, NoiseCovariance& out) {
+                const NoiseInputs& e, const Eigen::Matrix<double, 6, 6>& W0,
+                const loop::PositionErrorModel& pe, int max_iterations, bool joint,
+                NoiseCovariance& out) {
   const int n = s.topology.n();
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(s.topology.laplacian());
   if (es.info() != Eigen::Success) throw std::runtime_error("noise covariance: eigensolver failed");
@@ -95,12 +114,20 @@ void decomposed(const ScenarioSpec& s, const UavLinearization& m, const SampledL
   Eigen::MatrixXd P;
   for (int k = 1; k < n; ++k) {
     const double lam = es.eigenvalues()[k];
-    const Eigen::MatrixXd A = d.F - lam * M;
+    Eigen::MatrixXd A = d.F - lam * M;
     const Eigen::MatrixXd G = e.local - lam * e.coupled;
-    const Eigen::MatrixXd Q = G * W0 * G.transpose();
+    Eigen::MatrixXd Q;
+    if (pe.active) {
+      // Mode k's share of the independent parts (an orthogonal mix of independent, alike
+      // processes, so again one); the common part lives in the λ = 0 mode only.
+      const Eigen::MatrixXd Gv = G.rightCols(3);
+      append_shaping(pe, pe.indep_weight * G.leftCols(3), W0(3, 3) * Gv * Gv.transpose(), A, Q);
+    } else {
+      Q = G * W0 * G.transpose();
+    }
     out.iterations = std::max(out.iterations, stein_doubling(A, Q, max_iterations, P));
     out.residual = std::max(out.residual, stein_residual(A, Q, P));
-    const Eigen::Matrix3d Sk = m.C_p * P * m.C_p.transpose();
+    const Eigen::Matrix3d Sk = m.C_p * P.topLeftCorner(m.states(), m.states()) * m.C_p.transpose();
     for (int a = 0; a < 3; ++a) {
       for (int b = 0; b < 3; ++b) S(k, 3 * a + b) = Sk(a, b);
     }
@@ -125,7 +152,7 @@ void decomposed(const ScenarioSpec& s, const UavLinearization& m, const SampledL
     }
     out.slot = (0.5 * (out.slot + out.slot.transpose())).eval();
   }
-  out.states = static_cast<int>(m.states());
+  out.states = static_cast<int>(m.states()) + (pe.active ? 3 : 0);
 }
 
 }  // namespace
@@ -182,6 +209,7 @@ NoiseCovariance noise_covariance(const ScenarioSpec& s, const NoiseCovarianceOpt
   Eigen::Matrix<double, 6, 1> wvar;
   wvar << sp * sp, sp * sp, sp * sp, sv * sv, sv * sv, sv * sv;
   const Eigen::Matrix<double, 6, 6> W0 = wvar.asDiagonal();
+  const loop::PositionErrorModel pe = loop::PositionErrorModel::make(s.noise, s.dt);
 
   NoiseCovariance out;
   out.course = opt.course;
@@ -199,7 +227,7 @@ NoiseCovariance noise_covariance(const ScenarioSpec& s, const NoiseCovarianceOpt
           "method = decomposed needs symmetric weights (a_ij = a_ji): with a directed graph the "
           "modal coordinates are not orthogonal and the noise does not decouple; use dense");
     }
-    decomposed(s, m, d, e, W0, opt.max_iterations, opt.joint, out);
+    decomposed(s, m, d, e, W0, pe, opt.max_iterations, opt.joint, out);
     return out;
   }
 
@@ -210,8 +238,6 @@ NoiseCovariance noise_covariance(const ScenarioSpec& s, const NoiseCovarianceOpt
       Eigen::kroneckerProduct(I_n, d.F).eval() - Eigen::kroneckerProduct(L, d.M(s.gamma)).eval();
   const Eigen::MatrixXd Gam =
       Eigen::kroneckerProduct(I_n, e.local).eval() - Eigen::kroneckerProduct(L, e.coupled).eval();
-  // Γ W Γᵀ with W = I_n ⊗ W₀ (diagonal).
-  const Eigen::MatrixXd GamW = Gam * wvar.replicate(n, 1).cwiseSqrt().asDiagonal();
 
   // Orthonormal basis Z of the complement of the rigid motion 1_n ⊗ U.
   const Eigen::MatrixXd U = Eigen::kroneckerProduct(Eigen::VectorXd::Ones(n), m.rigid_basis);
@@ -219,13 +245,32 @@ NoiseCovariance noise_covariance(const ScenarioSpec& s, const NoiseCovarianceOpt
   const Eigen::MatrixXd Q = qr.householderQ();
   const Eigen::MatrixXd Z = Q.rightCols(N - kRigidMotionCount);
 
-  const Eigen::MatrixXd A0 = Z.transpose() * Phi * Z;
-  const Eigen::MatrixXd G0 = Z.transpose() * GamW;
-  const Eigen::MatrixXd Q0 = G0 * G0.transpose();
+  Eigen::MatrixXd A0 = Z.transpose() * Phi * Z;
+  Eigen::MatrixXd Q0;
+  if (pe.active) {
+    // Shaping states [e_indep,1 … e_indep,n, e_common]: UAV i's position-noise columns of Γ
+    // take √(1 − c) e_indep,i + √c e_common, the common part entering every UAV alike.
+    const Eigen::Index q = 3 * n + (pe.common ? 3 : 0);
+    Eigen::MatrixXd Gp = Eigen::MatrixXd::Zero(N, q), Gv(N, 3 * n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const auto pos = Gam.middleCols(6 * i, 3);
+      Gp.middleCols(3 * i, 3) = pe.indep_weight * pos;
+      if (pe.common) Gp.rightCols(3) += pe.common_weight * pos;
+      Gv.middleCols(3 * i, 3) = sv * Gam.middleCols(6 * i + 3, 3);
+    }
+    const Eigen::MatrixXd ZGv = Z.transpose() * Gv;
+    append_shaping(pe, Z.transpose() * Gp, ZGv * ZGv.transpose(), A0, Q0);
+  } else {
+    // Γ W Γᵀ with W = I_n ⊗ W₀ (diagonal).
+    const Eigen::MatrixXd GamW = Gam * wvar.replicate(n, 1).cwiseSqrt().asDiagonal();
+    const Eigen::MatrixXd G0 = Z.transpose() * GamW;
+    Q0 = G0 * G0.transpose();
+  }
   Eigen::MatrixXd P;
   out.iterations = stein_doubling(A0, Q0, opt.max_iterations, P);
   out.residual = stein_residual(A0, Q0, P);
   out.states = static_cast<int>(A0.rows());
+  if (pe.active) P = P.topLeftCorner(N - kRigidMotionCount, N - kRigidMotionCount).eval();
 
   // Slot errors y = ((I − 11ᵀ/n) ⊗ C_p) x = C_y Z z.
   const Eigen::MatrixXd center =

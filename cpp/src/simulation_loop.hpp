@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "position_error.hpp"
 #include "uavform/dynamics.hpp"
 #include "uavform/guidance.hpp"
 #include "uavform/noise.hpp"
@@ -77,6 +78,8 @@ struct UavWork {
   Eigen::Vector3d xi = Eigen::Vector3d::Zero();         // sync estimator state
   Eigen::Vector3d e_int = Eigen::Vector3d::Zero();      // ∫ e* dt
   NormalStream rng;
+  // The position error's own part (docs/sensors.md).
+  Eigen::Vector3d position_error = Eigen::Vector3d::Zero();
   // Linear plant: course χ = ψ + β at the last step end and its cos/sin, from which the
   // mid-step and the next step end's are obtained by small rotations; the steps since
   // cos/sin last came from libm.
@@ -115,6 +118,8 @@ struct SimulationModel {
   std::vector<int> link_begin;   // links heard by UAV i: [link_begin[i], link_begin[i + 1])
   std::vector<int> link_sender;  // per link: the UAV heard
   std::uint64_t output_bytes = 0;
+  // Gauss–Markov and common-mode position error (docs/sensors.md).
+  loop::PositionErrorModel position_error;
 };
 
 // The per-run half: the UAVs, the messages of this step, the output buffers.
@@ -129,6 +134,8 @@ struct SimulationWorkspace {
   Eigen::Index k = 0;          // steps done
   double initial_max_slot = 0.0;
   bool finished = false;
+  // The common part of the formation's position error (docs/sensors.md).
+  loop::CommonPositionError common_error;
 };
 
 namespace loop {

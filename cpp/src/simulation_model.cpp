@@ -104,6 +104,7 @@ std::shared_ptr<const SimulationModel> make_simulation_model(const ScenarioSpec&
   m.kinematic = s.conversion == Conversion::kKinematic;
   m.velocity_frame = s.frame == FormationFrame::kVelocity;
   m.has_bias = s.noise.bias.size() != 0;
+  m.position_error = loop::PositionErrorModel::make(s.noise, s.dt);
   m.max_airspeed_dev = 9.0 * s.servo.trim.airspeed;
   if (m.linear) m.zoh = loop::LinearStep::make(s.linear, m.h);
   m.plant_options.clip_commands = s.servo.saturation;
@@ -193,6 +194,7 @@ void start_run(const SimulationModel& m, std::uint64_t seed, std::uint64_t run,
     u.rng = NormalStream(stream_key(seed, run, static_cast<std::uint64_t>(i)));
     start_uav(m, m.spec.uavs[static_cast<std::size_t>(i)], u);
   }
+  start_common_error(m.position_error, seed, run, w.common_error);
   SimulationOutput& out = w.out;
   out.n = m.n;
   out.records = 0;

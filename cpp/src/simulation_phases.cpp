@@ -40,13 +40,16 @@ inline Eigen::Vector3d rotate_offset(const Eigen::Vector3d& s, double cpsi, doub
 // ---- Observation -------------------------------------------------------------------------
 
 // Truth plus noise (Eqs. 27–28). Per UAV the stream gives the position noise (x, y, z),
-// then the velocity noise; the constant bias comes last.
-void measure(const SimulationModel& m, int i, UavWork& u) {
+// then the velocity noise; the constant bias comes last. A Gauss–Markov or common-mode
+// position error takes the same three normals as its innovation (docs/sensors.md).
+void measure(const SimulationModel& m, const SimulationWorkspace& w, int i, UavWork& u) {
   const NoiseSpec& noise = m.spec.noise;
   const double sigma_p = noise.position_std, sigma_v = noise.velocity_std;
   u.meas_p = u.pos;
   u.meas_v = u.vel;
-  if (sigma_p > 0.0) {
+  if (m.position_error.active) {
+    u.meas_p += position_error(m.position_error, w.k, w.common_error, u.position_error, u.rng);
+  } else if (sigma_p > 0.0) {
     for (int a = 0; a < 3; ++a) u.meas_p[a] += sigma_p * u.rng.normal();
   }
   if (sigma_v > 0.0) {
@@ -318,8 +321,9 @@ bool vehicle_fault(const SimulationModel& m, const UavWork& u, std::string& why)
 }  // namespace
 
 void observe(const SimulationModel& m, SimulationWorkspace& w) {
+  if (m.position_error.active) advance_common_error(m.position_error, w.k, w.common_error);
   for (int i = 0; i < m.n; ++i) {
-    measure(m, i, w.uav[i]);
+    measure(m, w, i, w.uav[i]);
     broadcast(m, w, i);
   }
   network(m, w);

@@ -14,8 +14,10 @@ equation ``P = Φ P Φᵀ + Γ W Γᵀ`` is solved on the quotient by that motio
 unique solution whenever the sampled loop is stable. The derivation and the Monte Carlo
 check are in ``docs/synchronization.md`` and ``docs/paper_reproduction.md``.
 
-A constant measurement bias moves the mean of the slot errors, not their covariance, and
-is ignored here.
+A Gauss–Markov position error (``noise.model = "gauss_markov"``) and a common part
+(``noise.common_fraction``) are appended to the loop as the noise's shaping state
+(docs/sensors.md); the velocity noise stays white. A constant measurement bias moves the mean
+of the slot errors, not their covariance, and is ignored here.
 """
 
 from __future__ import annotations

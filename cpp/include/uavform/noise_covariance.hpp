@@ -7,7 +7,9 @@
 // E_cpl the noise entering through the neighbour differences (guidance, Eq. (2), and the
 // sync error, Eq. (30)) and E_loc the noise entering UAV i's own estimator (the innovation
 // ρ*_i − ξ_i and the measured velocity; the `estimator` of docs/synchronization.md).
-// W = blockdiag(σ_p² I₃, σ_v² I₃) per UAV.
+// W = blockdiag(σ_p² I₃, σ_v² I₃) per UAV. A Gauss–Markov or common-mode position error
+// (docs/sensors.md) is appended as shaping state: e_i⁺ = φ e_i + σ √(1 − φ²) ξ_i per UAV and
+// one e_common for the formation, UAV i's position noise √(1 − c) e_i + √c e_common.
 // The formation's rigid motion (common translation and common velocity change, 6
 // directions) is invariant under Φ and random-walks under noise, but the slot errors
 // y_i = Δρ_i − mean_j Δρ_j do not see it: on the quotient by the rigid subspace (an
@@ -40,6 +42,7 @@ class NotStableError : public std::runtime_error {
 // non-zero Laplacian eigenvalue λ_k has its own Stein equation of size nx,
 //   P_k = (F − λ_k M) P_k (F − λ_k M)ᵀ + (E_loc − λ_k E_cpl) W₀ (E_loc − λ_k E_cpl)ᵀ,
 // and Cov(y_i, y_j) = Σ_{k≠0} V_ik V_jk C_p P_k C_pᵀ; O(n³ + n·nx³), thousands of UAVs.
+// A shaped position error adds three states per mode (the common part is in the λ = 0 mode).
 // kAuto: kDecomposed when the weights are symmetric, else kDense.
 enum class NoiseCovarianceMethod { kAuto, kDense, kDecomposed };
 
@@ -62,7 +65,9 @@ struct NoiseCovariance {
   int iterations = 0;            // doubling steps taken
   // ‖P̄ − Φ̄ P̄ Φ̄ᵀ − Q̄‖_F / max(‖P̄‖_F, tiny): how well the Stein equation is satisfied.
   double residual = 0.0;
-  int states = 0;  // dense: dimension of the reduced state (n · nx − 6); decomposed: nx
+  // dense: dimension of the reduced state (n · nx − 6, + 3n (+ 3) shaping states);
+  // decomposed: nx (+ 3)
+  int states = 0;
   NoiseCovarianceMethod method = NoiseCovarianceMethod::kDense;  // the method used
 };
 

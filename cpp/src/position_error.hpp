@@ -1,0 +1,54 @@
+// The position error of the measurement (docs/sensors.md): white (the paper, Eqs. 27–28) or a
+// first-order Gauss–Markov process per axis, optionally with a share common to the whole
+// formation,
+//   e_i = √c e_common + √(1 − c) e_indep,i,
+//   e_{k+1} = φ e_k + σ √(1 − φ²) ξ_k,  φ = exp(−dt/τ),  e_0 ~ N(0, σ²) (stationary start),
+// (white: φ = 0). The independent part of UAV i is drawn from UAV i's noise stream, the common
+// part from one stream of the formation, advanced once per step. The velocity noise stays white
+// and independent: the model is that of the GPS position's slow error.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+
+#include "uavform/noise.hpp"
+#include "uavform/scenario_spec.hpp"
+
+namespace uavform::loop {
+
+// What the model of a scenario fixes once. `active` is false for white noise without a common
+// part (or no position noise): the measure phase then runs the paper's code unchanged.
+struct PositionErrorModel {
+  bool active = false;
+  bool common = false;         // c > 0: the formation's common stream is drawn
+  double sigma = 0.0;          // σ [m]
+  double phi = 0.0;            // φ = exp(−dt/τ); 0 for white noise
+  double drive = 0.0;          // σ √(1 − φ²): the innovation's standard deviation
+  double common_weight = 0.0;  // √c
+  double indep_weight = 1.0;   // √(1 − c)
+
+  static PositionErrorModel make(const NoiseSpec& noise, double dt);
+};
+
+// The formation's common part: its stream and its current value (one per workspace).
+struct CommonPositionError {
+  NormalStream rng;
+  Eigen::Vector3d e = Eigen::Vector3d::Zero();
+};
+
+// Start of a run: the common stream of (seed, run).
+void start_common_error(const PositionErrorModel& pe, std::uint64_t seed, std::uint64_t run,
+                        CommonPositionError& common);
+
+// Once per step, before the UAVs measure: the common part at step k (k = 0: the stationary
+// start; later: one Gauss–Markov step, or a fresh draw for white noise).
+void advance_common_error(const PositionErrorModel& pe, std::int64_t k,
+                          CommonPositionError& common);
+
+// UAV i's position error at step k: advances its independent part `indep` with three normals
+// of its own stream `rng` (x, y, z) and mixes in the common part.
+Eigen::Vector3d position_error(const PositionErrorModel& pe, std::int64_t k,
+                               const CommonPositionError& common, Eigen::Vector3d& indep,
+                               NormalStream& rng);
+
+}  // namespace uavform::loop
