@@ -157,6 +157,24 @@ def test_error_is_the_documented_mix_of_the_two_streams(tau: float | None, c: fl
         np.testing.assert_allclose(e[:, i], ref[: e.shape[0]], rtol=0, atol=1e-8)
 
 
+def test_velocity_noise_keeps_its_draws() -> None:
+    """With velocity noise, UAV i's stream gives per step three normals for its own part of
+    the position error, then three for the velocity noise: the probe then sees
+    n_p + γ n_v, and n_v is the white σ_v ξ of normals 4–6 of each step, for every model."""
+    sc = probe(2, 3.0, sigma=0.5)
+    sc.noise.velocity_std = 0.2
+    seed, steps = 8, 150
+    common = _normals(_common_key(seed, 0), 3 * steps).reshape(-1, 3)
+    for tau, c in ((None, 0.0), (4.0, 0.5)):
+        e = measured_error(sc, probe_spec(sc, tau, c), seed)
+        for i in range(sc.n):
+            xi = _normals(_stream_key(seed, 0, i), 6 * steps).reshape(-1, 6)
+            pos = math.sqrt(c) * _gauss_markov(common, 0.5, tau)
+            pos = pos + math.sqrt(1.0 - c) * _gauss_markov(xi[:, :3], 0.5, tau)
+            ref = pos + GAMMA * 0.2 * xi[:, 3:]
+            np.testing.assert_allclose(e[:, i], ref[: e.shape[0]], rtol=0, atol=1e-8)
+
+
 def test_white_without_common_part_is_todays_run() -> None:
     """white with c = 0 is the paper's measurement, whatever correlation_time says."""
     sc = Scenario.paper()
