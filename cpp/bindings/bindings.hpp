@@ -11,6 +11,7 @@ void bind_place(pybind11::module_& m);
 void bind_servo(pybind11::module_& m);
 void bind_topology(pybind11::module_& m);
 void bind_conditions(pybind11::module_& m);
+void bind_air(pybind11::module_& m);
 void bind_scenario_spec(pybind11::module_& m);
 void bind_simulator(pybind11::module_& m);
 void bind_stability(pybind11::module_& m);

@@ -14,6 +14,7 @@ PYBIND11_MODULE(_core, m) {
   uavform::bindings::bind_servo(m);
   uavform::bindings::bind_topology(m);
   uavform::bindings::bind_conditions(m);
+  uavform::bindings::bind_air(m);
   uavform::bindings::bind_scenario_spec(m);
   uavform::bindings::bind_simulator(m);
   uavform::bindings::bind_stability(m);

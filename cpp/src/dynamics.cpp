@@ -80,10 +80,12 @@ Control clip_controls(const AirframeParams& p, const Control& u) {
   return c;
 }
 
-State derivative(const AirframeParams& p, const State& x, const Control& u_in,
-                 const ModelOptions& opt) {
+namespace {
+
+// The rigid body and the actuators under the wrench fm (computed at the air-relative state).
+State rigid_body_derivative(const AirframeParams& p, const State& x, const Control& u_in,
+                            const Wrench& fm, const ModelOptions& opt) {
   const Control u = opt.clip_commands ? clip_controls(p, u_in) : u_in;
-  const Wrench fm = forces_moments(p, x, opt);
   State dx;
 
   const double uu = x[kU], vv = x[kV], ww = x[kW];
@@ -123,6 +125,45 @@ State derivative(const AirframeParams& p, const State& x, const Control& u_in,
   dx[kRudder] = (u[kCmdRudder] - x[kRudder]) / p.T_rudder;
   dx[kThrottle] = (u[kCmdThrottle] - x[kThrottle]) / p.T_throttle;
   return dx;
+}
+
+}  // namespace
+
+State derivative(const AirframeParams& p, const State& x, const Control& u,
+                 const ModelOptions& opt) {
+  return rigid_body_derivative(p, x, u, forces_moments(p, x, opt), opt);
+}
+
+Eigen::Vector3d body_wind(const State& x, const Eigen::Vector3d& wind_ned) {
+  const double sp = std::sin(x[kPhi]), cp = std::cos(x[kPhi]);
+  const double st = std::sin(x[kTheta]), ct = std::cos(x[kTheta]);
+  const double ss = std::sin(x[kPsi]), cs = std::cos(x[kPsi]);
+  const double n = wind_ned.x(), e = wind_ned.y(), d = wind_ned.z();
+  // The transpose of the body-to-NED rotation (3-2-1).
+  return {ct * cs * n + ct * ss * e - st * d,
+          (sp * st * cs - cp * ss) * n + (sp * st * ss + cp * cs) * e + sp * ct * d,
+          (cp * st * cs + sp * ss) * n + (cp * st * ss - sp * cs) * e + cp * ct * d};
+}
+
+State air_relative_state(const State& x, const Eigen::Vector3d& wind_ned) {
+  State xa = x;
+  xa.segment<3>(kU) -= body_wind(x, wind_ned);
+  return xa;
+}
+
+State derivative(const AirframeParams& p, const State& x, const Control& u,
+                 const Eigen::Vector3d& wind_ned, const ModelOptions& opt) {
+  return rigid_body_derivative(p, x, u, forces_moments(p, air_relative_state(x, wind_ned), opt),
+                               opt);
+}
+
+void rk4_step(const AirframeParams& p, State& x, const Control& u, double dt,
+              const Eigen::Vector3d& wind_ned, const ModelOptions& opt) {
+  const State k1 = derivative(p, x, u, wind_ned, opt);
+  const State k2 = derivative(p, x + 0.5 * dt * k1, u, wind_ned, opt);
+  const State k3 = derivative(p, x + 0.5 * dt * k2, u, wind_ned, opt);
+  const State k4 = derivative(p, x + dt * k3, u, wind_ned, opt);
+  x += (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
 }
 
 void rk4_step(const AirframeParams& p, State& x, const Control& u, double dt,

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "air.hpp"
 #include "uavform/dynamics.hpp"
 #include "uavform/guidance.hpp"
 #include "uavform/noise.hpp"
@@ -88,6 +89,7 @@ struct UavWork {
   Eigen::Vector3d meas_v = Eigen::Vector3d::Zero();
   Eigen::Vector3d p_f = Eigen::Vector3d::Zero();
   Eigen::Vector3d estar = Eigen::Vector3d::Zero();
+  air::AirUav air;  // the wind at the UAV (docs/wind.md)
 };
 
 // Airspeed, flight-path angle, course, pitch, heading and bank of one UAV.
@@ -115,6 +117,7 @@ struct SimulationModel {
   std::vector<int> link_begin;   // links heard by UAV i: [link_begin[i], link_begin[i + 1])
   std::vector<int> link_sender;  // per link: the UAV heard
   std::uint64_t output_bytes = 0;
+  air::AirModel air;  // wind, gusts, turbulence (docs/wind.md); off: still air
 };
 
 // The per-run half: the UAVs, the messages of this step, the output buffers.
@@ -129,6 +132,7 @@ struct SimulationWorkspace {
   Eigen::Index k = 0;          // steps done
   double initial_max_slot = 0.0;
   bool finished = false;
+  air::AirField air;  // the run's turbulence field and gust bookkeeping
 };
 
 namespace loop {
@@ -161,9 +165,16 @@ inline FlightVariables flight_variables(const SimulationModel& m, const UavWork&
     f.heading = u.lat[2];
     f.course = u.lat[2] + trim.beta + u.lat[0];
     f.bank = u.lat[1];
+    if (m.air.on) {  // flight-path angle and course of the ground velocity (docs/wind.md)
+      const Eigen::Vector3d& v = u.vel;
+      f.flight_path_angle = air::angle_small(v.z(), std::sqrt(v.x() * v.x() + v.y() * v.y()));
+      // The crab: the ground course from the air-relative one, whose cos/sin the plant keeps.
+      f.course += air::angle_small(v.y() * u.cos_chi - v.x() * u.sin_chi,
+                                   v.x() * u.cos_chi + v.y() * u.sin_chi);
+    }
   } else if (m.nonlinear) {
     const double hv = std::hypot(u.vel.x(), u.vel.y());
-    f.airspeed = air_data(u.x6).airspeed;
+    f.airspeed = m.air.on ? (u.vel - u.air.wind).norm() : air_data(u.x6).airspeed;
     f.flight_path_angle = std::atan2(u.vel.z(), hv);
     f.pitch = u.x6[kTheta];
     f.heading = u.x6[kPsi];
@@ -178,6 +189,12 @@ inline FlightVariables flight_variables(const SimulationModel& m, const UavWork&
     f.pitch = f.flight_path_angle;
     f.heading = f.course;
     f.bank = 0.0;
+    if (m.air.on) {  // airspeed and heading of the air-relative velocity
+      const Eigen::Vector3d va = u.vel - u.air.wind;
+      f.airspeed = va.norm();
+      f.heading = f.course + detail::wrap_pi(std::atan2(va.y(), va.x()) - f.course);
+      f.pitch = std::atan2(va.z(), std::hypot(va.x(), va.y()));
+    }
   }
   return f;
 }

@@ -112,7 +112,9 @@ std::shared_ptr<const SimulationModel> make_simulation_model(const ScenarioSpec&
     for (int j : s.topology.neighbours(i)) m.link_sender.push_back(j);
     m.link_begin.push_back(static_cast<int>(m.link_sender.size()));
   }
+  m.air = air::make_model(s, m.dt);
   m.output_bytes = record_bytes(m.records, m.n);
+  if (m.air.on) m.output_bytes += static_cast<std::uint64_t>(m.records) * air::bytes_per_record(m);
   return model;
 }
 
@@ -148,6 +150,7 @@ void allocate(const SimulationModel& m, SimulationWorkspace& w) {
     s->resize(N, m.n);
   }
   out.formation_error.resize(N);
+  air::allocate(m, w);
 }
 
 namespace {
@@ -193,6 +196,7 @@ void start_run(const SimulationModel& m, std::uint64_t seed, std::uint64_t run,
     u.rng = NormalStream(stream_key(seed, run, static_cast<std::uint64_t>(i)));
     start_uav(m, m.spec.uavs[static_cast<std::size_t>(i)], u);
   }
+  air::start(m, seed, run, w);
   SimulationOutput& out = w.out;
   out.n = m.n;
   out.records = 0;

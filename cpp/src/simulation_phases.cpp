@@ -183,6 +183,7 @@ void record(const SimulationModel& m, SimulationWorkspace& w) {
     phi_r[i] = f.bank;
     for (int c = 0; c < 3; ++c) estar_r[3 * i + c] = w.uav[i].estar[c];
   }
+  if (m.air.on) air::record(m, w, r);
   out.records = r + 1;
   if (w.k == 0) w.initial_max_slot = worst_slot;
   // Divergence of the formation (slot errors), reported with the UAV.
@@ -225,6 +226,8 @@ void advance_sync(const SimulationModel& m, UavWork& u) {
 // Rate commands from the desired acceleration at the measured (kinematic) or the desired
 // (integrated) velocity.
 RateCommand conversion(const SimulationModel& m, const Eigen::Vector3d& a, const UavWork& u) {
+  // In wind: the air-relative kinematics at the UAV's own air-relative velocity.
+  if (m.air.on && m.kinematic) return acceleration_to_rates(a, u.vel - u.air.wind);
   return acceleration_to_rates(a, m.kinematic ? u.meas_v : u.v_desired);
 }
 
@@ -236,6 +239,8 @@ ServoCommand servo(const SimulationModel& m, UavWork& u) {
   if (m.linear) {
     x_lon = u.lon.head<6>();
     x_lat = u.lat.head<7>();
+  } else if (m.air.on) {  // the controller reads air data
+    channel_deviations(air_relative_state(u.x6, air::to_ned(u.air.wind)), trim, x_lon, x_lat);
   } else {
     channel_deviations(u.x6, trim, x_lon, x_lat);
   }
@@ -243,27 +248,43 @@ ServoCommand servo(const SimulationModel& m, UavWork& u) {
   return servo_update(m.spec.servo, x_lon, x_lat, ref, u.z, m.dt);
 }
 
-// The airframe over [t, t + dt) with the command held, in the air `air` (still air is the
-// only case the plants implement today: a wind model enters here).
-void plant_step(const SimulationModel& m, const ServoCommand& cmd,
-                [[maybe_unused]] const AirMotion& air, UavWork& u) {
+// The airframe over [t, t + dt) with the command held, in the wind `air` held over the step
+// (docs/wind.md): the linear plant integrates its air-relative velocity plus the wind, the
+// 6-DOF plant's ground-relative body velocities see the air-relative one in the aerodynamics.
+void plant_step(const SimulationModel& m, const ServoCommand& cmd, const AirMotion& air,
+                UavWork& u) {
   const TrimPoint& trim = m.spec.servo.trim;
   if (m.linear) {
     u.lon[6] = cmd.command[kCmdThrottle] - trim.throttle;
     u.lon[7] = cmd.command[kCmdElevator] - trim.elevator;
     u.lat[7] = cmd.command[kCmdAileron] - trim.aileron;
     u.lat[8] = cmd.command[kCmdRudder] - trim.rudder;
+    if (!m.air.on) {
+      advance_linear(m.zoh, trim, m.h, m.substeps, u);
+      return;
+    }
+    u.vel -= air.wind;
     advance_linear(m.zoh, trim, m.h, m.substeps, u);
+    u.vel += air.wind;
+    u.pos += m.dt * air.wind;
     return;
   }
-  for (int q = 0; q < m.substeps; ++q) {
-    rk4_step(m.spec.servo.params, u.x6, cmd.command, m.h, m.plant_options);
+  if (m.air.on) {
+    const Eigen::Vector3d wind_ned = air::to_ned(air.wind);
+    for (int q = 0; q < m.substeps; ++q) {
+      rk4_step(m.spec.servo.params, u.x6, cmd.command, m.h, wind_ned, m.plant_options);
+    }
+  } else {
+    for (int q = 0; q < m.substeps; ++q) {
+      rk4_step(m.spec.servo.params, u.x6, cmd.command, m.h, m.plant_options);
+    }
   }
   u.pos = {u.x6[kPn], u.x6[kPe], -u.x6[kPd]};
   u.vel = nonlinear_velocity(u.x6);
 }
 
-// The point-mass plant: an ideal inner loop, ρ̈ = a, exact under the zero-order hold.
+// The point-mass plant: an ideal inner loop, ρ̈ = a on the ground velocity (so the wind
+// changes only its airspeed and heading), exact under the zero-order hold.
 void point_mass_step(const SimulationModel& m, const Eigen::Vector3d& a,
                      [[maybe_unused]] const AirMotion& air, UavWork& u) {
   u.pos += m.dt * u.vel + 0.5 * m.dt * m.dt * a;
@@ -286,11 +307,13 @@ void references(const SimulationModel& m, const RateCommand& rc, const Eigen::Ve
     return;
   }
   u.v_desired += dt * a;
-  const double hv = std::hypot(u.v_desired.x(), u.v_desired.y());
-  u.V_ref = std::clamp(u.v_desired.norm(), s.speed_min, s.speed_max);
-  u.gamma_ref = std::atan2(u.v_desired.z(), hv);
+  Eigen::Vector3d vc = u.v_desired;  // in wind: the air-relative v_d − ŵ (docs/wind.md)
+  if (m.air.on) vc -= u.air.estimate;
+  const double hv = std::hypot(vc.x(), vc.y());
+  u.V_ref = std::clamp(vc.norm(), s.speed_min, s.speed_max);
+  u.gamma_ref = std::atan2(vc.z(), hv);
   // Unwrap the course command: no jump at ±180°.
-  u.chi_ref += wrap_pi(std::atan2(u.v_desired.y(), u.v_desired.x()) - u.chi_ref);
+  u.chi_ref += wrap_pi(std::atan2(vc.y(), vc.x()) - u.chi_ref);
 }
 
 // Whether the vehicle's state is no longer trustworthy, and why (written only then).
@@ -339,24 +362,29 @@ void observe(const SimulationModel& m, SimulationWorkspace& w) {
 
 void advance(const SimulationModel& m, SimulationWorkspace& w) {
   const double t = static_cast<double>(w.k) * m.dt;
-  const AirMotion still_air;
+  AirMotion air;  // the wind at the UAV, held over the step (still air when off)
   int faulty = -1;
   std::string why;
   for (int i = 0; i < m.n; ++i) {
     UavWork& u = w.uav[i];
     const Eigen::Vector3d a = guidance(m, w, i, t);
     advance_sync(m, u);
+    if (m.air.on) {
+      air.wind = u.air.wind;
+      if (!m.kinematic) air::estimate_wind(m, u);
+    }
     if (m.point_mass) {
-      point_mass_step(m, a, still_air, u);
+      point_mass_step(m, a, air, u);
     } else {
       const RateCommand rc = conversion(m, a, u);
       const ServoCommand cmd = servo(m, u);
-      plant_step(m, cmd, still_air, u);
+      plant_step(m, cmd, air, u);
       references(m, rc, a, u);
     }
     // The first UAV found is reported.
     if (faulty < 0 && vehicle_fault(m, u, why)) faulty = i;
   }
+  if (m.air.on) air::update(m, w, t + m.dt);  // the wind at t_k+1 (docs/wind.md)
   ++w.k;
   if (faulty >= 0) {
     w.out.diverged = true;

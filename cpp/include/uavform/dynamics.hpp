@@ -71,6 +71,21 @@ State derivative(const AirframeParams& p, const State& x, const Control& u,
 void rk4_step(const AirframeParams& p, State& x, const Control& u, double dt,
               const ModelOptions& opt = {});
 
+// In moving air (docs/wind.md, Beard & McLain 2012 ch. 4): the state's body velocities
+// (u, v, w) are ground-relative, and the aerodynamics and thrust see the air-relative
+// velocity, the body velocity minus the wind rotated into body axes. `wind_ned` is the wind
+// in NED [m/s] (north, east, down), held over the step. With a zero wind these give the
+// still-air results (to rounding: use the still-air overloads where bit-identity matters).
+
+// The wind rotated into body axes at the state's attitude.
+Eigen::Vector3d body_wind(const State& x, const Eigen::Vector3d& wind_ned);
+// The state with air-relative body velocities (what air_data and the controller read).
+State air_relative_state(const State& x, const Eigen::Vector3d& wind_ned);
+State derivative(const AirframeParams& p, const State& x, const Control& u,
+                 const Eigen::Vector3d& wind_ned, const ModelOptions& opt = {});
+void rk4_step(const AirframeParams& p, State& x, const Control& u, double dt,
+              const Eigen::Vector3d& wind_ned, const ModelOptions& opt = {});
+
 // Clip commands to the airframe's limits.
 Control clip_controls(const AirframeParams& p, const Control& u);
 

@@ -1,0 +1,393 @@
+// The wind field of the formation simulator and how the plants take it (docs/wind.md):
+// w(t, ρ) = steady + 1 − cosine gusts (MIL-F-8785C) + Dryden turbulence, the turbulence
+// independent per UAV, common to all, or one field frozen in the air mass (Taylor's
+// hypothesis) along the formation's mean air-relative direction of flight.
+#include "air.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include "simulation_loop.hpp"
+#include "spec_checks.hpp"
+
+namespace uavform {
+
+// ---- Intensity tables ----------------------------------------------------------------------
+
+DrydenParameters dryden_parameters(TurbulenceIntensity intensity, double altitude) {
+  if (intensity == TurbulenceIntensity::kExplicit) {
+    throw SpecError("turbulence.intensity",
+                    "'explicit' has no table: its sigma and length are the spec's own");
+  }
+  spec_checks::require_finite(altitude, "turbulence.altitude");
+  const bool light = intensity == TurbulenceIntensity::kLight;
+  // The 50 m and 600 m rows (Beard & McLain 2012, Table 4.1).
+  const Eigen::Vector3d sigma_low =
+      light ? Eigen::Vector3d(1.06, 1.06, 0.7) : Eigen::Vector3d(2.12, 2.12, 1.4);
+  const Eigen::Vector3d sigma_high = Eigen::Vector3d::Constant(light ? 1.5 : 3.0);
+  const Eigen::Vector3d length_low(200.0, 200.0, 50.0);
+  const Eigen::Vector3d length_high = Eigen::Vector3d::Constant(533.0);
+  const double f = std::clamp((altitude - 50.0) / (600.0 - 50.0), 0.0, 1.0);
+  DrydenParameters d;
+  d.sigma = (1.0 - f) * sigma_low + f * sigma_high;
+  d.length = (1.0 - f) * length_low + f * length_high;
+  return d;
+}
+
+DrydenParameters dryden_parameters(const TurbulenceSpec& spec, double altitude) {
+  if (spec.intensity != TurbulenceIntensity::kExplicit) {
+    return dryden_parameters(spec.intensity, altitude);
+  }
+  return DrydenParameters{spec.sigma, spec.length};
+}
+
+namespace air {
+
+// ---- Dryden forming filters, discretized exactly -------------------------------------------
+
+namespace {
+
+// The second-order filter σ √(L/(πV)) (1 + √3 T s)/(1 + T s)², T = L/V, as
+// ẋ1 = x2, ẋ2 = −a² x1 − 2a x2 + n (a = 1/T), y = K a² (x1 + √3 T x2), n white of intensity
+// π (the one-sided spectrum's convention). P = diag(π/(4a³), π/(4a)) solves
+// A P + P Aᵀ + π B Bᵀ = 0, and C P Cᵀ = σ².
+void second_order(double sigma, double length, double V, double dt, Eigen::Matrix2d& phi,
+                  Eigen::Matrix2d& q, Eigen::Matrix2d& p, Eigen::RowVector2d& c) {
+  const double T = length / V, a = 1.0 / T;
+  const double K = sigma * std::sqrt(length / (std::numbers::pi * V));
+  Eigen::Matrix2d A;
+  A << 0.0, 1.0, -a * a, -2.0 * a;
+  // Van Loan: exp([[−A, π B Bᵀ], [0, Aᵀ]] dt) = [[·, G], [0, Φᵀ]], Q_d = Φ G. Q_d equals
+  // P − Φ P Φᵀ; the integral avoids that difference's cancellation at small dt/T.
+  Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
+  M.topLeftCorner<2, 2>() = -A * dt;
+  M(1, 3) = std::numbers::pi * dt;
+  M.bottomRightCorner<2, 2>() = A.transpose() * dt;
+  const Eigen::Matrix4d E = M.exp();
+  phi = E.bottomRightCorner<2, 2>().transpose();
+  Eigen::Matrix2d Qd = phi * E.topRightCorner<2, 2>();
+  Qd = 0.5 * (Qd + Qd.transpose());
+  q = Qd.llt().matrixL();
+  p.setZero();
+  p(0, 0) = std::sqrt(std::numbers::pi / (4.0 * a * a * a));
+  p(1, 1) = std::sqrt(std::numbers::pi / (4.0 * a));
+  c << K * a * a, K * a * a * std::sqrt(3.0) * T;
+}
+
+}  // namespace
+
+DrydenStep DrydenStep::make(const Eigen::Vector3d& sigma, const Eigen::Vector3d& length,
+                            double airspeed, double dt) {
+  static const char* const kIndex[] = {"[0]", "[1]", "[2]"};
+  for (int a = 0; a < 3; ++a) {
+    spec_checks::require_non_negative(sigma[a], std::string("turbulence.sigma") + kIndex[a]);
+    spec_checks::require_positive(length[a], std::string("turbulence.length") + kIndex[a]);
+  }
+  spec_checks::require_positive(airspeed, "trim_airspeed");
+  DrydenStep d;
+  // First order σ √(2L/(πV)) / (1 + T s): x_{k+1} = φ x_k + σ √(1 − φ²) ξ, φ = exp(−dt/T).
+  const double au = airspeed / length[0];
+  d.phi_u = std::exp(-au * dt);
+  d.q_u = sigma[0] * std::sqrt(-std::expm1(-2.0 * au * dt));
+  d.p_u = sigma[0];
+  second_order(sigma[1], length[1], airspeed, dt, d.phi_v, d.q_v, d.p_v, d.c_v);
+  second_order(sigma[2], length[2], airspeed, dt, d.phi_w, d.q_w, d.p_w, d.c_w);
+  return d;
+}
+
+void DrydenState::start(const DrydenStep& d, std::uint64_t key) {
+  rng = NormalStream(key);
+  u = d.p_u * rng.normal();
+  const double v1 = rng.normal(), v2 = rng.normal();
+  const double w1 = rng.normal(), w2 = rng.normal();
+  v = d.p_v * Eigen::Vector2d(v1, v2);
+  w = d.p_w * Eigen::Vector2d(w1, w2);
+}
+
+void DrydenState::advance(const DrydenStep& d) {
+  u = d.phi_u * u + d.q_u * rng.normal();
+  const double v1 = rng.normal(), v2 = rng.normal();
+  const double w1 = rng.normal(), w2 = rng.normal();
+  v = d.phi_v * v + d.q_v * Eigen::Vector2d(v1, v2);
+  w = d.phi_w * w + d.q_w * Eigen::Vector2d(w1, w2);
+}
+
+// ---- Model and workspace -------------------------------------------------------------------
+
+AirModel make_model(const ScenarioSpec& s, double dt) {
+  AirModel a;
+  const bool dryden = s.turbulence.model == TurbulenceModel::kDryden;
+  a.on = !s.wind.steady.isZero(0.0) || !s.wind.gusts.empty() || dryden;
+  a.turbulence = dryden;
+  a.correlation = s.turbulence.correlation;
+  a.estimate_gain = -std::expm1(-dt / 2.0);  // τ = 2 s
+  if (!dryden) return a;
+  const double V = s.servo.trim.airspeed;
+  // Read at the trim altitude unless the spec names another.
+  const double h = s.turbulence.altitude > 0.0 ? s.turbulence.altitude : s.servo.trim.altitude;
+  a.dryden = dryden_parameters(s.turbulence, h);
+  a.step = DrydenStep::make(a.dryden.sigma, a.dryden.length, V, dt);
+  if (a.correlation == TurbulenceCorrelation::kFrozen) {
+    a.ds = V * dt;
+    // The ring spans a bound on the formation's along-track extent: four times the initial
+    // spread plus the slots' spread, and 50 m.
+    const int n = static_cast<int>(s.uavs.size());
+    Eigen::Vector3d mean_p = Eigen::Vector3d::Zero();
+    for (const UavInit& u : s.uavs) mean_p += u.position;
+    mean_p /= std::max(n, 1);
+    const Eigen::Vector3d mean_s =
+        s.offsets.cols() > 0 ? Eigen::Vector3d(s.offsets.rowwise().mean()) : mean_p * 0.0;
+    double spread = 0.0, slots = 0.0;
+    for (int i = 0; i < n; ++i) {
+      spread = std::max(spread, (s.uavs[static_cast<std::size_t>(i)].position - mean_p).norm());
+      if (i < s.offsets.cols()) slots = std::max(slots, (s.offsets.col(i) - mean_s).norm());
+    }
+    a.ring = static_cast<int>(std::ceil((4.0 * (spread + slots) + 50.0) / a.ds)) + 8;
+  }
+  return a;
+}
+
+void allocate(const SimulationModel& m, SimulationWorkspace& w) {
+  SimulationOutput& out = w.out;
+  if (!m.air.on) {
+    out.wind.resize(0, 0);
+    out.ground_speed.resize(0, 0);
+    return;
+  }
+  out.wind.resize(m.records, 3 * static_cast<Eigen::Index>(m.n));
+  out.ground_speed.resize(m.records, m.n);
+  w.air.samples.resize(static_cast<std::size_t>(m.air.ring));
+  w.air.gust_path0.resize(m.spec.wind.gusts.size() * static_cast<std::size_t>(m.n));
+}
+
+std::uint64_t bytes_per_record(const SimulationModel& m) {
+  return m.air.on ? sizeof(double) * 4 * static_cast<std::uint64_t>(m.n) : 0;
+}
+
+// ---- The field -----------------------------------------------------------------------------
+
+namespace {
+
+using loop::UavWork;
+
+Eigen::Vector3d air_velocity(const UavWork& u) { return u.vel - u.air.wind; }
+
+// The velocity through the mean air (the ground velocity minus the steady wind): it sets the
+// path flown through the air, the turbulence's axes and the frozen field's direction, so
+// that neither gusts nor turbulence feed back into their own geometry.
+Eigen::Vector3d mean_air_velocity(const SimulationModel& m, const UavWork& u) {
+  return u.vel - m.spec.wind.steady;
+}
+
+std::int64_t ring_slot(std::int64_t j, int ring) {
+  const std::int64_t r = j % ring;
+  return r < 0 ? r + ring : r;
+}
+
+// The formation's mean air-relative horizontal direction (kept when it vanishes) and, for
+// `frozen`, each UAV's along-track coordinate: the mean path flown plus its along-track
+// offset from the formation's centre.
+void formation_axes(const SimulationModel& m, SimulationWorkspace& w) {
+  Eigen::Vector2d dir = Eigen::Vector2d::Zero(), centre = Eigen::Vector2d::Zero();
+  double path = 0.0;
+  for (const UavWork& u : w.uav) {
+    dir += mean_air_velocity(m, u).head<2>();
+    centre += u.pos.head<2>();
+    path += u.air.path;
+  }
+  if (dir.norm() > 0.0) w.air.direction = dir / dir.norm();
+  if (m.air.correlation != TurbulenceCorrelation::kFrozen) return;
+  centre /= m.n;
+  path /= m.n;
+  for (UavWork& u : w.uav) u.air.coordinate = path + w.air.direction.dot(u.pos.head<2>() - centre);
+}
+
+// Draw the frozen field ahead up to the front-most UAV (and one sample beyond).
+void extend_field(const SimulationModel& m, SimulationWorkspace& w) {
+  double front = -std::numeric_limits<double>::infinity();
+  for (const UavWork& u : w.uav) front = std::max(front, u.air.coordinate);
+  const auto target = static_cast<std::int64_t>(std::floor(front / m.air.ds)) + 1;
+  AirField& f = w.air;
+  while (f.newest < target) {
+    f.state.advance(m.air.step);
+    ++f.newest;
+    f.samples[static_cast<std::size_t>(ring_slot(f.newest, m.air.ring))] =
+        f.state.output(m.air.step);
+  }
+}
+
+// The frozen field at coordinate x, linear between grid samples; a coordinate behind the
+// samples kept (the ring overrun) reads the oldest one.
+Eigen::Vector3d field_at(const SimulationModel& m, const AirField& f, double x) {
+  const double g = x / m.air.ds;
+  auto j = static_cast<std::int64_t>(std::floor(g));
+  double frac = g - static_cast<double>(j);
+  const std::int64_t lo = std::max(f.oldest, f.newest - m.air.ring + 1);
+  if (j < lo) {
+    j = lo;
+    frac = 0.0;
+  } else if (j >= f.newest) {
+    j = f.newest - 1;
+    frac = 1.0;
+  }
+  const auto& a = f.samples[static_cast<std::size_t>(ring_slot(j, m.air.ring))];
+  const auto& b = f.samples[static_cast<std::size_t>(ring_slot(j + 1, m.air.ring))];
+  return (1.0 - frac) * a + frac * b;
+}
+
+// The total wind at UAV i at time t, G.
+Eigen::Vector3d wind_at(const SimulationModel& m, SimulationWorkspace& w, int i, double t) {
+  const UavWork& u = w.uav[static_cast<std::size_t>(i)];
+  Eigen::Vector3d wind = m.spec.wind.steady;
+  const auto& gusts = m.spec.wind.gusts;
+  for (std::size_t g = 0; g < gusts.size(); ++g) {
+    const GustSpec& gust = gusts[g];
+    if (t < gust.start) continue;
+    double& path0 =
+        w.air.gust_path0[g * static_cast<std::size_t>(m.n) + static_cast<std::size_t>(i)];
+    // At the first step past the start, the path flown since the start itself.
+    if (std::isnan(path0)) path0 = u.air.path - mean_air_velocity(m, u).norm() * (t - gust.start);
+    const double s = u.air.path - path0;
+    if (s >= 0.0 && s <= 2.0 * gust.length) {
+      wind += 0.5 * (1.0 - std::cos(std::numbers::pi * s / gust.length)) * gust.amplitude;
+    }
+  }
+  if (!m.air.turbulence) return wind;
+  Eigen::Vector3d y;
+  Eigen::Vector2d dir = w.air.direction;
+  switch (m.air.correlation) {
+    case TurbulenceCorrelation::kIndependent: {
+      y = u.air.turbulence.output(m.air.step);
+      const Eigen::Vector2d h = mean_air_velocity(m, u).head<2>();
+      if (h.norm() > 0.0) dir = h / h.norm();
+      break;
+    }
+    case TurbulenceCorrelation::kCommon:
+      y = w.air.state.output(m.air.step);
+      break;
+    case TurbulenceCorrelation::kFrozen:
+    default:
+      y = field_at(m, w.air, u.air.coordinate);
+      break;
+  }
+  // u along the course, v to its right (east of north), w up.
+  wind.x() += y.x() * dir.x() - y.y() * dir.y();
+  wind.y() += y.x() * dir.y() + y.y() * dir.x();
+  wind.z() += y.z();
+  return wind;
+}
+
+// The new wind at a UAV: the ground velocity is kept, the air-relative velocity takes the
+// change (the linear plant's V, α, β by the exact map of v_a − Δw at θ and ψ held).
+void take_wind(const SimulationModel& m, UavWork& u, const Eigen::Vector3d& wind) {
+  if (m.linear && wind != u.air.wind) {
+    const TrimPoint& t = m.spec.servo.trim;
+    const Eigen::Vector3d va = u.vel - wind;
+    // The new course as a rotation from the old one (whose cos/sin the plant keeps).
+    const double chi0 = u.lat[2] + t.beta + u.lat[0];
+    const double along = va.x() * u.cos_chi + va.y() * u.sin_chi;
+    const double across = va.y() * u.cos_chi - va.x() * u.sin_chi;
+    const double chi = chi0 + angle_small(across, along);
+    const double hv = std::sqrt(va.x() * va.x() + va.y() * va.y());
+    const double gamma = angle_small(va.z(), hv);
+    u.lon[0] = va.norm() - t.airspeed;
+    u.lon[1] = (t.theta + u.lon[2]) - gamma - t.alpha;
+    u.lat[0] = chi - u.lat[2] - t.beta;
+    u.chi = u.lat[2] + t.beta + u.lat[0];
+    // The course's cos/sin from v_a itself; the ground velocity u.vel is kept as it is.
+    if (hv > 0.0) {
+      u.cos_chi = va.x() / hv;
+      u.sin_chi = va.y() / hv;
+    }
+    u.course_rotations = 0;
+  }
+  u.air.wind = wind;
+}
+
+}  // namespace
+
+void start(const SimulationModel& m, std::uint64_t seed, std::uint64_t run,
+           SimulationWorkspace& w) {
+  if (!m.air.on) return;
+  AirField& f = w.air;
+  std::fill(f.gust_path0.begin(), f.gust_path0.end(), std::numeric_limits<double>::quiet_NaN());
+  f.direction = {1.0, 0.0};
+  if (m.air.turbulence) {
+    const auto key = [&](int i) {
+      return domain_stream_key(StreamDomain::kTurbulence, seed, run, static_cast<std::uint64_t>(i));
+    };
+    if (m.air.correlation == TurbulenceCorrelation::kIndependent) {
+      for (int i = 0; i < m.n; ++i)
+        w.uav[static_cast<std::size_t>(i)].air.turbulence.start(m.air.step, key(i));
+    } else {
+      f.state.start(m.air.step, key(0));
+    }
+  }
+  // The plants start air-relative: their velocity through the mean air is v_a(0).
+  for (UavWork& u : w.uav) u.vel += m.spec.wind.steady;
+  formation_axes(m, w);
+  if (m.air.turbulence && m.air.correlation == TurbulenceCorrelation::kFrozen) {
+    double rear = std::numeric_limits<double>::infinity();
+    for (const UavWork& u : w.uav) rear = std::min(rear, u.air.coordinate);
+    f.oldest = f.newest = static_cast<std::int64_t>(std::floor(rear / m.air.ds)) - 1;
+    f.samples[static_cast<std::size_t>(ring_slot(f.newest, m.air.ring))] =
+        f.state.output(m.air.step);
+    extend_field(m, w);
+  }
+  for (int i = 0; i < m.n; ++i) {
+    UavWork& u = w.uav[static_cast<std::size_t>(i)];
+    const Eigen::Vector3d w0 = wind_at(m, w, i, 0.0);
+    u.air.wind = w0;
+    u.air.estimate = w0;
+    if (m.nonlinear) {
+      u.x6.segment<3>(kU) += body_wind(u.x6, to_ned(w0));
+      u.vel = loop::nonlinear_velocity(u.x6);
+    } else {
+      u.vel += w0 - m.spec.wind.steady;
+    }
+    u.v_desired = u.vel;
+  }
+}
+
+void update(const SimulationModel& m, SimulationWorkspace& w, double t) {
+  for (UavWork& u : w.uav) u.air.path += m.dt * mean_air_velocity(m, u).norm();
+  if (m.air.turbulence) {
+    switch (m.air.correlation) {
+      case TurbulenceCorrelation::kIndependent:
+        for (UavWork& u : w.uav) u.air.turbulence.advance(m.air.step);
+        break;
+      case TurbulenceCorrelation::kCommon:
+        w.air.state.advance(m.air.step);
+        formation_axes(m, w);
+        break;
+      case TurbulenceCorrelation::kFrozen:
+      default:
+        formation_axes(m, w);
+        extend_field(m, w);
+        break;
+    }
+  }
+  for (int i = 0; i < m.n; ++i)
+    take_wind(m, w.uav[static_cast<std::size_t>(i)], wind_at(m, w, i, t));
+}
+
+void estimate_wind(const SimulationModel& m, UavWork& u) {
+  u.air.estimate += m.air.estimate_gain * (u.meas_v - air_velocity(u) - u.air.estimate);
+}
+
+void record(const SimulationModel& m, SimulationWorkspace& w, Eigen::Index r) {
+  double* wind_r = w.out.wind.data() + r * w.out.wind.cols();
+  double* gs_r = w.out.ground_speed.data() + r * w.out.ground_speed.cols();
+  for (int i = 0; i < m.n; ++i) {
+    const UavWork& u = w.uav[static_cast<std::size_t>(i)];
+    for (int a = 0; a < 3; ++a) wind_r[3 * i + a] = u.air.wind[a];
+    gs_r[i] = u.vel.norm();
+  }
+}
+
+}  // namespace air
+}  // namespace uavform

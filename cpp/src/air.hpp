@@ -1,0 +1,130 @@
+// The wind field of the formation simulator (docs/wind.md): steady wind, 1 − cosine gusts and
+// Dryden turbulence with its correlation across the formation, and how the plants take it.
+// Private to the library. The loop holds one AirModel in the model, one AirUav per UAV and
+// one AirField per run; everything here is idle while AirModel::on is false (still air).
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "uavform/air.hpp"
+#include "uavform/air_spec.hpp"
+#include "uavform/noise.hpp"
+
+namespace uavform {
+
+struct ScenarioSpec;
+struct SimulationModel;
+struct SimulationWorkspace;
+namespace loop {
+struct UavWork;
+}
+
+namespace air {
+
+// atan(x) by its series for |x| <= 1/8 (truncation below 3e-17), libm beyond: the angles the
+// wind changes per step, the crab and the flight-path angle are mostly that small.
+inline double atan_small(double x) {
+  const double x2 = x * x;
+  if (std::abs(x) <= 0x1p-5) {  // truncation below 3e-18 with the terms through x^9
+    return x * (1.0 + x2 * (-1.0 / 3 + x2 * (1.0 / 5 + x2 * (-1.0 / 7 + x2 * (1.0 / 9)))));
+  }
+  if (!(std::abs(x) <= 0.125)) return std::atan(x);
+  return x *
+         (1.0 + x2 * (-1.0 / 3 +
+                      x2 * (1.0 / 5 +
+                            x2 * (-1.0 / 7 +
+                                  x2 * (1.0 / 9 +
+                                        x2 * (-1.0 / 11 + x2 * (1.0 / 13 + x2 * (-1.0 / 15))))))));
+}
+
+// The angle of (x, y) from the x axis for x > 0 by atan_small, atan2 otherwise.
+inline double angle_small(double y, double x) {
+  return x > 0.0 ? atan_small(y / x) : std::atan2(y, x);
+}
+
+// G (north, east, up) to NED.
+inline Eigen::Vector3d to_ned(const Eigen::Vector3d& g) { return {g.x(), g.y(), -g.z()}; }
+
+// The Dryden forming filters over one step dt at airspeed V, discretized exactly: the state
+// transition Φ = exp(A dt) and the driving noise's covariance Q_d = P − Φ P Φᵀ (P the
+// continuous stationary covariance), drawn with its Cholesky factor, so that the discrete
+// process has the stationary covariance P and each output the variance σ² whatever dt.
+// States [x_u | x_v1, x_v2 | x_w1, x_w2].
+struct DrydenStep {
+  double phi_u = 0.0, q_u = 0.0, p_u = 0.0;  // transition, √Q_d, √P of the u filter
+  Eigen::Matrix2d phi_v = Eigen::Matrix2d::Zero(), phi_w = Eigen::Matrix2d::Zero();
+  Eigen::Matrix2d q_v = Eigen::Matrix2d::Zero(), q_w = Eigen::Matrix2d::Zero();  // chol(Q_d)
+  Eigen::Matrix2d p_v = Eigen::Matrix2d::Zero(), p_w = Eigen::Matrix2d::Zero();  // chol(P)
+  Eigen::RowVector2d c_v = Eigen::RowVector2d::Zero(), c_w = Eigen::RowVector2d::Zero();
+
+  static DrydenStep make(const Eigen::Vector3d& sigma, const Eigen::Vector3d& length,
+                         double airspeed, double dt);
+};
+
+// One realization of the filters: its state and its random stream.
+struct DrydenState {
+  double u = 0.0;
+  Eigen::Vector2d v = Eigen::Vector2d::Zero(), w = Eigen::Vector2d::Zero();
+  NormalStream rng;
+
+  // A draw from the stationary distribution (normals in the order u, v1, v2, w1, w2).
+  void start(const DrydenStep& d, std::uint64_t key);
+  void advance(const DrydenStep& d);
+  // (u, v, w) turbulence components [m/s].
+  [[nodiscard]] Eigen::Vector3d output(const DrydenStep& d) const {
+    return {u, d.c_v.dot(v), d.c_w.dot(w)};
+  }
+};
+
+// The model's part (built once from the spec).
+struct AirModel {
+  bool on = false;          // any wind at all: off ⇒ the still-air loop, untouched
+  bool turbulence = false;  // Dryden on
+  TurbulenceCorrelation correlation = TurbulenceCorrelation::kFrozen;
+  DrydenParameters dryden;     // what the filters were made of
+  DrydenStep step;             // the filters over dt at the trim airspeed
+  double ds = 0.0;             // frozen field: grid spacing V* dt [m]
+  int ring = 0;                // frozen field: samples kept
+  double estimate_gain = 0.0;  // wind estimate: 1 − exp(−dt/τ)
+};
+
+// One UAV's part.
+struct AirUav {
+  Eigen::Vector3d wind = Eigen::Vector3d::Zero();      // total wind at the UAV now, G
+  Eigen::Vector3d estimate = Eigen::Vector3d::Zero();  // ŵ, low-passed (`integrated`)
+  double path = 0.0;        // air-relative path length flown since t = 0 [m]
+  double coordinate = 0.0;  // `frozen`: along-track coordinate in the air mass [m]
+  DrydenState turbulence;   // `independent`
+};
+
+// The run's shared part: the common stream, the frozen field, the gusts' start paths.
+struct AirField {
+  DrydenState state;                     // `common` and `frozen`
+  std::vector<Eigen::Vector3d> samples;  // frozen field, ring over grid indices
+  std::int64_t newest = 0;               // grid index of the newest sample
+  std::int64_t oldest = 0;               // lowest grid index ever generated
+  Eigen::Vector2d direction{1.0, 0.0};   // formation's mean air-relative horizontal course
+  std::vector<double> gust_path0;        // per (gust, UAV): path at the gust's start, NaN before
+};
+
+AirModel make_model(const ScenarioSpec& s, double dt);
+void allocate(const SimulationModel& m, SimulationWorkspace& w);
+// The wind at t = 0 at every UAV; the plants' air-relative start becomes ground velocity
+// v_g(0) = v_a(0) + w(0, ρ(0)).
+void start(const SimulationModel& m, std::uint64_t seed, std::uint64_t run, SimulationWorkspace& w);
+// After the plant step to t (all UAVs): the path lengths, the turbulence, the new wind at
+// every UAV, and the change of the wind taken by the air-relative velocity.
+void update(const SimulationModel& m, SimulationWorkspace& w, double t);
+// The UAV's wind estimate ŵ over the step (`integrated` conversion): a first-order low-pass
+// of measured ground velocity minus air-relative velocity.
+void estimate_wind(const SimulationModel& m, loop::UavWork& u);
+// Row r of the wind and ground-speed series.
+void record(const SimulationModel& m, SimulationWorkspace& w, Eigen::Index r);
+// Bytes those series add to one record.
+std::uint64_t bytes_per_record(const SimulationModel& m);
+
+}  // namespace air
+}  // namespace uavform
