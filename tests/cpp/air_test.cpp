@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -75,10 +76,15 @@ ScenarioSpec quiet(SimPlant plant, double duration) {
 // A steady crosswind of 10 m/s changes only the ground track: the still-air run translated
 // by w t. The formation error matches, the airspeed is the still-air one, the heading is the
 // course of the air-relative velocity (crab), the positions drift by w t.
+// With the `integrated` conversion the same holds through the UAVs' wind estimates.
 TEST(AirSteadyWind, CrosswindOnlyTranslatesTheFormation) {
-  for (SimPlant plant : {SimPlant::kLinear, SimPlant::kNonlinear, SimPlant::kPointMass}) {
-    SCOPED_TRACE(static_cast<int>(plant));
-    const ScenarioSpec still = quiet(plant, 150.0);
+  for (int run = 0; run < 5; ++run) {
+    const SimPlant plant =
+        run < 3 ? std::array{SimPlant::kLinear, SimPlant::kNonlinear, SimPlant::kPointMass}[run]
+                : std::array{SimPlant::kLinear, SimPlant::kNonlinear}[run - 3];
+    SCOPED_TRACE(run);
+    ScenarioSpec still = quiet(plant, 150.0);
+    if (run >= 3) still.conversion = Conversion::kIntegrated;
     ScenarioSpec windy = still;
     const double chi = 0.975;
     windy.wind.steady = 10.0 * Eigen::Vector3d(-std::sin(chi), std::cos(chi), 0.0);
