@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "position_error.hpp"
+#include "air.hpp"
 #include "uavform/dynamics.hpp"
 #include "uavform/guidance.hpp"
 #include "uavform/noise.hpp"
@@ -96,6 +97,7 @@ struct UavWork {
   // The consensus sum of Eq. (2) over what the UAV holds about its neighbours at t_k, formed
   // with the sync error in one pass over the links and used by the guidance phase.
   Eigen::Vector3d consensus = Eigen::Vector3d::Zero();
+  air::AirUav air;  // the wind at the UAV (docs/wind.md)
 };
 
 // Airspeed, flight-path angle, course, pitch, heading and bank of one UAV.
@@ -127,6 +129,7 @@ struct SimulationModel {
   std::uint64_t output_bytes = 0;
   // Gauss–Markov and common-mode position error (docs/sensors.md).
   loop::PositionErrorModel position_error;
+  air::AirModel air;  // wind, gusts, turbulence (docs/wind.md); off: still air
 };
 
 // The per-run half: the UAVs, the messages of this step, the output buffers.
@@ -147,6 +150,7 @@ struct SimulationWorkspace {
   bool finished = false;
   // The common part of the formation's position error (docs/sensors.md).
   loop::CommonPositionError common_error;
+  air::AirField air;  // the run's turbulence field and gust bookkeeping
 };
 
 namespace loop {
@@ -179,9 +183,16 @@ inline FlightVariables flight_variables(const SimulationModel& m, const UavWork&
     f.heading = u.lat[2];
     f.course = u.lat[2] + trim.beta + u.lat[0];
     f.bank = u.lat[1];
+    if (m.air.on) {  // flight-path angle and course of the ground velocity (docs/wind.md)
+      const Eigen::Vector3d& v = u.vel;
+      f.flight_path_angle = air::angle_small(v.z(), std::sqrt(v.x() * v.x() + v.y() * v.y()));
+      // The crab: the ground course from the air-relative one, whose cos/sin the plant keeps.
+      f.course += air::angle_small(v.y() * u.cos_chi - v.x() * u.sin_chi,
+                                   v.x() * u.cos_chi + v.y() * u.sin_chi);
+    }
   } else if (m.nonlinear) {
     const double hv = std::hypot(u.vel.x(), u.vel.y());
-    f.airspeed = air_data(u.x6).airspeed;
+    f.airspeed = m.air.on ? (u.vel - u.air.wind).norm() : air_data(u.x6).airspeed;
     f.flight_path_angle = std::atan2(u.vel.z(), hv);
     f.pitch = u.x6[kTheta];
     f.heading = u.x6[kPsi];
@@ -196,6 +207,12 @@ inline FlightVariables flight_variables(const SimulationModel& m, const UavWork&
     f.pitch = f.flight_path_angle;
     f.heading = f.course;
     f.bank = 0.0;
+    if (m.air.on) {  // airspeed and heading of the air-relative velocity
+      const Eigen::Vector3d va = u.vel - u.air.wind;
+      f.airspeed = va.norm();
+      f.heading = f.course + detail::wrap_pi(std::atan2(va.y(), va.x()) - f.course);
+      f.pitch = std::atan2(va.z(), std::hypot(va.x(), va.y()));
+    }
   }
   return f;
 }

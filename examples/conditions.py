@@ -1,0 +1,182 @@
+"""The paper formation in real air and with real GPS: the study of docs/conditions.md.
+
+Run: `.venv/bin/python examples/conditions.py [--runs 200] [--out docs/figures/conditions]`.
+For the linear and the nonlinear plant, each condition below is a Monte Carlo variant of the
+paper scenario (200 runs, 95 % intervals of settling time and steady-state formation
+error); the tables replace the block between the markers in docs/conditions.md, and the
+figures go to the output directory. About 10 minutes on a 2-core machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import re
+import time
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+import uavform
+from uavform.montecarlo.overrides import apply_overrides
+
+matplotlib.use("Agg")  # this script writes PNG files; the library leaves the backend alone
+
+ROOT = Path(__file__).resolve().parents[1]
+DOC = ROOT / "docs" / "conditions.md"
+BEGIN, END = "<!-- conditions:begin -->", "<!-- conditions:end -->"
+
+
+def across_course(speed: float) -> list[float]:
+    """A horizontal wind of `speed` blowing across the paper formation's course, to its right
+    (the built-in paper_crosswind scenario's direction)."""
+    w = np.asarray(uavform.Scenario.builtin("paper_crosswind").wind.steady, dtype=float)
+    return list(speed * w / np.linalg.norm(w))
+
+
+def conditions() -> dict[str, dict[str, Any]]:
+    """Condition name → Monte Carlo overrides of the paper scenario (dotted paths)."""
+    out: dict[str, dict[str, Any]] = {"still air, white GPS": {}}
+    out["crosswind 10 m/s"] = {"wind.steady": across_course(10.0)}
+    for intensity in ("light", "moderate"):
+        for corr in ("independent", "common", "frozen"):
+            out[f"{intensity} turbulence, {corr}"] = {
+                "turbulence.model": "dryden",
+                "turbulence.intensity": intensity,
+                "turbulence.correlation": corr,
+            }
+    # A 5 m/s gust across the course inside the steady-state window (150-200 s).
+    gust = {"start": 160.0, "length": 100.0, "amplitude": across_course(5.0)}
+    out["1 - cos gust 5 m/s"] = {"wind.gusts": [gust]}
+    for c in (0.5, 0.9):
+        out[f"white GPS, c = {c}"] = {"noise.common_fraction": c}
+    for c in (0.0, 0.5, 0.9):
+        out[f"Gauss-Markov GPS 60 s, c = {c}"] = {
+            "noise.model": "gauss_markov",
+            "noise.correlation_time": 60.0,
+            "noise.common_fraction": c,
+        }
+    return out
+
+
+def study(plant: str, runs: int, workers: int) -> tuple[uavform.MonteCarloResult, float]:
+    sc = uavform.Scenario.paper()
+    sc.plant = plant
+    t0 = time.perf_counter()
+    mc = uavform.monte_carlo(
+        sc, runs=runs, seed=2026, variants=conditions(), workers=workers, progress=False
+    )
+    return mc, time.perf_counter() - t0
+
+
+def fmt(mean: float, lo: float, hi: float, digits: int) -> str:
+    if not math.isfinite(mean):
+        return "—"
+    return f"{mean:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
+
+
+def table(mc: uavform.MonteCarloResult) -> str:
+    s = mc.summary
+    rows = [
+        "| condition | steady-state formation error [m] | settling time [s] | settled | diverged |",
+        "|---|---|---|---|---|",
+    ]
+    for v in mc.variant_names:
+        e = s.loc[(v, "steady_state_error")]
+        t = s.loc[(v, "settling_time")]
+        settled = s.loc[(v, "settled")]["mean"]
+        diverged = s.loc[(v, "diverged")]["mean"]
+        rows.append(
+            f"| {v} | {fmt(e['mean'], e['ci_low'], e['ci_high'], 3)} | "
+            f"{fmt(t['mean'], t['ci_low'], t['ci_high'], 1)} | {settled:.0%} | {diverged:.0%} |"
+        )
+    return "\n".join(rows)
+
+
+def bar_figure(results: dict[str, uavform.MonteCarloResult], path: Path) -> None:
+    fig, ax = plt.subplots(figsize=(9, 6.5))
+    names = next(iter(results.values())).variant_names
+    y = np.arange(len(names))
+    for k, (plant, mc) in enumerate(results.items()):
+        s = mc.summary
+        mean = np.array([s.loc[(v, "steady_state_error")]["mean"] for v in names])
+        lo = np.array([s.loc[(v, "steady_state_error")]["ci_low"] for v in names])
+        hi = np.array([s.loc[(v, "steady_state_error")]["ci_high"] for v in names])
+        ax.barh(
+            y + 0.4 * k - 0.2, mean, height=0.4, xerr=[mean - lo, hi - mean], label=plant, capsize=2
+        )
+    ax.set_yticks(y, names)
+    ax.invert_yaxis()
+    ax.set_xlabel("steady-state formation error, RMS over 150-200 s [m] (95 % CI)")
+    ax.set_title("Paper formation under real-world conditions (Monte Carlo)")
+    ax.legend()
+    ax.grid(axis="x", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def series_figure(plant: str, path: Path) -> None:
+    """Formation error over time of one run (seed 0) per selected condition."""
+    picks = [
+        "still air, white GPS",
+        "crosswind 10 m/s",
+        "moderate turbulence, independent",
+        "moderate turbulence, frozen",
+        "1 - cos gust 5 m/s",
+        "Gauss-Markov GPS 60 s, c = 0.0",
+        "Gauss-Markov GPS 60 s, c = 0.9",
+    ]
+    conds = conditions()
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    for name in picks:
+        sc = uavform.Scenario.paper()
+        sc.plant = plant
+        sc = apply_overrides(sc, conds[name])
+        r = uavform.simulate(sc, seed=0)
+        ax.semilogy(r.time, np.maximum(r.formation_error, 1e-3), label=name, lw=1)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("formation error [m]")
+    ax.set_title(f"One run per condition, {plant} plant (seed 0)")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--runs", type=int, default=200)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--out", type=Path, default=ROOT / "docs" / "figures" / "conditions")
+    ap.add_argument("--no-doc", action="store_true", help="print the tables, leave the doc")
+    args = ap.parse_args()
+    args.out.mkdir(parents=True, exist_ok=True)
+    results: dict[str, uavform.MonteCarloResult] = {}
+    parts = []
+    for plant in ("linear", "nonlinear"):
+        mc, secs = study(plant, args.runs, args.workers)
+        results[plant] = mc
+        parts.append(
+            f"**{plant} plant** ({args.runs} runs per condition, seed 2026, {secs:.0f} s on "
+            f"{args.workers} workers):\n\n{table(mc)}\n"
+        )
+        print(parts[-1])
+        series_figure(plant, args.out / f"series_{plant}.png")
+    bar_figure(results, args.out / "steady_state_error.png")
+    block = "\n".join(parts)
+    if args.no_doc:
+        return
+    text = DOC.read_text()
+    pattern = re.compile(re.escape(BEGIN) + ".*?" + re.escape(END), re.S)
+    if not pattern.search(text):
+        raise SystemExit(f"{DOC}: markers {BEGIN} ... {END} not found")
+    DOC.write_text(pattern.sub(lambda _: f"{BEGIN}\n{block}\n{END}", text))
+    print(f"wrote the tables into {DOC} and the figures into {args.out}")
+
+
+if __name__ == "__main__":
+    main()
