@@ -114,4 +114,19 @@ void BM_Ring(benchmark::State& st) {
       benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_Ring)->Arg(1000)->Unit(benchmark::kMillisecond);
+
+// The same ring over a radio: 0.2 s delay, 30 % Bernoulli loss, the last message held
+// (docs/network.md). Compare its ns_per_uav_step with BM_Ring's.
+void BM_RingNetwork(benchmark::State& st) {
+  const int n = static_cast<int>(st.range(0));
+  ScenarioSpec s = ring_spec(n);
+  s.comm.delay = 0.2;
+  s.comm.loss = 0.3;
+  s.comm.on_loss = OnLoss::kHold;
+  for (auto _ : st) benchmark::DoNotOptimize(simulate(s, 1));
+  st.counters["ns_per_uav_step"] = benchmark::Counter(
+      static_cast<double>(n) * 1000,
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_RingNetwork)->Arg(1000)->Unit(benchmark::kMillisecond);
 }  // namespace

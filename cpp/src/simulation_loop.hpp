@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "network.hpp"
 #include "uavform/dynamics.hpp"
 #include "uavform/guidance.hpp"
 #include "uavform/noise.hpp"
@@ -114,6 +115,7 @@ struct SimulationModel {
   ModelOptions plant_options;
   std::vector<int> link_begin;   // links heard by UAV i: [link_begin[i], link_begin[i + 1])
   std::vector<int> link_sender;  // per link: the UAV heard
+  loop::NetworkModel net;        // the radio and the events (network.hpp); off: ideal
   std::uint64_t output_bytes = 0;
 };
 
@@ -126,6 +128,7 @@ struct SimulationWorkspace {
   std::vector<NeighbourState> received;
   Eigen::Matrix3Xd slot, rel;  // record phase scratch
   SimulationOutput out;        // rows [0, out.records) are valid
+  loop::NetworkWork net;       // the radio's and the events' state (network.hpp)
   Eigen::Index k = 0;          // steps done
   double initial_max_slot = 0.0;
   bool finished = false;

@@ -112,6 +112,7 @@ std::shared_ptr<const SimulationModel> make_simulation_model(const ScenarioSpec&
     for (int j : s.topology.neighbours(i)) m.link_sender.push_back(j);
     m.link_begin.push_back(static_cast<int>(m.link_sender.size()));
   }
+  m.net = loop::make_network_model(s, m.link_begin, m.link_sender);
   m.output_bytes = record_bytes(m.records, m.n);
   return model;
 }
@@ -148,6 +149,7 @@ void allocate(const SimulationModel& m, SimulationWorkspace& w) {
     s->resize(N, m.n);
   }
   out.formation_error.resize(N);
+  allocate_network(m, w);
 }
 
 namespace {
@@ -202,6 +204,7 @@ void start_run(const SimulationModel& m, std::uint64_t seed, std::uint64_t run,
   out.reason.clear();
   out.settling_time.reset();
   out.steady_state_error = 0.0;
+  start_network(m, seed, run, w);
   w.k = 0;
   w.initial_max_slot = 0.0;
   w.finished = false;

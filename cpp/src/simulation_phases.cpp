@@ -7,6 +7,7 @@
 // delivered, so the order of the UAVs does not matter.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <sstream>
 #include <string>
@@ -63,9 +64,14 @@ void broadcast(const SimulationModel& m, SimulationWorkspace& w, int i) {
   w.sent[i] = Broadcast{m.estimator ? u.xi : u.meas_p, u.meas_v};
 }
 
-// The radio: fills, per link j → i, what UAV i received from j this step. An ideal network
-// today (every message arrives at once, unchanged); a radio model replaces this phase.
+// The radio: fills, per link j → i, what UAV i received from j this step. The ideal network
+// (every message arrives at once, unchanged) unless a radio or events are configured: then
+// the links used are compacted per receiver (network.cpp, docs/network.md).
 void network(const SimulationModel& m, SimulationWorkspace& w) {
+  if (m.net.on) {
+    radio(m, w);
+    return;
+  }
   const std::size_t links = m.link_sender.size();
   for (std::size_t l = 0; l < links; ++l) {
     const Broadcast& b = w.sent[m.link_sender[l]];
@@ -76,14 +82,31 @@ void network(const SimulationModel& m, SimulationWorkspace& w) {
 // UAV i's formation coordinates ρ_F = g − s (Eq. 1) of itself and, in place in what it
 // received, of its neighbours, in its formation axes: G, or the direction of the mean horizontal
 // velocity of itself and its neighbours (decentralized; all agree once the courses agree).
+// With events, the slot velocities ṡ of the current transition (G, or turned by the axes
+// (cf, sf)): UAV i's own kept for the guidance, the neighbours' taken from what it received.
+void slot_rates(const SimulationModel& m, SimulationWorkspace& w, int i, int end, const int* from,
+                double cf, double sf) {
+  NetworkWork& net = w.net;
+  const auto turn = [&](const Eigen::Vector3d& x) {
+    return m.velocity_frame ? rotate_offset(x, cf, sf) : x;
+  };
+  net.sdot_g.col(i) = turn(net.sdot.col(i));
+  net.sddot_g.col(i) = turn(net.sddot.col(i));
+  for (int l = m.link_begin[i]; l < end; ++l) w.received[l].v -= turn(net.sdot.col(from[l]));
+}
+
 void formation_view(const SimulationModel& m, SimulationWorkspace& w, int i) {
   UavWork& u = w.uav[i];
-  const Eigen::Matrix3Xd& offsets = m.spec.offsets;
+  const Eigen::Matrix3Xd& offsets = m.net.events ? w.net.offsets : m.spec.offsets;
   NeighbourState* heard = w.received.data();
-  const int begin = m.link_begin[i], end = m.link_begin[i + 1];
+  // The links used: all of them, or those the radio compacted.
+  const int begin = m.link_begin[i];
+  const int end = m.net.on ? begin + w.net.used[i] : m.link_begin[i + 1];
+  const int* from = m.net.on ? w.net.sender.data() : m.link_sender.data();
   if (!m.velocity_frame) {
     u.p_f = w.sent[i].position - offsets.col(i);
-    for (int l = begin; l < end; ++l) heard[l].p -= offsets.col(m.link_sender[l]);
+    for (int l = begin; l < end; ++l) heard[l].p -= offsets.col(from[l]);
+    if (m.net.events) slot_rates(m, w, i, end, from, 1.0, 0.0);
     return;
   }
   Eigen::Vector2d mv = u.meas_v.head<2>();
@@ -91,9 +114,21 @@ void formation_view(const SimulationModel& m, SimulationWorkspace& w, int i) {
   const double nm = mv.norm();
   const double cf = nm > 0 ? mv.x() / nm : 1.0, sf = nm > 0 ? mv.y() / nm : 0.0;
   u.p_f = w.sent[i].position - rotate_offset(offsets.col(i), cf, sf);
-  for (int l = begin; l < end; ++l) {
-    heard[l].p -= rotate_offset(offsets.col(m.link_sender[l]), cf, sf);
-  }
+  for (int l = begin; l < end; ++l) heard[l].p -= rotate_offset(offsets.col(from[l]), cf, sf);
+  if (m.net.events) slot_rates(m, w, i, end, from, cf, sf);
+}
+
+// The weights of the links UAV i uses this step (all of its in-links on the ideal network).
+std::span<const double> link_weights(const SimulationModel& m, const SimulationWorkspace& w,
+                                     int i) {
+  if (!m.net.on) return m.spec.topology.weights(i);
+  return {w.net.weight.data() + m.link_begin[i], static_cast<std::size_t>(w.net.used[i])};
+}
+
+// UAV i's own velocity in the consensus terms: ρ̇_i, less the slot velocity ṡ_i with events.
+Eigen::Vector3d own_velocity(const SimulationModel& m, const SimulationWorkspace& w, int i) {
+  if (!m.net.events) return w.uav[i].meas_v;
+  return w.uav[i].meas_v - w.net.sdot_g.col(i);
 }
 
 // The cross-coupled error e* of UAV i (Eqs. 30–32): the consensus error e over the links,
@@ -106,11 +141,12 @@ void synchronize(const SimulationModel& m, SimulationWorkspace& w, int i) {
     return;
   }
   const SyncSpec& sync = m.spec.sync;
-  const auto wt = m.spec.topology.weights(i);
+  const auto wt = link_weights(m, w, i);
   const NeighbourState* nb = w.received.data() + m.link_begin[i];
+  const Eigen::Vector3d v_i = own_velocity(m, w, i);
   Eigen::Vector3d e = Eigen::Vector3d::Zero(), mean_nb = Eigen::Vector3d::Zero();
   for (std::size_t q = 0; q < wt.size(); ++q) {
-    const Eigen::Vector3d dp = u.p_f - nb[q].p, dv = u.meas_v - nb[q].v;
+    const Eigen::Vector3d dp = u.p_f - nb[q].p, dv = v_i - nb[q].v;
     e -= wt[q] * (dp + sync.c * dv);
     if (!m.estimator) mean_nb += wt[q] * nb[q].p;
   }
@@ -118,7 +154,11 @@ void synchronize(const SimulationModel& m, SimulationWorkspace& w, int i) {
   if (m.estimator) {
     xt = u.meas_p - u.xi;  // innovation
   } else {
-    const double deg = m.spec.topology.in_degree(i);
+    double deg = m.spec.topology.in_degree(i);
+    if (m.net.on) {  // the links used
+      deg = 0.0;
+      for (const double a : wt) deg += a;
+    }
     xt = deg > 0.0 ? Eigen::Vector3d(u.p_f - mean_nb / deg) : Eigen::Vector3d::Zero();
   }
   u.estar = xt + sync.d * e;
@@ -127,7 +167,7 @@ void synchronize(const SimulationModel& m, SimulationWorkspace& w, int i) {
 // Slot positions of the true states in the metrics' formation axes: those of the true mean
 // horizontal velocity in the velocity frame.
 void slot_positions(const SimulationModel& m, SimulationWorkspace& w) {
-  const Eigen::Matrix3Xd& offsets = m.spec.offsets;
+  const Eigen::Matrix3Xd& offsets = m.net.events ? w.net.offsets : m.spec.offsets;
   if (!m.velocity_frame) {
     for (int i = 0; i < m.n; ++i) w.slot.col(i) = w.uav[i].pos - offsets.col(i);
     return;
@@ -150,7 +190,10 @@ void record(const SimulationModel& m, SimulationWorkspace& w) {
   SimulationOutput& out = w.out;
   const Eigen::Index r = w.k / m.spec.record_every;
   slot_positions(m, w);
-  const Eigen::Vector3d centre = w.slot.rowwise().mean();
+  // With events, only the UAVs still in the formation count (docs/metrics.md).
+  const std::uint8_t* act = m.net.events ? w.net.active.data() : nullptr;
+  const Eigen::Vector3d centre =
+      act ? active_centre(m, w) : Eigen::Vector3d(w.slot.rowwise().mean());
   w.rel = w.slot.colwise() - centre;
   out.time[r] = static_cast<double>(w.k) * m.dt;
   double* pos_r = row(out.position, r);
@@ -159,11 +202,21 @@ void record(const SimulationModel& m, SimulationWorkspace& w) {
   for (int i = 0; i < m.n; ++i) {
     const UavWork& u = w.uav[i];
     for (int a = 0; a < 3; ++a) pos_r[3 * i + a] = u.pos[a];
+    if (act && !act[i]) {
+      slot_r[i] = std::numeric_limits<double>::quiet_NaN();
+      continue;
+    }
     slot_r[i] = w.rel.col(i).norm();
     worst_slot = std::max(worst_slot, slot_r[i]);
     // Largest distance between two slot positions.
     const Eigen::Vector3d si = w.slot.col(i);
-    for (int j = i + 1; j < m.n; ++j) fe = std::max(fe, (si - w.slot.col(j)).squaredNorm());
+    if (act) {
+      for (int j = i + 1; j < m.n; ++j) {
+        if (act[j]) fe = std::max(fe, (si - w.slot.col(j)).squaredNorm());
+      }
+    } else {
+      for (int j = i + 1; j < m.n; ++j) fe = std::max(fe, (si - w.slot.col(j)).squaredNorm());
+    }
   }
   out.formation_error[r] = std::sqrt(fe);
   double* estar_r = row(out.cross_coupled, r);
@@ -183,11 +236,13 @@ void record(const SimulationModel& m, SimulationWorkspace& w) {
     phi_r[i] = f.bank;
     for (int c = 0; c < 3; ++c) estar_r[3 * i + c] = w.uav[i].estar[c];
   }
+  if (m.net.on) record_network(m, w, r);
   out.records = r + 1;
   if (w.k == 0) w.initial_max_slot = worst_slot;
   // Divergence of the formation (slot errors), reported with the UAV.
   const double limit = std::max(m.spec.max_slot_error, 100.0 * w.initial_max_slot);
   for (int i = 0; i < m.n && !out.diverged; ++i) {
+    if (act && !act[i]) continue;
     if (!(slot_r[i] <= limit)) {
       out.diverged = true;
       out.diverged_uav = i;
@@ -203,15 +258,19 @@ void record(const SimulationModel& m, SimulationWorkspace& w) {
 Eigen::Vector3d guidance(const SimulationModel& m, const SimulationWorkspace& w, int i, double t) {
   const ScenarioSpec& s = m.spec;
   const UavWork& u = w.uav[i];
-  const auto wt = s.topology.weights(i);
+  // A lost UAV flies its last commands (docs/network.md).
+  if (m.net.events && !w.net.active[i]) return Eigen::Vector3d::Zero();
+  const auto wt = link_weights(m, w, i);
   const std::span<const NeighbourState> heard(w.received.data() + m.link_begin[i], wt.size());
-  Eigen::Vector3d a = consensus_acceleration(u.p_f, u.meas_v, wt, heard, s.gamma);
+  const Eigen::Vector3d v_i = own_velocity(m, w, i);
+  const double gamma = m.net.events ? w.net.gamma : s.gamma;
+  Eigen::Vector3d a = consensus_acceleration(u.p_f, v_i, wt, heard, gamma);
   if (s.leader.enabled && s.leader.weights[i] > 0.0) {
-    a +=
-        leader_acceleration(s.leader.weights[i], u.p_f, u.meas_v,
-                            s.leader.position0 + s.leader.velocity * t, s.leader.velocity, s.gamma);
+    a += leader_acceleration(s.leader.weights[i], u.p_f, v_i,
+                             s.leader.position0 + s.leader.velocity * t, s.leader.velocity, gamma);
   }
   if (m.acceleration_sync) a -= s.sync.K3 * u.estar + s.sync.K4 * u.e_int;
+  if (m.net.events) a += w.net.sddot_g.col(i);  // the slot acceleration, fed forward
   return a;
 }
 
@@ -318,6 +377,7 @@ bool vehicle_fault(const SimulationModel& m, const UavWork& u, std::string& why)
 }  // namespace
 
 void observe(const SimulationModel& m, SimulationWorkspace& w) {
+  if (m.net.events) apply_events(m, w);
   for (int i = 0; i < m.n; ++i) {
     measure(m, i, w.uav[i]);
     broadcast(m, w, i);
@@ -333,6 +393,7 @@ void observe(const SimulationModel& m, SimulationWorkspace& w) {
     w.finished = true;
   } else if (w.k == m.steps) {
     w.finished = true;
+    if (m.net.on) finish_link_stats(m, w);
     metrics(m.spec, w.out);
   }
 }
@@ -370,13 +431,17 @@ void advance(const SimulationModel& m, SimulationWorkspace& w) {
 void metrics(const ScenarioSpec& s, SimulationOutput& out) {
   const Eigen::Index N = out.records;
   if (out.diverged || N == 0) return;
-  Eigen::Index last_above = -1;
-  for (Eigen::Index r = 0; r < N; ++r) {
+  // Only the rows after the last transition of the slots count (docs/metrics.md).
+  const double t0 = s.events.empty() ? 0.0 : metrics_start(s);
+  Eigen::Index first = 0;
+  while (first < N && out.time[first] < t0) ++first;
+  Eigen::Index last_above = first - 1;
+  for (Eigen::Index r = first; r < N; ++r) {
     if (out.formation_error[r] >= s.settle_threshold) last_above = r;
   }
   out.settling_time.reset();
   if (last_above < N - 1) out.settling_time = out.time[last_above + 1];
-  const double t_start = 0.75 * out.time[N - 1];
+  const double t_start = std::max(0.75 * out.time[N - 1], t0);
   double acc = 0.0;
   int count = 0;
   for (Eigen::Index r = 0; r < N; ++r) {

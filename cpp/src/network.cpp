@@ -1,0 +1,401 @@
+// The radio and the event schedule (docs/network.md). Per link j → i, at each broadcast
+// step: the link's random stream decides the loss (Bernoulli or a Gilbert–Elliott chain) and
+// the jitter; a message that got through waits in the link's ring until its arrival step;
+// the receiver keeps the newest stamp and uses it (held, dropped when not fresh, forgotten
+// beyond max_age), extrapolated to its own time, or, for placement "all", with its own
+// state of the same instant.
+#include "network.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "simulation_loop.hpp"
+
+namespace uavform::loop {
+namespace {
+
+// Steps from a duration: the first step at or after it (a duration that is a multiple of dt
+// up to rounding counts as that multiple).
+std::int64_t steps_at_or_after(double seconds, double dt) {
+  return std::max<std::int64_t>(0, static_cast<std::int64_t>(std::ceil(seconds / dt - 1e-9)));
+}
+
+int link_of(const SimulationModel& m, int sender, int receiver) {
+  for (int l = m.link_begin[receiver]; l < m.link_begin[receiver + 1]; ++l) {
+    if (m.link_sender[l] == sender) return l;
+  }
+  return -1;  // validation guarantees the edge exists
+}
+
+// The quintic blend s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ and its first two derivatives in τ.
+struct Blend {
+  double s, ds, dds;
+};
+Blend quintic(double tau) {
+  const double t2 = tau * tau, t3 = t2 * tau;
+  return {t3 * (10.0 - 15.0 * tau + 6.0 * t2), 30.0 * t2 * (1.0 - 2.0 * tau + t2),
+          60.0 * tau * (1.0 - 3.0 * tau + 2.0 * t2)};
+}
+
+}  // namespace
+
+NetworkModel make_network_model(const ScenarioSpec& s, const std::vector<int>& link_begin,
+                                const std::vector<int>& link_sender) {
+  const CommSpec& c = s.comm;
+  NetworkModel net;
+  const double dt = s.dt;
+  net.period_steps = c.period > 0.0 ? std::max<std::int64_t>(1, std::llround(c.period / dt)) : 1;
+  net.gilbert_elliott = c.loss_model == LossModel::kGilbertElliott;
+  net.radio = net.period_steps > 1 || c.delay > 0.0 || c.jitter > 0.0 || c.loss > 0.0 ||
+              net.gilbert_elliott || std::isfinite(c.range) || std::isfinite(c.max_age) ||
+              !c.links.empty();
+  net.events = !s.events.empty();
+  net.on = net.radio || net.events;
+  net.jitter = c.jitter > 0.0;
+  net.jitter_s = c.jitter;
+  net.range2 = std::isfinite(c.range) ? c.range * c.range : std::numeric_limits<double>::infinity();
+  // Ages are counted in steps: an age above max_age by rounding only is not above it.
+  net.max_age_steps = std::isfinite(c.max_age)
+                          ? static_cast<std::int64_t>(std::floor(c.max_age / dt + 1e-9))
+                          : std::numeric_limits<std::int64_t>::max();
+  net.p_gb = c.p_good_to_bad;
+  net.p_bg = c.p_bad_to_good;
+  net.loss_bad = c.loss_bad;
+  net.drop = c.on_loss == OnLoss::kDrop;
+  net.extrapolate = c.extrapolate;
+  net.placement_all = c.placement == Placement::kAll;
+  const std::size_t links = link_sender.size();
+  net.delay.assign(links, c.delay);
+  net.loss.assign(links, c.loss);
+  for (const LinkOverride& o : c.links) {
+    for (int l = link_begin[o.receiver]; l < link_begin[o.receiver + 1]; ++l) {
+      if (link_sender[l] != o.sender) continue;
+      if (o.delay) net.delay[l] = *o.delay;
+      if (o.loss) net.loss[l] = *o.loss;
+    }
+  }
+  const double max_delay = links ? *std::max_element(net.delay.begin(), net.delay.end()) : c.delay;
+  const std::int64_t span = steps_at_or_after(max_delay + c.jitter, dt);
+  net.capacity = static_cast<int>(span / net.period_steps + 2);
+  for (const double d : net.delay) {
+    const std::int64_t steps = steps_at_or_after(d, dt);
+    net.delay_steps.push_back(steps);
+    net.delay_phase.push_back(steps % net.period_steps);
+    net.delay_slots.push_back(static_cast<int>(steps / net.period_steps));
+  }
+  net.range_on = std::isfinite(c.range);
+  for (const EventSpec& e : s.events) net.event_step.push_back(steps_at_or_after(e.time, dt));
+  return net;
+}
+
+double metrics_start(const ScenarioSpec& s) {
+  double t0 = 0.0;
+  for (const EventSpec& e : s.events) {
+    if (e.kind != EventKind::kSetOffsets) continue;
+    t0 = std::max(t0, static_cast<double>(steps_at_or_after(e.time, s.dt)) * s.dt + e.transition);
+  }
+  return t0;
+}
+
+void allocate_network(const SimulationModel& m, SimulationWorkspace& w) {
+  const NetworkModel& nm = m.net;
+  NetworkWork& net = w.net;
+  SimulationOutput& out = w.out;
+  if (!nm.events && out.active.size() != 0) out.active.resize(0, 0);
+  if (!nm.on) {
+    if (out.message_age.size() != 0) out.message_age.resize(0, 0);
+    out.links = SimulationOutput::LinkStats{};
+    return;
+  }
+  const std::size_t links = m.link_sender.size(), n = static_cast<std::size_t>(m.n);
+  net.ring.resize(links * static_cast<std::size_t>(nm.capacity));
+  if (nm.placement_all) {
+    net.own_ring.resize(net.ring.size());
+    net.own_held.resize(links);
+  }
+  net.held.resize(links);
+  net.fresh_step.resize(links);
+  net.rng.resize(links);
+  net.bad.resize(links);
+  net.up.resize(links);
+  net.weight.resize(links);
+  net.sender.resize(links);
+  net.used.resize(n);
+  net.age_now.resize(n);
+  net.active.resize(n);
+  for (auto* x : {&net.offsets, &net.from, &net.to}) x->resize(3, m.n);  // no allocation later
+  for (auto* x : {&net.sdot, &net.sddot, &net.sdot_g, &net.sddot_g}) x->setZero(3, m.n);
+  net.age_sum.resize(links);
+  net.uses.resize(links);
+  out.message_age.resize(m.records, m.n);
+  if (nm.events) out.active.resize(m.records, m.n);
+  SimulationOutput::LinkStats& st = out.links;
+  st.sender.assign(m.link_sender.begin(), m.link_sender.end());
+  st.receiver.resize(links);
+  for (int i = 0; i < m.n; ++i) {
+    for (int l = m.link_begin[i]; l < m.link_begin[i + 1]; ++l) st.receiver[l] = i;
+  }
+  for (auto* v : {&st.sent, &st.delivered, &st.lost}) v->assign(links, 0);
+  for (auto* v : {&st.mean_age, &st.max_age}) v->assign(links, 0.0);
+}
+
+void start_network(const SimulationModel& m, std::uint64_t seed, std::uint64_t run,
+                   SimulationWorkspace& w) {
+  const NetworkModel& nm = m.net;
+  NetworkWork& net = w.net;
+  if (!nm.on) return;
+  const std::size_t links = m.link_sender.size();
+  const double pi_bad = nm.p_gb + nm.p_bg > 0.0 ? nm.p_gb / (nm.p_gb + nm.p_bg) : 0.0;
+  for (std::size_t l = 0; l < links; ++l) {
+    net.rng[l] = NormalStream(domain_stream_key(StreamDomain::kNetwork, seed, run, l));
+    // The chain starts in its stationary distribution: the stream's first draw.
+    net.bad[l] = nm.gilbert_elliott && net.rng[l].uniform() < pi_bad;
+    net.held[l].stamp = -1;
+    net.fresh_step[l] = -1;
+    for (int q = 0; q < nm.capacity; ++q) net.ring[q * links + l].stamp = -1;
+    net.up[l] = 1;
+    net.age_sum[l] = 0.0;
+    net.uses[l] = 0;
+  }
+  std::fill(net.active.begin(), net.active.end(), std::uint8_t{1});
+  net.offsets = m.spec.offsets;
+  net.sdot.setZero();
+  net.sddot.setZero();
+  net.sdot_g.setZero();
+  net.sddot_g.setZero();
+  net.moving = false;
+  net.gamma = m.spec.gamma;
+  net.next_event = 0;
+  SimulationOutput::LinkStats& st = w.out.links;
+  for (auto* v : {&st.sent, &st.delivered, &st.lost}) std::fill(v->begin(), v->end(), 0);
+  for (auto* v : {&st.mean_age, &st.max_age}) std::fill(v->begin(), v->end(), 0.0);
+}
+
+void apply_events(const SimulationModel& m, SimulationWorkspace& w) {
+  NetworkWork& net = w.net;
+  const std::vector<EventSpec>& events = m.spec.events;
+  const double t = static_cast<double>(w.k) * m.dt;
+  while (net.next_event < events.size() && m.net.event_step[net.next_event] <= w.k) {
+    const EventSpec& e = events[net.next_event++];
+    switch (e.kind) {
+      case EventKind::kLinkDown:
+      case EventKind::kLinkUp:
+        for (auto [j, i] : e.edges) {
+          const int l = link_of(m, j, i);
+          if (l < 0) continue;
+          net.up[l] = e.kind == EventKind::kLinkUp;
+          // A link that goes down loses what it carried and what its receiver held.
+          if (e.kind == EventKind::kLinkDown) {
+            const std::size_t links = m.link_sender.size();
+            for (int q = 0; q < m.net.capacity; ++q) {
+              Message& msg = net.ring[q * links + l];
+              if (msg.stamp >= 0 && msg.arrival >= w.k) ++w.out.links.lost[l];
+              msg.stamp = -1;
+            }
+            net.held[l].stamp = -1;
+          }
+        }
+        break;
+      case EventKind::kUavLost:
+        net.active[e.uav] = 0;
+        break;
+      case EventKind::kSetOffsets:
+        net.from = net.offsets;
+        net.to = e.offsets;
+        net.t_from = t;
+        net.t_len = e.transition;
+        net.moving = e.transition > 0.0;
+        if (!net.moving) {
+          net.offsets = e.offsets;
+          net.sdot.setZero();
+          net.sddot.setZero();
+        }
+        break;
+      case EventKind::kSetGamma:
+        net.gamma = e.gamma;
+        break;
+    }
+  }
+  if (!net.moving) return;
+  const double tau = (t - net.t_from) / net.t_len;
+  if (tau >= 1.0) {
+    net.offsets = net.to;
+    net.sdot.setZero();
+    net.sddot.setZero();
+    net.moving = false;
+    return;
+  }
+  const Blend b = quintic(tau);
+  net.offsets = net.from + b.s * (net.to - net.from);
+  net.sdot = (b.ds / net.t_len) * (net.to - net.from);
+  net.sddot = (b.dds / (net.t_len * net.t_len)) * (net.to - net.from);
+}
+
+namespace {
+
+// Puts the broadcast of this step on link l (j → i) unless the channel loses it. Draws, in
+// this order from the link's stream: the chain's transition (Gilbert–Elliott only), the
+// loss, the jitter (jitter > 0 only); all are drawn even when the range loses the message.
+void send(const SimulationModel& m, SimulationWorkspace& w, int l, int j, int i, int slot) {
+  const NetworkModel& nm = m.net;
+  NetworkWork& net = w.net;
+  const std::int64_t k = w.k;
+  NormalStream& rng = net.rng[l];
+  double p_loss = nm.loss[l];
+  if (nm.gilbert_elliott) {
+    const double u = rng.uniform();
+    net.bad[l] = net.bad[l] ? (u >= nm.p_bg) : (u < nm.p_gb);
+    p_loss = net.bad[l] ? nm.loss_bad : 0.0;
+  }
+  const bool lost_channel = rng.uniform() < p_loss;
+  const double jitter = nm.jitter ? nm.jitter_s * rng.uniform() : 0.0;
+  const bool out_of_range = nm.range_on && (w.uav[j].pos - w.uav[i].pos).squaredNorm() > nm.range2;
+  const bool lost = lost_channel || out_of_range;
+  // Written lost or not (no branch on the random outcome); a lost message is marked −1.
+  const std::size_t at = static_cast<std::size_t>(slot) * m.link_sender.size() + l;
+  Message& msg = net.ring[at];
+  const Broadcast& b = w.sent[j];
+  msg.stamp = lost ? -1 : k;
+  msg.arrival = k + (nm.jitter ? steps_at_or_after(nm.delay[l] + jitter, m.dt) : nm.delay_steps[l]);
+  msg.p = b.position;
+  msg.v = b.velocity;
+  if (nm.placement_all) net.own_ring[at] = OwnState{w.sent[i].position, w.sent[i].velocity};
+  SimulationOutput::LinkStats& st = w.out.links;
+  ++st.sent[l];
+  st.lost[l] += lost;
+}
+
+// Delivers what arrives on link l at this step (each message arrives once, at its arrival
+// step) and keeps the newest stamp. Without jitter the only candidate is the message sent
+// delay_steps ago, in slot `slot_now` − delay / period; with jitter every slot is looked at.
+void deliver(const SimulationModel& m, SimulationWorkspace& w, int l, int slot_now,
+             std::int64_t phase) {
+  const NetworkModel& nm = m.net;
+  NetworkWork& net = w.net;
+  const std::size_t links = m.link_sender.size();
+  int best = -1;
+  if (nm.jitter) {
+    std::int64_t newest = net.held[l].stamp;
+    for (int q = 0; q < nm.capacity; ++q) {
+      const Message& msg = net.ring[static_cast<std::size_t>(q) * links + l];
+      if (msg.stamp < 0 || msg.arrival != w.k) continue;
+      ++w.out.links.delivered[l];
+      if (msg.stamp > newest) {
+        newest = msg.stamp;
+        best = q;
+      }
+    }
+  } else {
+    if (phase != nm.delay_phase[l] || w.k < nm.delay_steps[l]) return;
+    best = slot_now - nm.delay_slots[l];
+    if (best < 0) best += nm.capacity;
+    if (net.ring[static_cast<std::size_t>(best) * links + l].stamp != w.k - nm.delay_steps[l]) {
+      return;  // lost
+    }
+    ++w.out.links.delivered[l];
+  }
+  if (best < 0) return;
+  const std::size_t at = static_cast<std::size_t>(best) * links + l;
+  net.held[l] = net.ring[at];
+  net.fresh_step[l] = w.k;
+  if (nm.placement_all) net.own_held[l] = net.own_ring[at];
+}
+
+}  // namespace
+
+void radio(const SimulationModel& m, SimulationWorkspace& w) {
+  const NetworkModel& nm = m.net;
+  NetworkWork& net = w.net;
+  SimulationOutput::LinkStats& st = w.out.links;
+  // Locals, so that the stores of the counters below do not make the compiler reload them.
+  const std::int64_t k = w.k;
+  const double dt = m.dt;
+  const bool drop = nm.drop, extrapolate = nm.extrapolate, all = nm.placement_all;
+  const std::int64_t max_age = nm.max_age_steps;
+  // The ring's slot of this step's messages, and the step's phase in the period.
+  const std::int64_t phase = k % nm.period_steps;
+  const bool sending = phase == 0;
+  const int slot_now = static_cast<int>((k / nm.period_steps) % nm.capacity);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const int* sender_of = m.link_sender.data();
+  const std::uint8_t* up = net.up.data();
+  const std::uint8_t* active = net.active.data();
+  const Message* held = net.held.data();
+  const std::int64_t* fresh = net.fresh_step.data();
+  NeighbourState* received = w.received.data();
+  double* weight = net.weight.data();
+  int* sender = net.sender.data();
+  double* age_sum = net.age_sum.data();
+  std::int64_t* uses = net.uses.data();
+  double* max_age_seen = st.max_age.data();
+  for (int i = 0; i < m.n; ++i) {
+    const int begin = m.link_begin[i], end = m.link_begin[i + 1];
+    const double* wt = m.spec.topology.weights(i).data();
+    const Broadcast own = w.sent[i];
+    int used = 0;
+    double age_total = 0.0;
+    for (int l = begin; l < end; ++l) {
+      const int j = sender_of[l];
+      if (!up[l]) continue;
+      if (sending && active[j]) send(m, w, l, j, i, slot_now);
+      deliver(m, w, l, slot_now, phase);
+      const Message& h = held[l];
+      const std::int64_t age_steps = k - h.stamp;
+      if (h.stamp < 0 || (drop && fresh[l] != k) || age_steps > max_age) continue;
+      const double age = static_cast<double>(age_steps) * dt;
+      const int c = begin + used++;
+      NeighbourState& r = received[c];
+      if (all) {
+        // Own state of the message's instant: p_i − r.p = own_p − p_j, v_i − r.v = own_v − v_j.
+        const OwnState& o = net.own_held[l];
+        r.p = h.p + (own.position - o.p);
+        r.v = h.v + (own.velocity - o.v);
+      } else {
+        r.p = (extrapolate && age_steps > 0) ? Eigen::Vector3d(h.p + age * h.v) : h.p;
+        r.v = h.v;
+      }
+      weight[c] = wt[l - begin];
+      sender[c] = j;
+      age_total += age;
+      age_sum[l] += age;
+      ++uses[l];
+      max_age_seen[l] = std::max(max_age_seen[l], age);
+    }
+    net.used[i] = used;
+    net.age_now[i] = used ? age_total / used : nan;
+  }
+}
+
+Eigen::Vector3d active_centre(const SimulationModel& m, const SimulationWorkspace& w) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  int count = 0;
+  for (int i = 0; i < m.n; ++i) {
+    if (!w.net.active[i]) continue;
+    c += w.slot.col(i);
+    ++count;
+  }
+  return count ? Eigen::Vector3d(c / count) : c;
+}
+
+void record_network(const SimulationModel& m, SimulationWorkspace& w, Eigen::Index r) {
+  double* age_r = w.out.message_age.data() + r * m.n;
+  for (int i = 0; i < m.n; ++i) age_r[i] = w.net.age_now[i];
+  if (m.net.events) {
+    double* act_r = w.out.active.data() + r * m.n;
+    for (int i = 0; i < m.n; ++i) act_r[i] = w.net.active[i] ? 1.0 : 0.0;
+  }
+  finish_link_stats(m, w);
+}
+
+void finish_link_stats(const SimulationModel& m, SimulationWorkspace& w) {
+  SimulationOutput::LinkStats& st = w.out.links;
+  const NetworkWork& net = w.net;
+  const std::size_t links = m.link_sender.size();
+  for (std::size_t l = 0; l < links; ++l) {
+    st.mean_age[l] = net.uses[l] ? net.age_sum[l] / static_cast<double>(net.uses[l])
+                                 : std::numeric_limits<double>::quiet_NaN();
+  }
+}
+
+}  // namespace uavform::loop

@@ -1,0 +1,110 @@
+// The radio between the UAVs and the scheduled events of a run (docs/network.md): what the
+// network phase does when the network is not ideal or events are scheduled. Private to the
+// library. The model half (NetworkModel) lives in SimulationModel, the run half (NetworkWork)
+// in SimulationWorkspace; the phases of simulation_phases.cpp call the functions below.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "uavform/guidance.hpp"
+#include "uavform/network_spec.hpp"
+#include "uavform/noise.hpp"
+#include "uavform/simulator.hpp"
+
+namespace uavform {
+
+struct ScenarioSpec;
+struct SimulationModel;
+struct SimulationWorkspace;
+
+namespace loop {
+
+// What the whole run shares: the per-link parameters and the event schedule in steps.
+struct NetworkModel {
+  bool on = false;      // radio or events: the ideal network's path is not taken
+  bool radio = false;   // a non-ideal radio
+  bool events = false;  // a schedule of events
+  std::int64_t period_steps = 1;
+  bool jitter = false;  // arrivals can overtake each other on a link
+  bool gilbert_elliott = false;
+  bool drop = false, extrapolate = true, placement_all = false;
+  double jitter_s = 0.0, range2 = 0.0;
+  std::int64_t max_age_steps = 0;  // older than this many steps: left out
+  double p_gb = 0.0, p_bg = 1.0, loss_bad = 1.0;
+  std::vector<double> delay, loss;        // per link (CSR order), overrides applied
+  std::vector<std::int64_t> delay_steps;  // per link, without jitter
+  std::vector<std::int64_t> delay_phase;  // per link: delay_steps mod period_steps
+  std::vector<int> delay_slots;           // per link: delay_steps / period_steps
+  bool range_on = false;
+  int capacity = 1;  // ring slots per link: broadcasts of the last `capacity` periods
+  std::vector<std::int64_t> event_step;  // per event: the step it applies at
+};
+
+NetworkModel make_network_model(const ScenarioSpec& s, const std::vector<int>& link_begin,
+                                const std::vector<int>& link_sender);
+
+// The time from which the metrics are taken: the end of the last set_offsets transition
+// (0 without one).
+double metrics_start(const ScenarioSpec& s);
+
+// One message in flight or held: the send step, the arrival step and the sender's broadcast,
+// one cache line.
+struct alignas(64) Message {
+  std::int64_t stamp = -1, arrival = 0;
+  Eigen::Vector3d p = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero();
+};
+// The receiver's own broadcast of the same instant (placement "all" only).
+struct OwnState {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero();
+};
+
+struct NetworkWork {
+  // The messages of the last `capacity` broadcast periods, slot-major (entry
+  // slot · links + l, the slot of send step k_s being (k_s / period) mod capacity), so that
+  // one step writes and reads the links in order; stamp −1 marks a lost message. Per link:
+  // the newest message received, the link's random stream and Gilbert–Elliott state, whether
+  // it is up.
+  std::vector<Message> ring;
+  std::vector<OwnState> own_ring, own_held;  // beside ring and held, placement "all" only
+  std::vector<Message> held;
+  std::vector<std::int64_t> fresh_step;  // the step `held` was delivered at
+  std::vector<NormalStream> rng;
+  std::vector<std::uint8_t> bad, up;
+  // Per receiver, the links used this step compacted at [link_begin[i], link_begin[i] + used[i])
+  // of SimulationWorkspace::received, with their weights and senders.
+  std::vector<double> weight;
+  std::vector<int> sender, used;
+  std::vector<double> age_now;  // per UAV: mean age of the data used this step (NaN: none)
+  // Events: the UAVs still in the formation, the current offsets and their rates.
+  std::vector<std::uint8_t> active;
+  Eigen::Matrix3Xd offsets, sdot, sddot, from, to;
+  // Per UAV: its own slot velocity and acceleration in G (its formation axes turned).
+  Eigen::Matrix3Xd sdot_g, sddot_g;
+  double t_from = 0.0, t_len = 0.0;
+  bool moving = false;
+  double gamma = 0.0;
+  std::size_t next_event = 0;
+  SimulationOutput::LinkStats stats;
+  std::vector<double> age_sum;     // per link: sum of ages of the data used
+  std::vector<std::int64_t> uses;  // per link: steps the link was used
+};
+
+void allocate_network(const SimulationModel& m, SimulationWorkspace& w);
+void start_network(const SimulationModel& m, std::uint64_t seed, std::uint64_t run,
+                   SimulationWorkspace& w);
+// Events due at this step (before the broadcasts: a lost UAV sends nothing from then on).
+void apply_events(const SimulationModel& m, SimulationWorkspace& w);
+// The radio: sends this step's broadcasts, delivers what has arrived, and compacts what
+// each receiver uses into SimulationWorkspace::received.
+void radio(const SimulationModel& m, SimulationWorkspace& w);
+// The record phase's part: the mean slot position of the UAVs still in the formation, and
+// the rows of message_age and active with the links' statistics so far.
+Eigen::Vector3d active_centre(const SimulationModel& m, const SimulationWorkspace& w);
+void record_network(const SimulationModel& m, SimulationWorkspace& w, Eigen::Index r);
+// The per-link statistics into the output (mean ages from the sums).
+void finish_link_stats(const SimulationModel& m, SimulationWorkspace& w);
+
+}  // namespace loop
+}  // namespace uavform

@@ -1,0 +1,392 @@
+// The radio and the events (docs/network.md). Neutral settings give the ideal network bit for
+// bit; the data a UAV uses is checked through the step API against the consensus law written
+// out by hand on the point-mass plant (ρ̈ = a exactly, so a = Δv / dt); loss statistics
+// against their closed forms; events in the paper scenario against the noise-free paper run.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <numbers>
+#include <vector>
+
+#include "formation_test_support.hpp"
+#include "uavform/simulation.hpp"
+#include "uavform/simulator.hpp"
+
+using namespace uavform;
+
+namespace {
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// Formation axes (fwd, left, up) at the paper's axes heading 55.3° into G.
+Eigen::Matrix3Xd in_ground(const Eigen::Matrix3Xd& f) {
+  const double h = 55.3 * kDeg;
+  Eigen::Matrix3Xd g(3, f.cols());
+  for (Eigen::Index i = 0; i < f.cols(); ++i) {
+    g.col(i) << f(0, i) * std::cos(h) + f(1, i) * std::sin(h),
+        f(0, i) * std::sin(h) - f(1, i) * std::cos(h), f(2, i);
+  }
+  return g;
+}
+
+// The paper scenario without noise (python/uavform/data/paper.toml restated, offsets in G).
+ScenarioSpec paper_spec() {
+  ScenarioSpec s = test::four_uav_formation(SimPlant::kLinear);
+  s.uavs.clear();
+  const double table[5][6] = {{20, 5, 502, 38.0, -2.3, 48.8},
+                              {10, 10, 496, 39.0, 0.0, 57.4},
+                              {30, -5, 494, 40.8, 3.8, 68.5},
+                              {10, 5, 492, 39.0, 2.0, 62.8},
+                              {20, -10, 490, 40.0, -1.2, 53.0}};
+  for (const auto& r : table) {
+    s.uavs.push_back(UavInit{{r[0], r[1], r[2]}, r[3], r[4] * kDeg, r[5] * kDeg});
+  }
+  const double c30 = std::cos(30 * kDeg);
+  Eigen::Matrix3Xd f(3, 5);
+  f << 0, -4 * c30, -4 * c30, -8 * c30, -8 * c30,  //
+      0, 2, -2, 4, -4,                             //
+      0, -4, -4, -8, -8;
+  s.offsets = in_ground(f);
+  s.topology = Topology(5, {{0, 1, 0.02},
+                            {0, 2, 0.02},
+                            {1, 0, 0.02},
+                            {2, 1, 0.02},
+                            {1, 2, 0.02},
+                            {1, 3, 0.02},
+                            {2, 4, 0.02},
+                            {4, 3, 0.02},
+                            {3, 4, 0.02}});
+  return s;
+}
+
+ScenarioSpec noisy_four(SyncMode sync) {
+  ScenarioSpec s = test::four_uav_formation(SimPlant::kLinear);
+  s.noise.position_std = 1.0;
+  s.noise.velocity_std = 0.1;
+  s.sync.mode = sync;
+  s.sync.K3 = 0.5;
+  s.sync.K4 = 0.05;
+  s.duration = 20.0;
+  return s;
+}
+
+void expect_same_flight(const SimulationOutput& a, const SimulationOutput& b) {
+  ASSERT_EQ(a.records, b.records);
+  EXPECT_EQ(a.position, b.position);
+  EXPECT_EQ(a.cross_coupled, b.cross_coupled);
+  EXPECT_EQ(a.airspeed, b.airspeed);
+  EXPECT_EQ(a.course, b.course);
+  EXPECT_EQ(a.bank, b.bank);
+  EXPECT_EQ(a.slot_error, b.slot_error);
+  EXPECT_EQ(a.formation_error, b.formation_error);
+  EXPECT_EQ(a.settling_time, b.settling_time);
+  EXPECT_EQ(a.steady_state_error, b.steady_state_error);
+}
+
+// The true states at every step of a noise-free point-mass run (what every UAV broadcasts).
+struct Track {
+  std::vector<Eigen::Matrix3Xd> p, v;
+};
+Track fly(const ScenarioSpec& s, int steps) {
+  Simulation sim(s, 0);
+  Track t;
+  for (int q = 0; q <= steps; ++q) {
+    const FleetState f = sim.state();
+    t.p.push_back(f.position);
+    t.v.push_back(f.velocity);
+    sim.step(1);
+  }
+  return t;
+}
+
+// Four point-mass UAVs without noise, UAV 1 hearing UAV 0 only (weight 0.02).
+ScenarioSpec point_mass_four() {
+  ScenarioSpec s = test::four_uav_formation(SimPlant::kPointMass);
+  s.duration = 4.0;
+  return s;
+}
+
+// UAV 1's acceleration over step q against the consensus law with UAV 0's data of step
+// src(q) (none when negative): `own_delayed` uses UAV 1's own state of the same step
+// (placement "all"), `extrapolate` dead-reckons UAV 0's position to step q.
+void expect_uses(const ScenarioSpec& s, const std::function<int(int)>& src, bool own_delayed,
+                 bool extrapolate) {
+  const int steps = 150;
+  const Track t = fly(s, steps);
+  const double dt = s.dt, w = 0.02, g = s.gamma;
+  const Eigen::Vector3d o0 = s.offsets.col(0), o1 = s.offsets.col(1);
+  for (int q = 0; q < steps; ++q) {
+    const Eigen::Vector3d a = (t.v[q + 1].col(1) - t.v[q].col(1)) / dt;
+    Eigen::Vector3d expected = Eigen::Vector3d::Zero();
+    const int r = src(q);
+    if (r >= 0) {
+      const int me = own_delayed ? r : q;
+      Eigen::Vector3d pj = t.p[r].col(0);
+      if (extrapolate) pj += (q - r) * dt * t.v[r].col(0);
+      expected = -w * ((t.p[me].col(1) - o1 - (pj - o0)) + g * (t.v[me].col(1) - t.v[r].col(0)));
+    }
+    ASSERT_LT((a - expected).norm(), 1e-8) << "step " << q << " source " << r;
+  }
+}
+
+// Where a run's formation error is at time t.
+double error_at(const SimulationOutput& o, double t) {
+  const auto r = static_cast<Eigen::Index>(std::llround(t / 0.02));
+  return o.formation_error[r];
+}
+
+}  // namespace
+
+TEST(Network, NeutralRadioIsTheIdealNetworkBitForBit) {
+  for (SyncMode sync : {SyncMode::kOff, SyncMode::kEstimator, SyncMode::kAcceleration}) {
+    const ScenarioSpec ideal = noisy_four(sync);
+    const SimulationOutput base = simulate(ideal, 7);
+    EXPECT_EQ(base.message_age.size(), 0);  // the ideal path
+    ScenarioSpec radio = ideal;
+    radio.comm.period = radio.dt;
+    radio.comm.range = 1e9;  // finite: the radio's path, but nothing is lost
+    const SimulationOutput r = simulate(radio, 7);
+    ASSERT_EQ(r.message_age.rows(), r.records);  // the radio's path was taken
+    EXPECT_EQ(r.message_age.maxCoeff(), 0.0);
+    expect_same_flight(base, r);
+    for (std::size_t l = 0; l < r.links.sent.size(); ++l) {  // one message per observation
+      EXPECT_EQ(r.links.sent[l], r.records);
+      EXPECT_EQ(r.links.delivered[l], r.records);
+      EXPECT_EQ(r.links.lost[l], 0);
+    }
+    ScenarioSpec events = ideal;  // the events' path, with an event that changes nothing
+    EventSpec e;
+    e.kind = EventKind::kSetGamma;
+    e.gamma = ideal.gamma;
+    events.events = {e};
+    const SimulationOutput ev = simulate(events, 7);
+    ASSERT_EQ(ev.active.rows(), ev.records);
+    EXPECT_EQ(ev.active.minCoeff(), 1.0);
+    expect_same_flight(base, ev);
+  }
+}
+
+TEST(Network, DelayOfKStepsUsesTheBroadcastOfKStepsEarlier) {
+  for (int k : {1, 5}) {
+    ScenarioSpec s = point_mass_four();
+    s.comm.delay = k * s.dt;
+    s.comm.extrapolate = false;
+    expect_uses(
+        s, [k](int q) { return q - k; }, false, false);
+    s.comm.extrapolate = true;
+    expect_uses(
+        s, [k](int q) { return q - k; }, false, true);
+  }
+}
+
+TEST(Network, PeriodOfMStepsChangesTheDataEveryMSteps) {
+  const int m = 4;
+  ScenarioSpec s = point_mass_four();
+  s.comm.period = m * s.dt;
+  s.comm.extrapolate = false;
+  expect_uses(
+      s, [](int q) { return q - q % m; }, false, false);
+  // Held between messages: the age grows by dt each step and falls back at each message.
+  const SimulationOutput o = simulate(s, 0);
+  for (Eigen::Index r = 0; r < o.records; ++r) {
+    EXPECT_NEAR(o.message_age(r, 1), static_cast<double>(r % m) * s.dt, 1e-12);
+  }
+  // Dropped between messages: the term is absent at the steps with no fresh message.
+  s.comm.on_loss = OnLoss::kDrop;
+  expect_uses(
+      s, [](int q) { return q % m == 0 ? q : -1; }, false, false);
+}
+
+TEST(Network, PlacementAllDelaysTheOwnStateToo) {
+  const int k = 5;
+  ScenarioSpec s = point_mass_four();
+  s.comm.delay = k * s.dt;
+  s.comm.placement = Placement::kAll;  // nothing extrapolated, extrapolate true or not
+  expect_uses(
+      s, [](int q) { return q - k; }, true, false);
+  // And not the transmitted form (own current state): the two runs differ.
+  ScenarioSpec tx = s;
+  tx.comm.placement = Placement::kTransmitted;
+  tx.comm.extrapolate = false;
+  const SimulationOutput a = simulate(s, 0), b = simulate(tx, 0);
+  EXPECT_GT((a.position - b.position).cwiseAbs().maxCoeff(), 1e-3);
+}
+
+TEST(Network, BernoulliLossRate) {
+  ScenarioSpec s = noisy_four(SyncMode::kOff);
+  s.duration = 200.0;
+  s.comm.loss = 0.3;
+  const SimulationOutput o = simulate(s, 3);
+  std::int64_t sent = 0, lost = 0;
+  for (std::size_t l = 0; l < o.links.sent.size(); ++l) {
+    const double n = static_cast<double>(o.links.sent[l]);
+    EXPECT_EQ(o.links.sent[l], o.links.delivered[l] + o.links.lost[l]);  // nothing in flight
+    EXPECT_NEAR(o.links.lost[l] / n, 0.3, 4.5 * std::sqrt(0.3 * 0.7 / n));
+    sent += o.links.sent[l];
+    lost += o.links.lost[l];
+  }
+  const double n = static_cast<double>(sent);
+  EXPECT_NEAR(lost / n, 0.3, 4.0 * std::sqrt(0.3 * 0.7 / n));
+}
+
+TEST(Network, GilbertElliottStationaryLossAndBurstLength) {
+  ScenarioSpec s = noisy_four(SyncMode::kOff);
+  s.duration = 400.0;
+  s.comm.loss_model = LossModel::kGilbertElliott;
+  const double pgb = 0.05, pbg = 0.25;
+  s.comm.p_good_to_bad = pgb;
+  s.comm.p_bad_to_good = pbg;
+  s.comm.loss_bad = 1.0;
+  const SimulationOutput o = simulate(s, 11);
+  const double pi_bad = pgb / (pgb + pbg), lambda = 1.0 - pgb - pbg;
+  std::int64_t sent = 0, lost = 0;
+  for (std::size_t l = 0; l < o.links.sent.size(); ++l) {
+    sent += o.links.sent[l];
+    lost += o.links.lost[l];
+  }
+  // The variance of the mean of a two-state chain's indicator: π(1 − π)(1 + λ)/(1 − λ)/N.
+  const double n = static_cast<double>(sent);
+  const double sd = std::sqrt(pi_bad * (1 - pi_bad) * (1 + lambda) / (1 - lambda) / n);
+  EXPECT_NEAR(lost / n, pi_bad * 1.0, 4.0 * sd);
+  // Bursts from the age of the data of the UAVs with one in-link (0, 1, 2): with hold,
+  // delay 0 and a message every step, a burst of L losses ends at age L dt.
+  double total = 0.0;
+  int bursts = 0;
+  for (int i : {0, 1, 2}) {
+    for (Eigen::Index r = 1; r < o.records; ++r) {
+      if (o.message_age(r, i) == 0.0 && o.message_age(r - 1, i) > 0.0) {
+        total += std::round(o.message_age(r - 1, i) / s.dt);
+        ++bursts;
+      }
+    }
+  }
+  ASSERT_GT(bursts, 500);
+  const double var = (1 - pbg) / (pbg * pbg);  // geometric burst length
+  EXPECT_NEAR(total / bursts, 1.0 / pbg, 4.0 * std::sqrt(var / bursts));
+}
+
+TEST(Network, NothingIsDeliveredBeyondTheRange) {
+  ScenarioSpec s = noisy_four(SyncMode::kOff);
+  s.comm.range = 1.0;  // closer than any two UAVs ever fly here
+  const SimulationOutput o = simulate(s, 0);
+  for (std::size_t l = 0; l < o.links.sent.size(); ++l) {
+    EXPECT_GT(o.links.sent[l], 0);
+    EXPECT_EQ(o.links.delivered[l], 0);
+  }
+  EXPECT_TRUE(o.message_age.array().isNaN().all());  // no data used at all
+  s.comm.range = 1e5;
+  const SimulationOutput far = simulate(s, 0);
+  for (std::size_t l = 0; l < far.links.sent.size(); ++l) EXPECT_EQ(far.links.lost[l], 0);
+}
+
+TEST(Network, MaxAgeForgetsASilentNeighbour) {
+  // UAV 0 is lost at 1 s: UAV 1 (hearing only UAV 0) holds its last message until it is
+  // older than max_age, then the term is absent (as without the edge).
+  ScenarioSpec s = point_mass_four();
+  EventSpec e;
+  e.kind = EventKind::kUavLost;
+  e.uav = 0;
+  e.time = 1.0;
+  s.events = {e};
+  s.comm.max_age = 0.5;
+  s.comm.extrapolate = false;
+  const int lost = 50, forget = 25;
+  expect_uses(
+      s, [](int q) { return q < lost ? q : (q <= lost - 1 + forget ? lost - 1 : -1); }, false,
+      false);
+}
+
+TEST(Network, MaxAgeIsTheGraphWithoutTheEdge) {
+  // A per-link delay longer than max_age: the link 2 → 3 is never fresh enough, so the run
+  // is that of the same graph without the edge, array for array.
+  ScenarioSpec s = noisy_four(SyncMode::kEstimator);
+  s.comm.max_age = 0.5;
+  s.comm.links = {LinkOverride{2, 3, 1.0, std::nullopt}};
+  ScenarioSpec cut = noisy_four(SyncMode::kEstimator);
+  cut.topology = Topology(4, {{0, 1, 0.02}, {1, 0, 0.02}, {0, 2, 0.02}, {1, 3, 0.02}});
+  cut.comm.max_age = 0.5;
+  expect_same_flight(simulate(s, 5), simulate(cut, 5));
+}
+
+TEST(Network, LostUavLeavesTheFormationAndTheOthersKeepIt) {
+  const ScenarioSpec paper = paper_spec();
+  const SimulationOutput ref = simulate(paper, 0);
+  ScenarioSpec s = paper;
+  EventSpec e;
+  e.kind = EventKind::kUavLost;
+  e.uav = 3;
+  e.time = 100.0;
+  s.events = {e};
+  // Its neighbour UAV 4 forgets it after a second (with the default infinite max_age it
+  // would follow its dead-reckoned last message for ever, docs/network.md).
+  s.comm.max_age = 1.0;
+  const SimulationOutput o = simulate(s, 0);
+  ASSERT_FALSE(o.diverged) << o.reason;
+  EXPECT_LE(error_at(o, 200.0), error_at(ref, 200.0) + 0.10);
+  const Eigen::Index r100 = 5000;
+  EXPECT_EQ(o.active(r100 - 1, 3), 1.0);
+  EXPECT_EQ(o.active(r100, 3), 0.0);
+  EXPECT_TRUE(std::isnan(o.slot_error(o.records - 1, 3)));
+  EXPECT_FALSE(std::isnan(o.slot_error(o.records - 1, 4)));
+  // The lost UAV flies on with its last commands: its course stays where it was.
+  EXPECT_NEAR(o.course(o.records - 1, 3), o.course(r100, 3), 0.01);
+}
+
+TEST(Network, SetOffsetsTransitionIsFedForward) {
+  const ScenarioSpec paper = paper_spec();
+  Eigen::Matrix3Xd line(3, 5);  // line abreast, 4 m apart, one altitude
+  line << 0, 0, 0, 0, 0, 0, 4, -4, 8, -8, 0, 0, 0, 0, 0;
+  auto run = [&](double transition) {
+    ScenarioSpec s = paper;
+    EventSpec e;
+    e.kind = EventKind::kSetOffsets;
+    e.time = 100.0;
+    e.offsets = in_ground(line);
+    e.transition = transition;
+    s.events = {e};
+    return simulate(s, 0);
+  };
+  const SimulationOutput smooth = run(20.0), jump = run(0.0);
+  ASSERT_FALSE(smooth.diverged);
+  ASSERT_FALSE(jump.diverged);
+  auto peak = [](const SimulationOutput& o) {
+    return o.slot_error.middleRows(5000, 2000).maxCoeff();  // 100–140 s
+  };
+  EXPECT_GT(peak(jump), 3.0);
+  EXPECT_LE(peak(smooth), 0.25 * peak(jump));
+  EXPECT_LT(error_at(smooth, 200.0), 0.05);  // the new shape is reached
+  ASSERT_TRUE(smooth.settling_time.has_value());
+  EXPECT_GE(*smooth.settling_time, 120.0);  // the metrics start after the transition
+}
+
+TEST(Network, DelayedFormationSettlesWithExtrapolation) {
+  ScenarioSpec s = paper_spec();
+  s.comm.delay = 0.3;
+  const SimulationOutput o = simulate(s, 0);
+  ASSERT_FALSE(o.diverged) << o.reason;
+  ASSERT_TRUE(o.settling_time.has_value());
+  EXPECT_LT(error_at(o, 200.0), 0.5);
+  EXPECT_NEAR(o.message_age.bottomRows(1).maxCoeff(), 0.3, 1e-9);
+  // Without it every neighbour looks v τ behind: the formation brakes (docs/network.md).
+  s.comm.extrapolate = false;
+  const SimulationOutput lag = simulate(s, 0);
+  EXPECT_LT(lag.airspeed.bottomRows(1).maxCoeff(), o.airspeed.bottomRows(1).minCoeff() - 1.0);
+}
+
+TEST(Network, LinkDownAndUp) {
+  ScenarioSpec s = noisy_four(SyncMode::kOff);
+  EventSpec down, up;
+  down.kind = EventKind::kLinkDown;
+  down.time = 5.0;
+  down.edges = {{0, 1}};
+  up.kind = EventKind::kLinkUp;
+  up.time = 15.0;
+  up.edges = {{0, 1}};
+  s.events = {down, up};
+  const SimulationOutput o = simulate(s, 0);
+  // Link 0 → 1 is UAV 1's only link: no data 5–15 s, fresh data again after.
+  EXPECT_EQ(o.links.sent[1], 1001 - 500);
+  EXPECT_TRUE(std::isnan(o.message_age(600, 1)));
+  EXPECT_EQ(o.message_age(800, 1), 0.0);
+}
