@@ -390,3 +390,37 @@ TEST(Network, LinkDownAndUp) {
   EXPECT_TRUE(std::isnan(o.message_age(600, 1)));
   EXPECT_EQ(o.message_age(800, 1), 0.0);
 }
+
+TEST(Network, JitterKeepsTheNewestStamp) {
+  // A message every step, delay 0.1 s plus up to 0.1 s of jitter: arrivals overtake each
+  // other, yet the data used never goes back in time and is at most 0.2 s old; every message
+  // sent is delivered or still in flight.
+  ScenarioSpec s = noisy_four(SyncMode::kOff);
+  s.comm.delay = 0.1;
+  s.comm.jitter = 0.1;
+  const SimulationOutput o = simulate(s, 2);
+  const double dt = s.dt;
+  for (int i : {0, 1, 2}) {  // one in-link each
+    double last_stamp = -1.0;
+    bool aged = false;
+    for (Eigen::Index r = 0; r < o.records; ++r) {
+      const double age = o.message_age(r, i);
+      if (std::isnan(age)) {
+        EXPECT_LT(r, 11);  // nothing yet: the first message arrives after 5 to 10 steps
+        continue;
+      }
+      EXPECT_LE(age, 0.2 + 1e-9);
+      aged = aged || age > 0.1 + 1e-9;
+      const double stamp = static_cast<double>(r) - std::round(age / dt);
+      EXPECT_GE(stamp, last_stamp);
+      last_stamp = stamp;
+    }
+    EXPECT_TRUE(aged);  // the jitter did delay some messages beyond the delay
+  }
+  for (std::size_t l = 0; l < o.links.sent.size(); ++l) {
+    const std::int64_t in_flight = o.links.sent[l] - o.links.delivered[l] - o.links.lost[l];
+    EXPECT_EQ(o.links.lost[l], 0);
+    EXPECT_GE(in_flight, 0);
+    EXPECT_LE(in_flight, 10);
+  }
+}
