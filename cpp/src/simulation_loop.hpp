@@ -10,8 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "position_error.hpp"
 #include "air.hpp"
+#include "network.hpp"
+#include "position_error.hpp"
 #include "uavform/dynamics.hpp"
 #include "uavform/guidance.hpp"
 #include "uavform/noise.hpp"
@@ -126,6 +127,7 @@ struct SimulationModel {
   ModelOptions plant_options;
   std::vector<int> link_begin;   // links heard by UAV i: [link_begin[i], link_begin[i + 1])
   std::vector<int> link_sender;  // per link: the UAV heard
+  loop::NetworkModel net;        // the radio and the events (network.hpp); off: ideal
   std::uint64_t output_bytes = 0;
   // Gauss–Markov and common-mode position error (docs/sensors.md).
   loop::PositionErrorModel position_error;
@@ -145,6 +147,7 @@ struct SimulationWorkspace {
   std::vector<const NeighbourState*> heard;
   Eigen::Matrix3Xd slot, rel;  // record phase scratch
   SimulationOutput out;        // rows [0, out.records) are valid
+  loop::NetworkWork net;       // the radio's and the events' state (network.hpp)
   Eigen::Index k = 0;          // steps done
   double initial_max_slot = 0.0;
   bool finished = false;

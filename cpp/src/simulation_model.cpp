@@ -104,7 +104,6 @@ std::shared_ptr<const SimulationModel> make_simulation_model(const ScenarioSpec&
   m.kinematic = s.conversion == Conversion::kKinematic;
   m.velocity_frame = s.frame == FormationFrame::kVelocity;
   m.has_bias = s.noise.bias.size() != 0;
-  m.messages_shared = !m.velocity_frame;
   m.position_error = loop::PositionErrorModel::make(s.noise, s.dt);
   m.max_airspeed_dev = 9.0 * s.servo.trim.airspeed;
   if (m.linear) m.zoh = loop::LinearStep::make(s.linear, m.h);
@@ -115,6 +114,8 @@ std::shared_ptr<const SimulationModel> make_simulation_model(const ScenarioSpec&
     m.link_begin.push_back(static_cast<int>(m.link_sender.size()));
   }
   m.air = air::make_model(s, m.dt);
+  m.net = loop::make_network_model(s, m.link_begin, m.link_sender);
+  m.messages_shared = !m.velocity_frame && !m.net.on;
   m.output_bytes = record_bytes(m.records, m.n);
   if (m.air.on) m.output_bytes += static_cast<std::uint64_t>(m.records) * air::bytes_per_record(m);
   return model;
@@ -158,6 +159,7 @@ void allocate(const SimulationModel& m, SimulationWorkspace& w) {
   }
   out.formation_error.resize(N);
   air::allocate(m, w);
+  allocate_network(m, w);
 }
 
 namespace {
@@ -214,6 +216,7 @@ void start_run(const SimulationModel& m, std::uint64_t seed, std::uint64_t run,
   out.reason.clear();
   out.settling_time.reset();
   out.steady_state_error = 0.0;
+  start_network(m, seed, run, w);
   w.k = 0;
   w.initial_max_slot = 0.0;
   w.finished = false;
