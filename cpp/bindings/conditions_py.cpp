@@ -68,7 +68,8 @@ void bind_conditions(py::module_& m) {
       .def_readwrite("sigma", &TurbulenceSpec::sigma)
       .def_readwrite("length", &TurbulenceSpec::length)
       .def_readwrite("correlation", &TurbulenceSpec::correlation)
-      .def_readwrite("altitude", &TurbulenceSpec::altitude);
+      .def_readwrite("altitude", &TurbulenceSpec::altitude)
+      .def_readwrite("airspeed", &TurbulenceSpec::airspeed);
   py::class_<LinkOverride>(m, "LinkOverride")
       .def(py::init<>())
       .def(py::init([](int sender, int receiver, std::optional<double> delay,

@@ -126,7 +126,8 @@ AirModel make_model(const ScenarioSpec& s, double dt) {
   a.correlation = s.turbulence.correlation;
   a.estimate_gain = -std::expm1(-dt / 2.0);  // τ = 2 s
   if (!dryden) return a;
-  const double V = s.servo.trim.airspeed;
+  // Formed at the trim airspeed unless the spec names another (the point mass has no trim).
+  const double V = s.turbulence.airspeed > 0.0 ? s.turbulence.airspeed : s.servo.trim.airspeed;
   // Read at the trim altitude unless the spec names another.
   const double h = s.turbulence.altitude > 0.0 ? s.turbulence.altitude : s.servo.trim.altitude;
   a.dryden = dryden_parameters(s.turbulence, h);

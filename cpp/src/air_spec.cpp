@@ -27,6 +27,7 @@ void validate_turbulence(const TurbulenceSpec& t) {
   require_vector(t.sigma, "turbulence.sigma");
   require_vector(t.length, "turbulence.length");
   require_finite(t.altitude, "turbulence.altitude");
+  require_non_negative(t.airspeed, "turbulence.airspeed");
   if (t.model != TurbulenceModel::kDryden) return;
   if (t.intensity == TurbulenceIntensity::kExplicit) {
     for (int k = 0; k < 3; ++k) {

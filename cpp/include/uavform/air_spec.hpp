@@ -36,7 +36,8 @@ struct TurbulenceSpec {
   Eigen::Vector3d sigma = Eigen::Vector3d::Zero();   // σ_u, σ_v, σ_w [m/s] (explicit)
   Eigen::Vector3d length = Eigen::Vector3d::Zero();  // L_u, L_v, L_w [m] (explicit)
   TurbulenceCorrelation correlation = TurbulenceCorrelation::kFrozen;
-  double altitude = 0.0;  // where the intensity tables are read [m] (the trim altitude)
+  double altitude = 0.0;  // where the intensity tables are read [m]; 0: the trim altitude
+  double airspeed = 0.0;  // the airspeed the forming filters are made for [m/s]; 0: the trim's
 };
 
 }  // namespace uavform

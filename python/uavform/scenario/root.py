@@ -164,7 +164,11 @@ class Scenario:
         self.comm.to_spec(spec)
         spec.events = [e.to_spec(f"events[{k}]") for k, e in enumerate(self.events)]
         self.wind.to_spec(spec)
-        self.turbulence.to_spec(spec, as_float(self.trim_altitude, "trim_altitude"))
+        self.turbulence.to_spec(
+            spec,
+            as_float(self.trim_altitude, "trim_altitude"),
+            as_float(self.trim_airspeed, "trim_airspeed"),
+        )
         self.servo.check()
         if not isinstance(self.airframe, Airframe):
             fail("airframe", f"expected uavform.Airframe, got {type(self.airframe).__name__}")

@@ -98,9 +98,12 @@ class Turbulence:
             del d["sigma"], d["length"]
         return d
 
-    def to_spec(self, spec: Any, altitude: float, where: str = "turbulence") -> None:
-        """Fill ``spec.turbulence``; ``altitude`` is where the intensity tables are read
-        (the scenario's trim altitude)."""
+    def to_spec(
+        self, spec: Any, altitude: float, airspeed: float, where: str = "turbulence"
+    ) -> None:
+        """Fill ``spec.turbulence``; ``altitude`` is where the intensity tables are read and
+        ``airspeed`` the speed the forming filters are made for (the scenario's trim altitude
+        and trim airspeed, which the point mass, without a trim, needs too)."""
         tu = spec.turbulence
         tu.model = TURBULENCE_MODEL[choice(self.model, f"{where}.model", TURBULENCE_MODELS)]
         tu.intensity = TURBULENCE_INTENSITY[
@@ -112,3 +115,4 @@ class Turbulence:
             choice(self.correlation, f"{where}.correlation", TURBULENCE_CORRELATIONS)
         ]
         tu.altitude = float(altitude)
+        tu.airspeed = float(airspeed)

@@ -1,0 +1,60 @@
+"""The simulator's Dryden turbulence against its spectra (docs/wind.md): the recorded wind of a
+long run, resolved into the along-course, right and up components, has Welch spectra (scipy)
+within 15 % of the one-sided temporal spectra of uavform.dryden_psd at three frequencies
+spanning the band, and the variance of each component is σ² (to the sampling error of a run
+of this length)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import uavform
+from scipy import signal
+
+SIGMA = np.array([1.5, 1.2, 1.0])
+LENGTH = np.array([200.0, 150.0, 50.0])
+DT_RECORD = 0.4  # s (record_every = 20 at dt = 0.02 s)
+
+
+@pytest.fixture(scope="module")
+def components() -> np.ndarray:
+    """(3, UAVs, samples): u, v, w of the turbulence at each UAV of a 40,000 s run."""
+    sc = uavform.Scenario.paper()
+    sc.plant = "point_mass"  # its ground motion ignores the air: a straight, steady course
+    sc.noise.position_std = 0.0
+    sc.turbulence.model = "dryden"
+    sc.turbulence.sigma = SIGMA
+    sc.turbulence.length = LENGTH
+    sc.turbulence.correlation = "independent"  # five independent realizations
+    sc.duration = 40_000.0
+    sc.record_every = 20
+    r = uavform.simulate(sc, seed=11)
+    assert r.status == "ok"
+    keep = r.time >= 100.0  # after the formation has settled onto its course
+    w = r.wind[keep]  # (N, n, 3), G
+    chi = r.course[keep]  # the axes follow the course through the air (no steady wind)
+    c, s = np.cos(chi), np.sin(chi)
+    u = w[..., 0] * c + w[..., 1] * s
+    v = -w[..., 0] * s + w[..., 1] * c
+    return np.stack([u, v, w[..., 2]]).transpose(0, 2, 1)
+
+
+def test_each_component_has_variance_sigma_squared(components: np.ndarray) -> None:
+    var = components.var(axis=2).mean(axis=1)
+    # 5 × 40,000 s of a process with correlation times L/V of 1.3–5.3 s: the sampling error of
+    # the variance is about 1 %.
+    np.testing.assert_allclose(var, SIGMA**2, rtol=0.04)
+
+
+def test_welch_spectra_match_the_dryden_forms(components: np.ndarray) -> None:
+    fs = 1.0 / DT_RECORD
+    f, pxx = signal.welch(components, fs=fs, nperseg=2048, axis=-1)  # one-sided, per Hz
+    pxx = pxx.mean(axis=1)  # over the five UAVs
+    airspeed = uavform.Scenario.paper().trim_airspeed
+    phi = uavform.dryden_psd(2 * np.pi * f[1:], airspeed, SIGMA, LENGTH)  # per rad/s
+    expected = 2 * np.pi * phi  # per Hz
+    for f0 in (0.01, 0.05, 0.2):  # below, at and above the corners V/(2πL) = 0.03–0.12 Hz
+        band = (f[1:] >= f0 / 1.15) & (f[1:] <= f0 * 1.15)
+        measured = pxx[:, 1:][:, band].mean(axis=1)
+        model = expected[:, band].mean(axis=1)
+        np.testing.assert_allclose(measured, model, rtol=0.15, err_msg=f"at {f0} Hz")
