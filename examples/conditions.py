@@ -107,6 +107,7 @@ def bar_figure(results: dict[str, uavform.MonteCarloResult], path: Path) -> None
         ax.barh(
             y + 0.4 * k - 0.2, mean, height=0.4, xerr=[mean - lo, hi - mean], label=plant, capsize=2
         )
+    ax.set_xscale("log")  # from centimetres (still air) to hundreds of metres (diverging)
     ax.set_yticks(y, names)
     ax.invert_yaxis()
     ax.set_xlabel("steady-state formation error, RMS over 150-200 s [m] (95 % CI)")
