@@ -210,40 +210,52 @@ void slot_positions(const SimulationModel& m, SimulationWorkspace& w) {
 // Row r of a recorded series.
 double* row(SimulationOutput::Series& s, Eigen::Index r) { return s.data() + r * s.cols(); }
 
+// Positions, slot errors and the squared formation error (the largest squared distance
+// between two slot positions) into row r, over every UAV or, with events, over the UAVs
+// still in the formation (docs/metrics.md; a lost UAV's slot error is NaN). Returns the
+// largest slot error. Compiled apart for the two cases, so the paper's runs test nothing.
+template <bool Events>
+double slot_errors(const SimulationModel& m, SimulationWorkspace& w, Eigen::Index r,
+                   double& fe) {
+  SimulationOutput& out = w.out;
+  const std::uint8_t* act = Events ? w.net.active.data() : nullptr;
+  const Eigen::Vector3d centre =
+      Events ? active_centre(m, w) : Eigen::Vector3d(w.slot.rowwise().mean());
+  w.rel = w.slot.colwise() - centre;
+  double* pos_r = row(out.position, r);
+  double* slot_r = row(out.slot_error, r);
+  double worst_slot = 0.0;
+  fe = 0.0;
+  for (int i = 0; i < m.n; ++i) {
+    const UavWork& u = w.uav[i];
+    for (int a = 0; a < 3; ++a) pos_r[3 * i + a] = u.pos[a];
+    if (Events && !act[i]) {
+      slot_r[i] = std::numeric_limits<double>::quiet_NaN();
+      continue;
+    }
+    slot_r[i] = w.rel.col(i).norm();
+    worst_slot = std::max(worst_slot, slot_r[i]);
+    const Eigen::Vector3d si = w.slot.col(i);
+    for (int j = i + 1; j < m.n; ++j) {
+      if (Events && !act[j]) continue;
+      fe = std::max(fe, (si - w.slot.col(j)).squaredNorm());
+    }
+  }
+  return worst_slot;
+}
+
 // Positions, slot and formation errors (docs/metrics.md), flight variables and e* at t_k
 // into row k / record_every; a slot error beyond the limit ends the run as diverged.
 void record(const SimulationModel& m, SimulationWorkspace& w) {
   SimulationOutput& out = w.out;
   const Eigen::Index r = w.k / m.spec.record_every;
   slot_positions(m, w);
-  // With events, only the UAVs still in the formation count (docs/metrics.md).
-  const std::uint8_t* act = m.net.events ? w.net.active.data() : nullptr;
-  const Eigen::Vector3d centre =
-      act ? active_centre(m, w) : Eigen::Vector3d(w.slot.rowwise().mean());
-  w.rel = w.slot.colwise() - centre;
   out.time[r] = static_cast<double>(w.k) * m.dt;
-  double* pos_r = row(out.position, r);
-  double* slot_r = row(out.slot_error, r);
-  double worst_slot = 0.0, fe = 0.0;
-  for (int i = 0; i < m.n; ++i) {
-    const UavWork& u = w.uav[i];
-    for (int a = 0; a < 3; ++a) pos_r[3 * i + a] = u.pos[a];
-    if (act && !act[i]) {
-      slot_r[i] = std::numeric_limits<double>::quiet_NaN();
-      continue;
-    }
-    slot_r[i] = w.rel.col(i).norm();
-    worst_slot = std::max(worst_slot, slot_r[i]);
-    // Largest distance between two slot positions.
-    const Eigen::Vector3d si = w.slot.col(i);
-    if (act) {
-      for (int j = i + 1; j < m.n; ++j) {
-        if (act[j]) fe = std::max(fe, (si - w.slot.col(j)).squaredNorm());
-      }
-    } else {
-      for (int j = i + 1; j < m.n; ++j) fe = std::max(fe, (si - w.slot.col(j)).squaredNorm());
-    }
-  }
+  double fe = 0.0;
+  const double worst_slot =
+      m.net.events ? slot_errors<true>(m, w, r, fe) : slot_errors<false>(m, w, r, fe);
+  const double* slot_r = row(out.slot_error, r);
+  const std::uint8_t* act = m.net.events ? w.net.active.data() : nullptr;
   out.formation_error[r] = std::sqrt(fe);
   double* estar_r = row(out.cross_coupled, r);
   double* V_r = row(out.airspeed, r);
