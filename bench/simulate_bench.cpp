@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <string>
 
 #include "uavform/simulation.hpp"
 #include "uavform/simulator.hpp"
@@ -55,6 +56,10 @@ ScenarioSpec paper_spec() {
   return s;
 }
 
+// n UAVs in rows of 10 at 10 m spacing, flying at 38 m/s on the course 0.9 rad, each a
+// ring neighbour of the two before and the two after it (4 neighbours). They start within
+// a metre of their slots, so that the run measures the cost of flying the formation for its
+// whole duration (noise and the estimator keep every term busy) and never diverges.
 ScenarioSpec ring_spec(int n) {
   ScenarioSpec s = base_spec();
   std::vector<Edge> edges;
@@ -65,18 +70,40 @@ ScenarioSpec ring_spec(int n) {
     }
   }
   s.topology = Topology(n, edges);
-  s.offsets = Eigen::Matrix3Xd::Zero(3, n);
+  const double course = 0.9;
+  s.offsets.resize(3, n);
   for (int i = 0; i < n; ++i) {
-    s.uavs.push_back(UavInit{{5.0 * (i % 10), 5.0 * (i / 10), 500.0},
-                             38.0 + 0.01 * (i % 7),
-                             0.0,
-                             0.9 + 0.001 * (i % 11)});
-    s.offsets.col(i) << -10.0 * (i / 10), 10.0 * (i % 10), 0.0;
+    // Formation axes (x forward, y left, z up) turned to G by the course.
+    const double fx = -10.0 * (i / 10), fy = 10.0 * (i % 10) - 45.0;
+    s.offsets.col(i) << fx * std::cos(course) + fy * std::sin(course),
+        fx * std::sin(course) - fy * std::cos(course), 0.0;
+    const Eigen::Vector3d start =
+        s.offsets.col(i) +
+        Eigen::Vector3d(0.5 * (i % 3 - 1), 0.25 * (i % 5 - 2), 500.0 + 0.2 * (i % 4 - 1.5));
+    s.uavs.push_back(UavInit{start, 38.0 + 0.01 * (i % 7), 0.0, course + 0.001 * (i % 11 - 5)});
   }
   s.duration = 20.0;
   s.record_every = 100;
   s.max_slot_error = 1e9;
   return s;
+}
+
+// Runs the ring, failing the benchmark loudly if the formation diverged: a run cut short
+// would report a per-UAV-step cost of fewer steps than it claims.
+void run_ring(benchmark::State& st, const ScenarioSpec& s, int n) {
+  for (auto _ : st) {
+    const SimulationOutput out = simulate(s, 1);
+    if (out.diverged) {
+      st.SkipWithError(
+          ("the ring diverged at " + std::to_string(out.diverged_at) + " s: " + out.reason)
+              .c_str());
+      break;
+    }
+    benchmark::DoNotOptimize(out.formation_error.data());
+  }
+  st.counters["ns_per_uav_step"] = benchmark::Counter(
+      static_cast<double>(n) * 1000,
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 void BM_PaperRun(benchmark::State& st) {
@@ -107,11 +134,7 @@ BENCHMARK(BM_PaperSteps)->Unit(benchmark::kMillisecond);
 
 void BM_Ring(benchmark::State& st) {
   const int n = static_cast<int>(st.range(0));
-  const ScenarioSpec s = ring_spec(n);
-  for (auto _ : st) benchmark::DoNotOptimize(simulate(s, 1));
-  st.counters["ns_per_uav_step"] = benchmark::Counter(
-      static_cast<double>(n) * 1000,
-      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  run_ring(st, ring_spec(n), n);
 }
 BENCHMARK(BM_Ring)->Arg(1000)->Unit(benchmark::kMillisecond);
 
@@ -123,10 +146,7 @@ void BM_RingNetwork(benchmark::State& st) {
   s.comm.delay = 0.2;
   s.comm.loss = 0.3;
   s.comm.on_loss = OnLoss::kHold;
-  for (auto _ : st) benchmark::DoNotOptimize(simulate(s, 1));
-  st.counters["ns_per_uav_step"] = benchmark::Counter(
-      static_cast<double>(n) * 1000,
-      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  run_ring(st, s, n);
 }
 BENCHMARK(BM_RingNetwork)->Arg(1000)->Unit(benchmark::kMillisecond);
 }  // namespace

@@ -66,23 +66,23 @@ NetworkModel make_network_model(const ScenarioSpec& s, const std::vector<int>& l
   net.extrapolate = c.extrapolate;
   net.placement_all = c.placement == Placement::kAll;
   const std::size_t links = link_sender.size();
-  net.delay.assign(links, c.delay);
-  net.loss.assign(links, c.loss);
+  net.link.assign(links, NetworkModel::Link{c.delay, c.loss});
   for (const LinkOverride& o : c.links) {
     for (int l = link_begin[o.receiver]; l < link_begin[o.receiver + 1]; ++l) {
       if (link_sender[l] != o.sender) continue;
-      if (o.delay) net.delay[l] = *o.delay;
-      if (o.loss) net.loss[l] = *o.loss;
+      if (o.delay) net.link[l].delay = *o.delay;
+      if (o.loss) net.link[l].loss = *o.loss;
     }
   }
-  const double max_delay = links ? *std::max_element(net.delay.begin(), net.delay.end()) : c.delay;
+  double max_delay = links ? 0.0 : c.delay;
+  for (const NetworkModel::Link& k : net.link) max_delay = std::max(max_delay, k.delay);
   const std::int64_t span = steps_at_or_after(max_delay + c.jitter, dt);
   net.capacity = static_cast<int>(span / net.period_steps + 2);
-  for (const double d : net.delay) {
-    const std::int64_t steps = steps_at_or_after(d, dt);
-    net.delay_steps.push_back(steps);
-    net.delay_phase.push_back(steps % net.period_steps);
-    net.delay_slots.push_back(static_cast<int>(steps / net.period_steps));
+  for (NetworkModel::Link& k : net.link) {
+    k.delay_steps = steps_at_or_after(k.delay, dt);
+    k.delay_phase = k.delay_steps % net.period_steps;
+    k.delay_slots = static_cast<int>(k.delay_steps / net.period_steps);
+    k.loss_below = static_cast<std::uint64_t>(std::ceil(k.loss * 0x1.0p53));
   }
   net.range_on = std::isfinite(c.range);
   for (const EventSpec& e : s.events) net.event_step.push_back(steps_at_or_after(e.time, dt));
@@ -110,12 +110,9 @@ void allocate_network(const SimulationModel& m, SimulationWorkspace& w) {
   }
   const std::size_t links = m.link_sender.size(), n = static_cast<std::size_t>(m.n);
   net.ring.resize(links * static_cast<std::size_t>(nm.capacity));
-  if (nm.placement_all) {
-    net.own_ring.resize(net.ring.size());
-    net.own_held.resize(links);
-  }
+  net.history.resize(n * static_cast<std::size_t>(nm.capacity));
+  if (nm.placement_all) net.own_held.resize(links);
   net.held.resize(links);
-  net.fresh_step.resize(links);
   net.rng.resize(links);
   net.bad.resize(links);
   net.up.resize(links);
@@ -152,7 +149,7 @@ void start_network(const SimulationModel& m, std::uint64_t seed, std::uint64_t r
     // The chain starts in its stationary distribution: the stream's first draw.
     net.bad[l] = nm.gilbert_elliott && net.rng[l].uniform() < pi_bad;
     net.held[l].stamp = -1;
-    net.fresh_step[l] = -1;
+    net.held[l].fresh = -1;
     for (int q = 0; q < nm.capacity; ++q) net.ring[q * links + l].stamp = -1;
     net.up[l] = 1;
     net.age_sum[l] = 0.0;
@@ -234,125 +231,143 @@ void apply_events(const SimulationModel& m, SimulationWorkspace& w) {
 
 namespace {
 
-// Puts the broadcast of this step on link l (j → i) unless the channel loses it. Draws, in
-// this order from the link's stream: the chain's transition (Gilbert–Elliott only), the
-// loss, the jitter (jitter > 0 only); all are drawn even when the range loses the message.
-void send(const SimulationModel& m, SimulationWorkspace& w, int l, int j, int i, int slot) {
-  const NetworkModel& nm = m.net;
-  NetworkWork& net = w.net;
-  const std::int64_t k = w.k;
-  NormalStream& rng = net.rng[l];
-  double p_loss = nm.loss[l];
-  if (nm.gilbert_elliott) {
-    const double u = rng.uniform();
-    net.bad[l] = net.bad[l] ? (u >= nm.p_bg) : (u < nm.p_gb);
-    p_loss = net.bad[l] ? nm.loss_bad : 0.0;
-  }
-  const bool lost_channel = rng.uniform() < p_loss;
-  const double jitter = nm.jitter ? nm.jitter_s * rng.uniform() : 0.0;
-  const bool out_of_range = nm.range_on && (w.uav[j].pos - w.uav[i].pos).squaredNorm() > nm.range2;
-  const bool lost = lost_channel || out_of_range;
-  // Written lost or not (no branch on the random outcome); a lost message is marked −1.
-  const std::size_t at = static_cast<std::size_t>(slot) * m.link_sender.size() + l;
-  Message& msg = net.ring[at];
-  const Broadcast& b = w.sent[j];
-  msg.stamp = lost ? -1 : k;
-  msg.arrival = k + (nm.jitter ? steps_at_or_after(nm.delay[l] + jitter, m.dt) : nm.delay_steps[l]);
-  msg.p = b.position;
-  msg.v = b.ground.v;
-  if (nm.placement_all) net.own_ring[at] = OwnState{w.sent[i].position, w.sent[i].ground.v};
-  SimulationOutput::LinkStats& st = w.out.links;
-  ++st.sent[l];
-  st.lost[l] += lost;
-}
-
-// Delivers what arrives on link l at this step (each message arrives once, at its arrival
-// step) and keeps the newest stamp. Without jitter the only candidate is the message sent
-// delay_steps ago, in slot `slot_now` − delay / period; with jitter every slot is looked at.
-void deliver(const SimulationModel& m, SimulationWorkspace& w, int l, int slot_now,
-             std::int64_t phase) {
-  const NetworkModel& nm = m.net;
-  NetworkWork& net = w.net;
-  const std::size_t links = m.link_sender.size();
-  int best = -1;
-  if (nm.jitter) {
-    std::int64_t newest = net.held[l].stamp;
-    for (int q = 0; q < nm.capacity; ++q) {
-      const Message& msg = net.ring[static_cast<std::size_t>(q) * links + l];
-      if (msg.stamp < 0 || msg.arrival != w.k) continue;
-      ++w.out.links.delivered[l];
-      if (msg.stamp > newest) {
-        newest = msg.stamp;
-        best = q;
-      }
-    }
-  } else {
-    if (phase != nm.delay_phase[l] || w.k < nm.delay_steps[l]) return;
-    best = slot_now - nm.delay_slots[l];
-    if (best < 0) best += nm.capacity;
-    if (net.ring[static_cast<std::size_t>(best) * links + l].stamp != w.k - nm.delay_steps[l]) {
-      return;  // lost
-    }
-    ++w.out.links.delivered[l];
-  }
-  if (best < 0) return;
-  const std::size_t at = static_cast<std::size_t>(best) * links + l;
-  net.held[l] = net.ring[at];
-  net.fresh_step[l] = w.k;
-  if (nm.placement_all) net.own_held[l] = net.own_ring[at];
-}
-
-}  // namespace
-
-void radio(const SimulationModel& m, SimulationWorkspace& w) {
+// The radio for one choice of the per-model switches that change the work per link: jitter
+// (every ring slot can hold an arrival) and placement "all" (the receiver's own states ride
+// along). At a broadcast step every UAV's broadcast goes into the history; then per link
+// j → i, in link order:
+// * at a broadcast step, puts j's message in the link's ring unless the channel loses it,
+//   drawing in this order from the link's stream: the chain's transition (Gilbert–Elliott
+//   only), the loss, the jitter (jitter > 0 only); all are drawn even when the range loses
+//   the message, and the ring entry is written lost or not (stamp −1: lost);
+// * delivers what arrives at this step (each message arrives once, at its arrival step)
+//   and keeps the newest stamp: without jitter the only candidate is the message sent
+//   delay_steps ago, in slot `slot_now` − delay / period; with jitter every slot is looked at;
+// * compacts the held message, if used, into the receiver's part of `received`.
+template <bool Jitter, bool All>
+void radio_links(const SimulationModel& m, SimulationWorkspace& w) {
   const NetworkModel& nm = m.net;
   NetworkWork& net = w.net;
   SimulationOutput::LinkStats& st = w.out.links;
-  // Locals, so that the stores of the counters below do not make the compiler reload them.
+  // Locals, so that the stores below do not make the compiler reload them.
   const std::int64_t k = w.k;
   const double dt = m.dt;
-  const bool drop = nm.drop, extrapolate = nm.extrapolate, all = nm.placement_all;
+  const bool drop = nm.drop, extrapolate = nm.extrapolate, ge = nm.gilbert_elliott;
+  const bool events = nm.events;
+  const bool range_on = nm.range_on;
+  const double range2 = nm.range2, jitter_s = nm.jitter_s;
+  const double p_gb = nm.p_gb, p_bg = nm.p_bg, loss_bad = nm.loss_bad;
   const std::int64_t max_age = nm.max_age_steps;
+  const int capacity = nm.capacity;
   // The ring's slot of this step's messages, and the step's phase in the period.
   const std::int64_t phase = k % nm.period_steps;
   const bool sending = phase == 0;
-  const int slot_now = static_cast<int>((k / nm.period_steps) % nm.capacity);
+  const int slot_now = static_cast<int>((k / nm.period_steps) % capacity);
+  const std::size_t links = m.link_sender.size();
+  Message* const ring_now = net.ring.data() + static_cast<std::size_t>(slot_now) * links;
+  Message* const ring = net.ring.data();
+  const std::size_t n = static_cast<std::size_t>(m.n);
+  OwnState* const history = net.history.data();
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const int* sender_of = m.link_sender.data();
+  const NetworkModel::Link* par = nm.link.data();
   const std::uint8_t* up = net.up.data();
   const std::uint8_t* active = net.active.data();
-  const Message* held = net.held.data();
-  const std::int64_t* fresh = net.fresh_step.data();
+  std::uint8_t* bad = net.bad.data();
+  NormalStream* rng = net.rng.data();
+  Held* held = net.held.data();
+  const Broadcast* sent = w.sent.data();
   NeighbourState* received = w.received.data();
   double* weight = net.weight.data();
   int* sender = net.sender.data();
   double* age_sum = net.age_sum.data();
   std::int64_t* uses = net.uses.data();
+  std::int64_t* n_sent = st.sent.data();
+  std::int64_t* n_lost = st.lost.data();
+  std::int64_t* n_delivered = st.delivered.data();
   double* max_age_seen = st.max_age.data();
+  if (sending) {
+    OwnState* now = history + static_cast<std::size_t>(slot_now) * n;
+    for (std::size_t j = 0; j < n; ++j) now[j] = OwnState{sent[j].position, sent[j].ground.v};
+  }
   for (int i = 0; i < m.n; ++i) {
     const int begin = m.link_begin[i], end = m.link_begin[i + 1];
     const double* wt = m.spec.topology.weights(i).data();
-    const Broadcast own = w.sent[i];
+    const Broadcast& own = sent[i];
     int used = 0;
     double age_total = 0.0;
     for (int l = begin; l < end; ++l) {
       const int j = sender_of[l];
-      if (!up[l]) continue;
-      if (sending && active[j]) send(m, w, l, j, i, slot_now);
-      deliver(m, w, l, slot_now, phase);
-      const Message& h = held[l];
+      if (events && !up[l]) continue;
+      const NetworkModel::Link& pl = par[l];
+      if (sending && (!events || active[j])) {
+        NormalStream& r = rng[l];
+        bool lost_channel;
+        if (ge) {
+          const double u = r.uniform();
+          bad[l] = bad[l] ? (u >= p_bg) : (u < p_gb);
+          lost_channel = r.uniform() < (bad[l] ? loss_bad : 0.0);
+        } else {
+          lost_channel = (r.next() >> 11) < pl.loss_below;
+        }
+        const bool out_of_range = range_on && (w.uav[j].pos - w.uav[i].pos).squaredNorm() > range2;
+        const bool lost = lost_channel || out_of_range;
+        Message& msg = ring_now[l];
+        msg.stamp = lost ? -1 : k;
+        if constexpr (Jitter) {
+          const double jitter = jitter_s * r.uniform();
+          msg.arrival = k + steps_at_or_after(pl.delay + jitter, dt);
+        } else {
+          msg.arrival = k + pl.delay_steps;
+        }
+        ++n_sent[l];
+        n_lost[l] += lost;
+      }
+      Held& h = held[l];
+      int best = -1;
+      if constexpr (Jitter) {
+        std::int64_t newest = h.stamp;
+        for (int q = 0; q < capacity; ++q) {
+          const Message& msg = ring[static_cast<std::size_t>(q) * links + l];
+          if (msg.stamp < 0 || msg.arrival != k) continue;
+          ++n_delivered[l];
+          if (msg.stamp > newest) {
+            newest = msg.stamp;
+            best = q;
+          }
+        }
+      } else if (phase == pl.delay_phase && k >= pl.delay_steps) {
+        best = slot_now - pl.delay_slots;
+        if (best < 0) best += capacity;
+        if (ring[static_cast<std::size_t>(best) * links + l].stamp == k - pl.delay_steps) {
+          ++n_delivered[l];
+        } else {
+          best = -1;  // lost
+        }
+      }
+      if (best >= 0) {
+        const OwnState* then = history + static_cast<std::size_t>(best) * n;
+        h.stamp = ring[static_cast<std::size_t>(best) * links + l].stamp;
+        h.fresh = k;
+        h.p = then[j].p;
+        h.v = then[j].v;
+        if constexpr (All) net.own_held[l] = then[i];
+      }
       const std::int64_t age_steps = k - h.stamp;
-      if (h.stamp < 0 || (drop && fresh[l] != k) || age_steps > max_age) continue;
+      if (h.stamp < 0 || (drop && h.fresh != k) || age_steps > max_age) continue;
       const double age = static_cast<double>(age_steps) * dt;
       const int c = begin + used++;
       NeighbourState& r = received[c];
-      if (all) {
+      if constexpr (All) {
         // Own state of the message's instant: p_i − r.p = own_p − p_j, v_i − r.v = own_v − v_j.
         const OwnState& o = net.own_held[l];
         r.p = h.p + (own.position - o.p);
         r.v = h.v + (own.ground.v - o.v);
       } else {
-        r.p = (extrapolate && age_steps > 0) ? Eigen::Vector3d(h.p + age * h.v) : h.p;
+        if (extrapolate && age_steps > 0) {
+          r.p = h.p + age * h.v;
+        } else {
+          r.p = h.p;
+        }
         r.v = h.v;
       }
       weight[c] = wt[l - begin];
@@ -364,6 +379,16 @@ void radio(const SimulationModel& m, SimulationWorkspace& w) {
     }
     net.used[i] = used;
     net.age_now[i] = used ? age_total / used : nan;
+  }
+}
+
+}  // namespace
+
+void radio(const SimulationModel& m, SimulationWorkspace& w) {
+  if (m.net.jitter) {
+    m.net.placement_all ? radio_links<true, true>(m, w) : radio_links<true, false>(m, w);
+  } else {
+    m.net.placement_all ? radio_links<false, true>(m, w) : radio_links<false, false>(m, w);
   }
 }
 

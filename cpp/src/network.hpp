@@ -33,10 +33,17 @@ struct NetworkModel {
   double jitter_s = 0.0, range2 = 0.0;
   std::int64_t max_age_steps = 0;  // older than this many steps: left out
   double p_gb = 0.0, p_bg = 1.0, loss_bad = 1.0;
-  std::vector<double> delay, loss;        // per link (CSR order), overrides applied
-  std::vector<std::int64_t> delay_steps;  // per link, without jitter
-  std::vector<std::int64_t> delay_phase;  // per link: delay_steps mod period_steps
-  std::vector<int> delay_slots;           // per link: delay_steps / period_steps
+  // Per link (CSR order), overrides applied, together so that one read fetches them.
+  struct Link {
+    double delay = 0.0, loss = 0.0;
+    // Bernoulli loss as an integer test on the stream's 53 bits m: the uniform m·2⁻⁵³ is
+    // below `loss` exactly when m < ⌈loss·2⁵³⌉, so no conversion per message.
+    std::uint64_t loss_below = 0;
+    std::int64_t delay_steps = 0;  // without jitter
+    std::int64_t delay_phase = 0;  // delay_steps mod period_steps
+    int delay_slots = 0;           // delay_steps / period_steps
+  };
+  std::vector<Link> link;
   bool range_on = false;
   int capacity = 1;  // ring slots per link: broadcasts of the last `capacity` periods
   std::vector<std::int64_t> event_step;  // per event: the step it applies at
@@ -49,10 +56,15 @@ NetworkModel make_network_model(const ScenarioSpec& s, const std::vector<int>& l
 // (0 without one).
 double metrics_start(const ScenarioSpec& s);
 
-// One message in flight or held: the send step, the arrival step and the sender's broadcast,
-// one cache line.
-struct alignas(64) Message {
+// One message in flight: the send step and the arrival step; what it carries is the sender's
+// broadcast of the send step, kept once per sender in NetworkWork::history.
+struct Message {
   std::int64_t stamp = -1, arrival = 0;
+};
+// The newest message a receiver holds on a link and the step it was delivered at, one cache
+// line.
+struct alignas(64) Held {
+  std::int64_t stamp = -1, fresh = -1;
   Eigen::Vector3d p = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero();
 };
 // The receiver's own broadcast of the same instant (placement "all" only).
@@ -63,13 +75,14 @@ struct OwnState {
 struct NetworkWork {
   // The messages of the last `capacity` broadcast periods, slot-major (entry
   // slot · links + l, the slot of send step k_s being (k_s / period) mod capacity), so that
-  // one step writes and reads the links in order; stamp −1 marks a lost message. Per link:
-  // the newest message received, the link's random stream and Gilbert–Elliott state, whether
-  // it is up.
+  // one step writes and reads the links in order; stamp −1 marks a lost message. Beside it
+  // the broadcasts of those periods, once per sender (entry slot · n + j). Per link: the
+  // newest message received, the link's random stream and Gilbert–Elliott state, whether it
+  // is up.
   std::vector<Message> ring;
-  std::vector<OwnState> own_ring, own_held;  // beside ring and held, placement "all" only
-  std::vector<Message> held;
-  std::vector<std::int64_t> fresh_step;  // the step `held` was delivered at
+  std::vector<OwnState> history;
+  std::vector<OwnState> own_held;  // beside held, placement "all" only
+  std::vector<Held> held;
   std::vector<NormalStream> rng;
   std::vector<std::uint8_t> bad, up;
   // Per receiver, the links used this step compacted at [link_begin[i], link_begin[i] + used[i])
