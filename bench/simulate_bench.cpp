@@ -88,6 +88,24 @@ void BM_PaperRun(benchmark::State& st) {
 }
 BENCHMARK(BM_PaperRun)->Unit(benchmark::kMillisecond);
 
+// The paper run in real-world conditions: moderate frozen Dryden turbulence and a Gauss–Markov
+// position error (τ = 60 s, half of it common to the formation; docs/wind.md, docs/sensors.md).
+// Compare its time with BM_PaperRun's (docs/performance.md, "Real-world conditions").
+void BM_PaperConditions(benchmark::State& st) {
+  ScenarioSpec s = paper_spec();
+  s.turbulence.model = TurbulenceModel::kDryden;
+  s.turbulence.intensity = TurbulenceIntensity::kModerate;
+  s.turbulence.correlation = TurbulenceCorrelation::kFrozen;
+  s.noise.model = NoiseModel::kGaussMarkov;
+  s.noise.correlation_time = 60.0;
+  s.noise.common_fraction = 0.5;
+  std::uint64_t seed = 0;
+  for (auto _ : st) benchmark::DoNotOptimize(simulate(s, ++seed));
+  st.counters["ns_per_uav_step"] = benchmark::Counter(
+      5.0 * 10000, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_PaperConditions)->Unit(benchmark::kMillisecond);
+
 // The same run through the step API, one step per call, one workspace reset per run (the
 // Monte Carlo workers' pattern): the cost of stepping from outside.
 void BM_PaperSteps(benchmark::State& st) {

@@ -188,29 +188,48 @@ std::int64_t ring_slot(std::int64_t j, int ring) {
   return r < 0 ? r + ring : r;
 }
 
-// The formation's mean air-relative horizontal direction (kept when it vanishes) and, for
-// `frozen`, each UAV's along-track coordinate: the mean path flown plus its along-track
-// offset from the formation's centre.
-void formation_axes(const SimulationModel& m, SimulationWorkspace& w) {
+// ⌊x⌋ for |x| < 2^63 without the libm call (the same value).
+std::int64_t floor_index(double x) {
+  auto j = static_cast<std::int64_t>(x);
+  if (static_cast<double>(j) > x) --j;
+  return j;
+}
+
+// The sums the formation's axes are made of (one pass over the UAVs).
+struct AxesSums {
   Eigen::Vector2d dir = Eigen::Vector2d::Zero(), centre = Eigen::Vector2d::Zero();
   double path = 0.0;
-  for (const UavWork& u : w.uav) {
-    dir += mean_air_velocity(m, u).head<2>();
+  void add(const Eigen::Vector3d& mean_air, const UavWork& u) {
+    dir += mean_air.head<2>();
     centre += u.pos.head<2>();
     path += u.air.path;
   }
-  if (dir.norm() > 0.0) w.air.direction = dir / dir.norm();
+};
+
+// The formation's mean air-relative horizontal direction (kept when it vanishes) and, for
+// `frozen`, each UAV's along-track coordinate: the mean path flown plus its along-track
+// offset from the formation's centre.
+void formation_axes(const SimulationModel& m, SimulationWorkspace& w, AxesSums sums) {
+  if (sums.dir.norm() > 0.0) w.air.direction = sums.dir / sums.dir.norm();
   if (m.air.correlation != TurbulenceCorrelation::kFrozen) return;
-  centre /= m.n;
-  path /= m.n;
-  for (UavWork& u : w.uav) u.air.coordinate = path + w.air.direction.dot(u.pos.head<2>() - centre);
+  sums.centre /= m.n;
+  sums.path /= m.n;
+  for (UavWork& u : w.uav) {
+    u.air.coordinate = sums.path + w.air.direction.dot(u.pos.head<2>() - sums.centre);
+  }
+}
+
+void formation_axes(const SimulationModel& m, SimulationWorkspace& w) {
+  AxesSums sums;
+  for (const UavWork& u : w.uav) sums.add(mean_air_velocity(m, u), u);
+  formation_axes(m, w, sums);
 }
 
 // Draw the frozen field ahead up to the front-most UAV (and one sample beyond).
 void extend_field(const SimulationModel& m, SimulationWorkspace& w) {
   double front = -std::numeric_limits<double>::infinity();
   for (const UavWork& u : w.uav) front = std::max(front, u.air.coordinate);
-  const auto target = static_cast<std::int64_t>(std::floor(front / m.air.ds)) + 1;
+  const std::int64_t target = floor_index(front / m.air.ds) + 1;
   AirField& f = w.air;
   while (f.newest < target) {
     f.state.advance(m.air.step);
@@ -221,12 +240,12 @@ void extend_field(const SimulationModel& m, SimulationWorkspace& w) {
 }
 
 // The frozen field at coordinate x, linear between grid samples; a coordinate behind the
-// samples kept (the ring overrun) reads the oldest one.
-Eigen::Vector3d field_at(const SimulationModel& m, const AirField& f, double x) {
+// samples kept (the ring overrun) reads the oldest one (`lo`: the lowest index kept).
+inline Eigen::Vector3d field_at(const SimulationModel& m, const AirField& f, std::int64_t lo,
+                                std::int64_t newest_slot, double x) {
   const double g = x / m.air.ds;
-  auto j = static_cast<std::int64_t>(std::floor(g));
+  std::int64_t j = floor_index(g);
   double frac = g - static_cast<double>(j);
-  const std::int64_t lo = std::max(f.oldest, f.newest - m.air.ring + 1);
   if (j < lo) {
     j = lo;
     frac = 0.0;
@@ -234,15 +253,24 @@ Eigen::Vector3d field_at(const SimulationModel& m, const AirField& f, double x) 
     j = f.newest - 1;
     frac = 1.0;
   }
-  const auto& a = f.samples[static_cast<std::size_t>(ring_slot(j, m.air.ring))];
-  const auto& b = f.samples[static_cast<std::size_t>(ring_slot(j + 1, m.air.ring))];
+  // j's slot from the newest one's (lo <= j < newest: less than a ring behind), no division.
+  std::int64_t slot = newest_slot - (f.newest - j);
+  if (slot < 0) slot += m.air.ring;
+  const std::int64_t next = slot + 1 == m.air.ring ? 0 : slot + 1;
+  const auto& a = f.samples[static_cast<std::size_t>(slot)];
+  const auto& b = f.samples[static_cast<std::size_t>(next)];
   return (1.0 - frac) * a + frac * b;
 }
 
-// The total wind at UAV i at time t, G.
-Eigen::Vector3d wind_at(const SimulationModel& m, SimulationWorkspace& w, int i, double t) {
+std::int64_t lowest_kept(const SimulationModel& m, const AirField& f) {
+  return std::max(f.oldest, f.newest - m.air.ring + 1);
+}
+
+// The gusts' part of the wind at UAV i at time t, added to `wind` (out of line: most runs
+// have none).
+[[gnu::noinline]] void add_gusts(const SimulationModel& m, SimulationWorkspace& w, int i, double t,
+                                 Eigen::Vector3d& wind) {
   const UavWork& u = w.uav[static_cast<std::size_t>(i)];
-  Eigen::Vector3d wind = m.spec.wind.steady;
   const auto& gusts = m.spec.wind.gusts;
   for (std::size_t g = 0; g < gusts.size(); ++g) {
     const GustSpec& gust = gusts[g];
@@ -256,28 +284,62 @@ Eigen::Vector3d wind_at(const SimulationModel& m, SimulationWorkspace& w, int i,
       wind += 0.5 * (1.0 - std::cos(std::numbers::pi * s / gust.length)) * gust.amplitude;
     }
   }
+}
+
+// The turbulence (u, v, w) in G: u along the course, v to its right (east of north), w up.
+Eigen::Vector3d turbulence_in_g(const Eigen::Vector3d& y, const Eigen::Vector2d& dir) {
+  return {y.x() * dir.x() - y.y() * dir.y(), y.x() * dir.y() + y.y() * dir.x(), y.z()};
+}
+
+// What the turbulence of one step shares across the formation: `lo` and `newest_slot`, the
+// frozen field's lowest index kept and the ring slot of its newest, and `common`, the `common`
+// turbulence in G (the same at every UAV).
+struct StepTurbulence {
+  std::int64_t lo = 0, newest_slot = 0;
+  Eigen::Vector3d common = Eigen::Vector3d::Zero();
+};
+
+StepTurbulence step_turbulence(const SimulationModel& m, const AirField& f) {
+  StepTurbulence st;
+  if (!m.air.turbulence) return st;
+  if (m.air.correlation == TurbulenceCorrelation::kFrozen) {
+    st.lo = lowest_kept(m, f);
+    st.newest_slot = ring_slot(f.newest, m.air.ring);
+  }
+  if (m.air.correlation == TurbulenceCorrelation::kCommon) {
+    st.common = turbulence_in_g(f.state.output(m.air.step), f.direction);
+  }
+  return st;
+}
+
+// The total wind at UAV i at time t, G.
+inline Eigen::Vector3d wind_at(const SimulationModel& m, SimulationWorkspace& w, int i, double t,
+                               const StepTurbulence& st) {
+  const UavWork& u = w.uav[static_cast<std::size_t>(i)];
+  Eigen::Vector3d wind = m.spec.wind.steady;
+  if (!m.spec.wind.gusts.empty()) add_gusts(m, w, i, t, wind);
   if (!m.air.turbulence) return wind;
-  Eigen::Vector3d y;
-  Eigen::Vector2d dir = w.air.direction;
+  Eigen::Vector3d g;
   switch (m.air.correlation) {
     case TurbulenceCorrelation::kIndependent: {
-      y = u.air.turbulence.output(m.air.step);
+      Eigen::Vector2d dir = w.air.direction;
       const Eigen::Vector2d h = mean_air_velocity(m, u).head<2>();
       if (h.norm() > 0.0) dir = h / h.norm();
+      g = turbulence_in_g(u.air.turbulence.output(m.air.step), dir);
       break;
     }
     case TurbulenceCorrelation::kCommon:
-      y = w.air.state.output(m.air.step);
+      g = st.common;
       break;
     case TurbulenceCorrelation::kFrozen:
     default:
-      y = field_at(m, w.air, u.air.coordinate);
+      g = turbulence_in_g(field_at(m, w.air, st.lo, st.newest_slot, u.air.coordinate),
+                          w.air.direction);
       break;
   }
-  // u along the course, v to its right (east of north), w up.
-  wind.x() += y.x() * dir.x() - y.y() * dir.y();
-  wind.y() += y.x() * dir.y() + y.y() * dir.x();
-  wind.z() += y.z();
+  wind.x() += g.x();
+  wind.y() += g.y();
+  wind.z() += g.z();
   return wind;
 }
 
@@ -338,9 +400,10 @@ void start(const SimulationModel& m, std::uint64_t seed, std::uint64_t run,
         f.state.output(m.air.step);
     extend_field(m, w);
   }
+  const StepTurbulence st = step_turbulence(m, f);
   for (int i = 0; i < m.n; ++i) {
     UavWork& u = w.uav[static_cast<std::size_t>(i)];
-    const Eigen::Vector3d w0 = wind_at(m, w, i, 0.0);
+    const Eigen::Vector3d w0 = wind_at(m, w, i, 0.0, st);
     u.air.wind = w0;
     u.air.estimate = w0;
     if (m.nonlinear) {
@@ -354,7 +417,13 @@ void start(const SimulationModel& m, std::uint64_t seed, std::uint64_t run,
 }
 
 void update(const SimulationModel& m, SimulationWorkspace& w, double t) {
-  for (UavWork& u : w.uav) u.air.path += m.dt * mean_air_velocity(m, u).norm();
+  // One pass: the path flown and the sums of the formation's axes.
+  AxesSums sums;
+  for (UavWork& u : w.uav) {
+    const Eigen::Vector3d mean_air = mean_air_velocity(m, u);
+    u.air.path += m.dt * mean_air.norm();
+    sums.add(mean_air, u);
+  }
   if (m.air.turbulence) {
     switch (m.air.correlation) {
       case TurbulenceCorrelation::kIndependent:
@@ -362,17 +431,18 @@ void update(const SimulationModel& m, SimulationWorkspace& w, double t) {
         break;
       case TurbulenceCorrelation::kCommon:
         w.air.state.advance(m.air.step);
-        formation_axes(m, w);
+        formation_axes(m, w, sums);
         break;
       case TurbulenceCorrelation::kFrozen:
       default:
-        formation_axes(m, w);
+        formation_axes(m, w, sums);
         extend_field(m, w);
         break;
     }
   }
+  const StepTurbulence st = step_turbulence(m, w.air);
   for (int i = 0; i < m.n; ++i)
-    take_wind(m, w.uav[static_cast<std::size_t>(i)], wind_at(m, w, i, t));
+    take_wind(m, w.uav[static_cast<std::size_t>(i)], wind_at(m, w, i, t, st));
 }
 
 void estimate_wind(const SimulationModel& m, UavWork& u) {

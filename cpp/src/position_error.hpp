@@ -40,15 +40,32 @@ struct CommonPositionError {
 void start_common_error(const PositionErrorModel& pe, std::uint64_t seed, std::uint64_t run,
                         CommonPositionError& common);
 
+// One step of e⁺ = φ e + σ √(1 − φ²) ξ per axis, or the stationary start e = σ ξ at k = 0
+// (for white noise, φ = 0, every step is a fresh σ ξ). Inline: it runs per UAV per step.
+inline void gauss_markov_step(const PositionErrorModel& pe, std::int64_t k, Eigen::Vector3d& e,
+                              NormalStream& rng) {
+  if (k == 0 || pe.phi == 0.0) {
+    for (int a = 0; a < 3; ++a) e[a] = pe.sigma * rng.normal();
+    return;
+  }
+  for (int a = 0; a < 3; ++a) e[a] = pe.phi * e[a] + pe.drive * rng.normal();
+}
+
 // Once per step, before the UAVs measure: the common part at step k (k = 0: the stationary
 // start; later: one Gauss–Markov step, or a fresh draw for white noise).
-void advance_common_error(const PositionErrorModel& pe, std::int64_t k,
-                          CommonPositionError& common);
+inline void advance_common_error(const PositionErrorModel& pe, std::int64_t k,
+                                 CommonPositionError& common) {
+  if (pe.common) gauss_markov_step(pe, k, common.e, common.rng);
+}
 
 // UAV i's position error at step k: advances its independent part `indep` with three normals
 // of its own stream `rng` (x, y, z) and mixes in the common part.
-Eigen::Vector3d position_error(const PositionErrorModel& pe, std::int64_t k,
-                               const CommonPositionError& common, Eigen::Vector3d& indep,
-                               NormalStream& rng);
+inline Eigen::Vector3d position_error(const PositionErrorModel& pe, std::int64_t k,
+                                      const CommonPositionError& common, Eigen::Vector3d& indep,
+                                      NormalStream& rng) {
+  gauss_markov_step(pe, k, indep, rng);
+  if (!pe.common) return pe.indep_weight * indep;
+  return pe.common_weight * common.e + pe.indep_weight * indep;
+}
 
 }  // namespace uavform::loop
