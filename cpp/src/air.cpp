@@ -147,7 +147,18 @@ AirModel make_model(const ScenarioSpec& s, double dt) {
       spread = std::max(spread, (s.uavs[static_cast<std::size_t>(i)].position - mean_p).norm());
       if (i < s.offsets.cols()) slots = std::max(slots, (s.offsets.col(i) - mean_s).norm());
     }
-    a.ring = static_cast<int>(std::ceil((4.0 * (spread + slots) + 50.0) / a.ds)) + 8;
+    const double samples = std::ceil((4.0 * (spread + slots) + 50.0) / a.ds) + 8.0;
+    // UAVs thousands of kilometres apart (at dt = 0.02 s and 38 m/s) are not in one air
+    // mass: refused rather than given a field of gigabytes.
+    constexpr double kMaxSamples = 1 << 24;
+    if (!(samples <= kMaxSamples)) {
+      spec_checks::bad("turbulence.correlation",
+                       "frozen: the UAVs and their slots span " +
+                           spec_checks::num(4.0 * (spread + slots)) +
+                           " m, a frozen field over it would need " + spec_checks::num(samples) +
+                           " samples (at most 2^24); use \"independent\" for UAVs this far apart");
+    }
+    a.ring = static_cast<int>(samples);
   }
   return a;
 }

@@ -53,6 +53,29 @@ void validate_period(double period, double dt) {
   }
 }
 
+// The delay buffers hold every message in flight, ⌈(delay + jitter)/dt⌉ / P + 2 per link
+// (docs/network.md, "Memory"): buffers no machine holds (over 2^28 entries, 4 GiB) are
+// refused at the delay that asks for them.
+void validate_buffers(const ScenarioSpec& s) {
+  const CommSpec& c = s.comm;
+  double d_max = c.delay;
+  std::string path = "comm.delay";
+  for (std::size_t k = 0; k < c.links.size(); ++k) {
+    if (c.links[k].delay && *c.links[k].delay > d_max) {
+      d_max = *c.links[k].delay;
+      path = at("comm.links", k) + ".delay";
+    }
+  }
+  const double per_period = c.period > 0.0 ? std::round(c.period / s.dt) : 1.0;
+  const double entries = std::ceil((d_max + c.jitter) / s.dt) / per_period + 2.0;
+  const double links = std::max(1.0, static_cast<double>(s.topology.edge_count()));
+  if (!(entries * links <= 0x1p28)) {
+    bad(path, num(d_max) + " s (with jitter " + num(c.jitter) + " s) keeps " + num(entries) +
+                  " messages in flight on each of " + num(links) +
+                  " links, more than the 2^28 the delay buffers may hold");
+  }
+}
+
 void validate_comm(const ScenarioSpec& s) {
   const CommSpec& c = s.comm;
   validate_period(c.period, s.dt);
@@ -84,6 +107,7 @@ void validate_comm(const ScenarioSpec& s) {
     if (l.delay) require_non_negative(*l.delay, w + "delay");
     if (l.loss) require_probability(*l.loss, w + "loss");
   }
+  validate_buffers(s);
 }
 
 void validate_events(const ScenarioSpec& s, int n) {

@@ -122,6 +122,9 @@ struct SimulationModel {
   bool kinematic = false, velocity_frame = false, has_bias = false;
   // The receivers read the senders' broadcasts in place (ideal network, ground frame).
   bool messages_shared = false;
+  // Some real-world condition is on (air, radio or events, a shaped position error): the
+  // loop compiled with their tests runs (simulation_phases.cpp).
+  bool conditions = false;
   double max_airspeed_dev = 0.0;  // linear plant: |V − V*| beyond this is divergence
   loop::LinearStep zoh;           // linear plant's transition over h
   ModelOptions plant_options;
@@ -176,6 +179,8 @@ void advance(const SimulationModel& m, SimulationWorkspace& w);
 // Settling time and steady-state error of the recorded rows (docs/metrics.md).
 void metrics(const ScenarioSpec& s, SimulationOutput& out);
 // What the record phase writes and Simulation::state reads (inline: per UAV and record).
+// C = false: the air is still (compiled out of the paper's loop, simulation_phases.cpp).
+template <bool C = true>
 inline FlightVariables flight_variables(const SimulationModel& m, const UavWork& u) {
   const TrimPoint& trim = m.spec.servo.trim;
   FlightVariables f{};
@@ -186,7 +191,7 @@ inline FlightVariables flight_variables(const SimulationModel& m, const UavWork&
     f.heading = u.lat[2];
     f.course = u.lat[2] + trim.beta + u.lat[0];
     f.bank = u.lat[1];
-    if (m.air.on) {  // flight-path angle and course of the ground velocity (docs/wind.md)
+    if ((C && m.air.on)) {  // flight-path angle and course of the ground velocity (docs/wind.md)
       const Eigen::Vector3d& v = u.vel;
       f.flight_path_angle = air::angle_small(v.z(), std::sqrt(v.x() * v.x() + v.y() * v.y()));
       // The crab: the ground course from the air-relative one, whose cos/sin the plant keeps.
@@ -195,7 +200,7 @@ inline FlightVariables flight_variables(const SimulationModel& m, const UavWork&
     }
   } else if (m.nonlinear) {
     const double hv = std::hypot(u.vel.x(), u.vel.y());
-    f.airspeed = m.air.on ? (u.vel - u.air.wind).norm() : air_data(u.x6).airspeed;
+    f.airspeed = (C && m.air.on) ? (u.vel - u.air.wind).norm() : air_data(u.x6).airspeed;
     f.flight_path_angle = std::atan2(u.vel.z(), hv);
     f.pitch = u.x6[kTheta];
     f.heading = u.x6[kPsi];
@@ -210,7 +215,7 @@ inline FlightVariables flight_variables(const SimulationModel& m, const UavWork&
     f.pitch = f.flight_path_angle;
     f.heading = f.course;
     f.bank = 0.0;
-    if (m.air.on) {  // airspeed and heading of the air-relative velocity
+    if ((C && m.air.on)) {  // airspeed and heading of the air-relative velocity
       const Eigen::Vector3d va = u.vel - u.air.wind;
       f.airspeed = va.norm();
       f.heading = f.course + detail::wrap_pi(std::atan2(va.y(), va.x()) - f.course);

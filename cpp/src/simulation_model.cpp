@@ -116,6 +116,7 @@ std::shared_ptr<const SimulationModel> make_simulation_model(const ScenarioSpec&
   m.air = air::make_model(s, m.dt);
   m.net = loop::make_network_model(s, m.link_begin, m.link_sender);
   m.messages_shared = !m.velocity_frame && !m.net.on;
+  m.conditions = m.air.on || m.net.on || m.position_error.active;
   m.output_bytes = record_bytes(m.records, m.n);
   if (m.air.on) m.output_bytes += static_cast<std::uint64_t>(m.records) * air::bytes_per_record(m);
   return model;

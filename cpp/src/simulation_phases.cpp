@@ -43,12 +43,13 @@ inline Eigen::Vector3d rotate_offset(const Eigen::Vector3d& s, double cpsi, doub
 // Truth plus noise (Eqs. 27–28). Per UAV the stream gives the position noise (x, y, z),
 // then the velocity noise; the constant bias comes last. A Gauss–Markov or common-mode
 // position error takes the same three normals as its innovation (docs/sensors.md).
+template <bool C>
 void measure(const SimulationModel& m, const SimulationWorkspace& w, int i, UavWork& u) {
   const NoiseSpec& noise = m.spec.noise;
   const double sigma_p = noise.position_std, sigma_v = noise.velocity_std;
   u.meas_p = u.pos;
   u.meas_v = u.vel;
-  if (m.position_error.active) {
+  if ((C && m.position_error.active)) {
     u.meas_p += position_error(m.position_error, w.k, w.common_error, u.position_error, u.rng);
   } else if (sigma_p > 0.0) {
     for (int a = 0; a < 3; ++a) u.meas_p[a] += sigma_p * u.rng.normal();
@@ -62,12 +63,13 @@ void measure(const SimulationModel& m, const SimulationWorkspace& w, int i, UavW
 // What a UAV sends: the position its guidance uses (ρ̂, or ξ with the estimator, which
 // starts from the first measurement, Eq. 29) and its measured velocity, with the formation
 // coordinates every receiver in the ground frame forms from them.
+template <bool C>
 void broadcast(const SimulationModel& m, SimulationWorkspace& w, int i) {
   UavWork& u = w.uav[i];
   if (m.estimator && w.k == 0) u.xi = u.meas_p;
   Broadcast& b = w.sent[i];
   b.position = m.estimator ? u.xi : u.meas_p;
-  const Eigen::Matrix3Xd& offsets = m.net.events ? w.net.offsets : m.spec.offsets;
+  const Eigen::Matrix3Xd& offsets = (C && m.net.events) ? w.net.offsets : m.spec.offsets;
   b.ground.p = b.position - offsets.col(i);
   b.ground.v = u.meas_v;
 }
@@ -77,8 +79,9 @@ void broadcast(const SimulationModel& m, SimulationWorkspace& w, int i) {
 // the links used are compacted per receiver (network.cpp, docs/network.md). On the ideal
 // network in the ground frame the receivers read the senders' broadcasts in place (w.heard),
 // so there is nothing to deliver.
+template <bool C>
 void network(const SimulationModel& m, SimulationWorkspace& w) {
-  if (m.net.on) {
+  if ((C && m.net.on)) {
     radio(m, w);
     return;
   }
@@ -106,19 +109,20 @@ void slot_rates(const SimulationModel& m, SimulationWorkspace& w, int i, int end
   for (int l = m.link_begin[i]; l < end; ++l) w.received[l].v -= turn(net.sdot.col(from[l]));
 }
 
+template <bool C>
 void formation_view(const SimulationModel& m, SimulationWorkspace& w, int i) {
   UavWork& u = w.uav[i];
-  const Eigen::Matrix3Xd& offsets = m.net.events ? w.net.offsets : m.spec.offsets;
+  const Eigen::Matrix3Xd& offsets = (C && m.net.events) ? w.net.offsets : m.spec.offsets;
   NeighbourState* heard = w.received.data();
   // The links used: all of them, or those the radio compacted.
   const int begin = m.link_begin[i];
-  const int end = m.net.on ? begin + w.net.used[i] : m.link_begin[i + 1];
-  const int* from = m.net.on ? w.net.sender.data() : m.link_sender.data();
+  const int end = (C && m.net.on) ? begin + w.net.used[i] : m.link_begin[i + 1];
+  const int* from = (C && m.net.on) ? w.net.sender.data() : m.link_sender.data();
   if (!m.velocity_frame) {
     u.p_f = w.sent[i].ground.p;
     if (m.messages_shared) return;  // the senders formed them
     for (int l = begin; l < end; ++l) heard[l].p -= offsets.col(from[l]);
-    if (m.net.events) slot_rates(m, w, i, end, from, 1.0, 0.0);
+    if ((C && m.net.events)) slot_rates(m, w, i, end, from, 1.0, 0.0);
     return;
   }
   Eigen::Vector2d mv = u.meas_v.head<2>();
@@ -127,32 +131,36 @@ void formation_view(const SimulationModel& m, SimulationWorkspace& w, int i) {
   const double cf = nm > 0 ? mv.x() / nm : 1.0, sf = nm > 0 ? mv.y() / nm : 0.0;
   u.p_f = w.sent[i].position - rotate_offset(offsets.col(i), cf, sf);
   for (int l = begin; l < end; ++l) heard[l].p -= rotate_offset(offsets.col(from[l]), cf, sf);
-  if (m.net.events) slot_rates(m, w, i, end, from, cf, sf);
+  if ((C && m.net.events)) slot_rates(m, w, i, end, from, cf, sf);
 }
 
 // The weights of the links UAV i uses this step (all of its in-links on the ideal network).
+template <bool C>
 std::span<const double> link_weights(const SimulationModel& m, const SimulationWorkspace& w,
                                      int i) {
-  if (!m.net.on) return m.spec.topology.weights(i);
+  if (!(C && m.net.on)) return m.spec.topology.weights(i);
   return {w.net.weight.data() + m.link_begin[i], static_cast<std::size_t>(w.net.used[i])};
 }
 
 // UAV i's own velocity in the consensus terms: ρ̇_i, less the slot velocity ṡ_i with events.
+template <bool C>
 Eigen::Vector3d own_velocity(const SimulationModel& m, const SimulationWorkspace& w, int i) {
-  if (!m.net.events) return w.uav[i].meas_v;
+  if (!(C && m.net.events)) return w.uav[i].meas_v;
   return w.uav[i].meas_v - w.net.sdot_g.col(i);
 }
 
 // The consensus sums over the links of UAV i, in one pass: the consensus acceleration of
 // Eq. (2) (gain γ) into u.consensus for the guidance phase and, when sync is on, the
 // consensus error e of Eq. (31) (gain c), which is returned.
-Eigen::Vector3d consensus(const SimulationModel& m, SimulationWorkspace& w, int i) {
+template <bool C>
+[[gnu::always_inline]] inline Eigen::Vector3d consensus(const SimulationModel& m,
+                                                        SimulationWorkspace& w, int i) {
   UavWork& u = w.uav[i];
-  const auto wt = link_weights(m, w, i);
+  const auto wt = link_weights<C>(m, w, i);
   const NeighbourState* const* heard = w.heard.data() + m.link_begin[i];
   const auto nb = [heard](std::size_t q) -> const NeighbourState& { return *heard[q]; };
-  const Eigen::Vector3d v_i = own_velocity(m, w, i);
-  const double gamma = m.net.events ? w.net.gamma : m.spec.gamma;
+  const Eigen::Vector3d v_i = own_velocity<C>(m, w, i);
+  const double gamma = (C && m.net.events) ? w.net.gamma : m.spec.gamma;
   if (!m.sync_on) {
     u.consensus = consensus_sums<1>(u.p_f, v_i, wt, nb, {gamma})[0];
     return Eigen::Vector3d::Zero();
@@ -165,8 +173,9 @@ Eigen::Vector3d consensus(const SimulationModel& m, SimulationWorkspace& w, int 
 // The cross-coupled error e* of UAV i (Eqs. 30–32) from the consensus error e: plus the
 // estimator's innovation or, with acceleration sync, the offset x̃ from the weighted mean of
 // the neighbours.
-void synchronize(const SimulationModel& m, SimulationWorkspace& w, int i,
-                 const Eigen::Vector3d& e) {
+template <bool C>
+[[gnu::always_inline]] inline void synchronize(const SimulationModel& m, SimulationWorkspace& w,
+                                               int i, const Eigen::Vector3d& e) {
   UavWork& u = w.uav[i];
   if (!m.sync_on) {
     u.estar.setZero();
@@ -176,12 +185,12 @@ void synchronize(const SimulationModel& m, SimulationWorkspace& w, int i,
   if (m.estimator) {
     xt = u.meas_p - u.xi;  // innovation
   } else {
-    const auto wt = link_weights(m, w, i);
+    const auto wt = link_weights<C>(m, w, i);
     const NeighbourState* const* heard = w.heard.data() + m.link_begin[i];
     Eigen::Vector3d mean_nb = Eigen::Vector3d::Zero();
     for (std::size_t q = 0; q < wt.size(); ++q) mean_nb += wt[q] * heard[q]->p;
     double deg = m.spec.topology.in_degree(i);
-    if (m.net.on) {  // the links used
+    if ((C && m.net.on)) {  // the links used
       deg = 0.0;
       for (const double a : wt) deg += a;
     }
@@ -192,8 +201,9 @@ void synchronize(const SimulationModel& m, SimulationWorkspace& w, int i,
 
 // Slot positions of the true states in the metrics' formation axes: those of the true mean
 // horizontal velocity in the velocity frame.
+template <bool C>
 void slot_positions(const SimulationModel& m, SimulationWorkspace& w) {
-  const Eigen::Matrix3Xd& offsets = m.net.events ? w.net.offsets : m.spec.offsets;
+  const Eigen::Matrix3Xd& offsets = (C && m.net.events) ? w.net.offsets : m.spec.offsets;
   if (!m.velocity_frame) {
     for (int i = 0; i < m.n; ++i) w.slot.col(i) = w.uav[i].pos - offsets.col(i);
     return;
@@ -215,8 +225,8 @@ double* row(SimulationOutput::Series& s, Eigen::Index r) { return s.data() + r *
 // still in the formation (docs/metrics.md; a lost UAV's slot error is NaN). Returns the
 // largest slot error. Compiled apart for the two cases, so the paper's runs test nothing.
 template <bool Events>
-double slot_errors(const SimulationModel& m, SimulationWorkspace& w, Eigen::Index r,
-                   double& fe) {
+[[gnu::always_inline]] inline double slot_errors(const SimulationModel& m, SimulationWorkspace& w,
+                                                 Eigen::Index r, double& fe) {
   SimulationOutput& out = w.out;
   const std::uint8_t* act = Events ? w.net.active.data() : nullptr;
   const Eigen::Vector3d centre =
@@ -246,16 +256,17 @@ double slot_errors(const SimulationModel& m, SimulationWorkspace& w, Eigen::Inde
 
 // Positions, slot and formation errors (docs/metrics.md), flight variables and e* at t_k
 // into row k / record_every; a slot error beyond the limit ends the run as diverged.
-void record(const SimulationModel& m, SimulationWorkspace& w) {
+template <bool C>
+[[gnu::always_inline]] inline void record(const SimulationModel& m, SimulationWorkspace& w) {
   SimulationOutput& out = w.out;
   const Eigen::Index r = w.k / m.spec.record_every;
-  slot_positions(m, w);
+  slot_positions<C>(m, w);
   out.time[r] = static_cast<double>(w.k) * m.dt;
   double fe = 0.0;
   const double worst_slot =
-      m.net.events ? slot_errors<true>(m, w, r, fe) : slot_errors<false>(m, w, r, fe);
+      (C && m.net.events) ? slot_errors<true>(m, w, r, fe) : slot_errors<false>(m, w, r, fe);
   const double* slot_r = row(out.slot_error, r);
-  const std::uint8_t* act = m.net.events ? w.net.active.data() : nullptr;
+  const std::uint8_t* act = (C && m.net.events) ? w.net.active.data() : nullptr;
   out.formation_error[r] = std::sqrt(fe);
   double* estar_r = row(out.cross_coupled, r);
   double* V_r = row(out.airspeed, r);
@@ -265,7 +276,7 @@ void record(const SimulationModel& m, SimulationWorkspace& w) {
   double* psi_r = row(out.heading, r);
   double* phi_r = row(out.bank, r);
   for (int i = 0; i < m.n; ++i) {
-    const FlightVariables f = flight_variables(m, w.uav[i]);
+    const FlightVariables f = flight_variables<C>(m, w.uav[i]);
     V_r[i] = f.airspeed;
     gamma_r[i] = f.flight_path_angle;
     chi_r[i] = f.course;
@@ -274,8 +285,8 @@ void record(const SimulationModel& m, SimulationWorkspace& w) {
     phi_r[i] = f.bank;
     for (int c = 0; c < 3; ++c) estar_r[3 * i + c] = w.uav[i].estar[c];
   }
-  if (m.air.on) air::record(m, w, r);
-  if (m.net.on) record_network(m, w, r);
+  if ((C && m.air.on)) air::record(m, w, r);
+  if ((C && m.net.on)) record_network(m, w, r);
   out.records = r + 1;
   if (w.k == 0) w.initial_max_slot = worst_slot;
   // Divergence of the formation (slot errors), reported with the UAV.
@@ -294,25 +305,26 @@ void record(const SimulationModel& m, SimulationWorkspace& w) {
 
 // The desired acceleration of UAV i (Eq. 2, +γ): the consensus sum formed at t_k, the
 // virtual leader's term, and with acceleration sync −K3 e* − K4 ∫e*.
+template <bool C>
 Eigen::Vector3d guidance(const SimulationModel& m, const SimulationWorkspace& w, int i, double t) {
   const ScenarioSpec& s = m.spec;
   const UavWork& u = w.uav[i];
   // A lost UAV flies its last commands (docs/network.md).
-  if (m.net.events && !w.net.active[i]) return Eigen::Vector3d::Zero();
+  if ((C && m.net.events) && !w.net.active[i]) return Eigen::Vector3d::Zero();
   Eigen::Vector3d a = u.consensus;
   if (s.leader.enabled && s.leader.weights[i] > 0.0) {
-    const Eigen::Vector3d v_i = own_velocity(m, w, i);
-    const double gamma = m.net.events ? w.net.gamma : s.gamma;
+    const Eigen::Vector3d v_i = own_velocity<C>(m, w, i);
+    const double gamma = (C && m.net.events) ? w.net.gamma : s.gamma;
     a += leader_acceleration(s.leader.weights[i], u.p_f, v_i,
                              s.leader.position0 + s.leader.velocity * t, s.leader.velocity, gamma);
   }
   if (m.acceleration_sync) a -= s.sync.K3 * u.estar + s.sync.K4 * u.e_int;
-  if (m.net.events) a += w.net.sddot_g.col(i);  // the slot acceleration, fed forward
+  if ((C && m.net.events)) a += w.net.sddot_g.col(i);  // the slot acceleration, fed forward
   return a;
 }
 
 // The sync integrators over the step: ξ̇ = v̂ + K3 e* + K4 ∫e* (estimator), and ∫e*.
-void advance_sync(const SimulationModel& m, UavWork& u) {
+[[gnu::always_inline]] inline void advance_sync(const SimulationModel& m, UavWork& u) {
   if (!m.sync_on) return;
   if (m.estimator) u.xi += m.dt * (u.meas_v + m.spec.sync.K3 * u.estar + m.spec.sync.K4 * u.e_int);
   u.e_int += m.dt * u.estar;
@@ -320,13 +332,15 @@ void advance_sync(const SimulationModel& m, UavWork& u) {
 
 // Rate commands from the desired acceleration at the measured (kinematic) or the desired
 // (integrated) velocity.
+template <bool C>
 RateCommand conversion(const SimulationModel& m, const Eigen::Vector3d& a, const UavWork& u) {
   // In wind: the air-relative kinematics at the UAV's own air-relative velocity.
-  if (m.air.on && m.kinematic) return acceleration_to_rates(a, u.vel - u.air.wind);
+  if ((C && m.air.on) && m.kinematic) return acceleration_to_rates(a, u.vel - u.air.wind);
   return acceleration_to_rates(a, m.kinematic ? u.meas_v : u.v_desired);
 }
 
 // The servo command from the current references (Eq. 19).
+template <bool C>
 ServoCommand servo(const SimulationModel& m, UavWork& u) {
   const TrimPoint& trim = m.spec.servo.trim;
   LonVector x_lon;
@@ -334,7 +348,7 @@ ServoCommand servo(const SimulationModel& m, UavWork& u) {
   if (m.linear) {
     x_lon = u.lon.head<6>();
     x_lat = u.lat.head<7>();
-  } else if (m.air.on) {  // the controller reads air data
+  } else if ((C && m.air.on)) {  // the controller reads air data
     channel_deviations(air_relative_state(u.x6, air::to_ned(u.air.wind)), trim, x_lon, x_lat);
   } else {
     channel_deviations(u.x6, trim, x_lon, x_lat);
@@ -346,6 +360,7 @@ ServoCommand servo(const SimulationModel& m, UavWork& u) {
 // The airframe over [t, t + dt) with the command held, in the wind `air` held over the step
 // (docs/wind.md): the linear plant integrates its air-relative velocity plus the wind, the
 // 6-DOF plant's ground-relative body velocities see the air-relative one in the aerodynamics.
+template <bool C>
 void plant_step(const SimulationModel& m, const ServoCommand& cmd, const AirMotion& air,
                 UavWork& u) {
   const TrimPoint& trim = m.spec.servo.trim;
@@ -354,7 +369,7 @@ void plant_step(const SimulationModel& m, const ServoCommand& cmd, const AirMoti
     u.lon[7] = cmd.command[kCmdElevator] - trim.elevator;
     u.lat[7] = cmd.command[kCmdAileron] - trim.aileron;
     u.lat[8] = cmd.command[kCmdRudder] - trim.rudder;
-    if (!m.air.on) {
+    if (!(C && m.air.on)) {
       advance_linear(m.zoh, trim, m.h, m.substeps, u);
       return;
     }
@@ -364,7 +379,7 @@ void plant_step(const SimulationModel& m, const ServoCommand& cmd, const AirMoti
     u.pos += m.dt * air.wind;
     return;
   }
-  if (m.air.on) {
+  if ((C && m.air.on)) {
     const Eigen::Vector3d wind_ned = air::to_ned(air.wind);
     for (int q = 0; q < m.substeps; ++q) {
       rk4_step(m.spec.servo.params, u.x6, cmd.command, m.h, wind_ned, m.plant_options);
@@ -388,6 +403,7 @@ void point_mass_step(const SimulationModel& m, const Eigen::Vector3d& a,
 
 // The servo's references: r += dt · ṙ (Eq. 14) with the speed held inside the band, or
 // (integrated) those of the desired velocity v_d += dt · a.
+template <bool C>
 void references(const SimulationModel& m, const RateCommand& rc, const Eigen::Vector3d& a,
                 UavWork& u) {
   const ScenarioSpec& s = m.spec;
@@ -403,7 +419,7 @@ void references(const SimulationModel& m, const RateCommand& rc, const Eigen::Ve
   }
   u.v_desired += dt * a;
   Eigen::Vector3d vc = u.v_desired;  // in wind: the air-relative v_d − ŵ (docs/wind.md)
-  if (m.air.on) vc -= u.air.estimate;
+  if ((C && m.air.on)) vc -= u.air.estimate;
   const double hv = std::hypot(vc.x(), vc.y());
   u.V_ref = std::clamp(vc.norm(), s.speed_min, s.speed_max);
   u.gamma_ref = std::atan2(vc.z(), hv);
@@ -412,7 +428,8 @@ void references(const SimulationModel& m, const RateCommand& rc, const Eigen::Ve
 }
 
 // Whether the vehicle's state is no longer trustworthy, and why (written only then).
-bool vehicle_fault(const SimulationModel& m, const UavWork& u, std::string& why) {
+[[gnu::always_inline]] inline bool vehicle_fault(const SimulationModel& m, const UavWork& u,
+                                                 std::string& why) {
   constexpr double kHalfPi = std::numbers::pi / 2;
   if (m.nonlinear) {
     why = divergence_reason(u.x6, 10.0 * m.spec.servo.trim.airspeed);
@@ -435,54 +452,56 @@ bool vehicle_fault(const SimulationModel& m, const UavWork& u, std::string& why)
 
 }  // namespace
 
-void observe(const SimulationModel& m, SimulationWorkspace& w) {
-  if (m.net.events) apply_events(m, w);
-  if (m.position_error.active) advance_common_error(m.position_error, w.k, w.common_error);
+template <bool C>
+void observe_steps(const SimulationModel& m, SimulationWorkspace& w) {
+  if ((C && m.net.events)) apply_events(m, w);
+  if ((C && m.position_error.active)) advance_common_error(m.position_error, w.k, w.common_error);
   for (int i = 0; i < m.n; ++i) {
-    measure(m, w, i, w.uav[i]);
-    broadcast(m, w, i);
+    measure<C>(m, w, i, w.uav[i]);
+    broadcast<C>(m, w, i);
   }
-  network(m, w);
+  network<C>(m, w);
   for (int i = 0; i < m.n; ++i) {
-    formation_view(m, w, i);
-    synchronize(m, w, i, consensus(m, w, i));
+    formation_view<C>(m, w, i);
+    synchronize<C>(m, w, i, consensus<C>(m, w, i));
   }
-  if (w.k % m.spec.record_every == 0) record(m, w);
+  if (w.k % m.spec.record_every == 0) record<C>(m, w);
   if (w.out.diverged) {
     w.out.diverged_at = static_cast<double>(w.k) * m.dt;
     w.finished = true;
   } else if (w.k == m.steps) {
     w.finished = true;
-    if (m.net.on) finish_link_stats(m, w);
+    if ((C && m.net.on)) finish_link_stats(m, w);
     metrics(m.spec, w.out);
   }
 }
 
-void advance(const SimulationModel& m, SimulationWorkspace& w) {
+template <bool C>
+void advance_steps(const SimulationModel& m, SimulationWorkspace& w) {
   const double t = static_cast<double>(w.k) * m.dt;
   AirMotion air;  // the wind at the UAV, held over the step (still air when off)
   int faulty = -1;
   std::string why;
   for (int i = 0; i < m.n; ++i) {
     UavWork& u = w.uav[i];
-    const Eigen::Vector3d a = guidance(m, w, i, t);
+    const Eigen::Vector3d a = guidance<C>(m, w, i, t);
     advance_sync(m, u);
-    if (m.air.on) {
+    if ((C && m.air.on)) {
       air.wind = u.air.wind;
       if (!m.kinematic) air::estimate_wind(m, u);
     }
     if (m.point_mass) {
       point_mass_step(m, a, air, u);
     } else {
-      const RateCommand rc = conversion(m, a, u);
-      const ServoCommand cmd = servo(m, u);
-      plant_step(m, cmd, air, u);
-      references(m, rc, a, u);
+      const RateCommand rc = conversion<C>(m, a, u);
+      const ServoCommand cmd = servo<C>(m, u);
+      plant_step<C>(m, cmd, air, u);
+      references<C>(m, rc, a, u);
     }
     // The first UAV found is reported.
     if (faulty < 0 && vehicle_fault(m, u, why)) faulty = i;
   }
-  if (m.air.on) air::update(m, w, t + m.dt);  // the wind at t_k+1 (docs/wind.md)
+  if ((C && m.air.on)) air::update(m, w, t + m.dt);  // the wind at t_k+1 (docs/wind.md)
   ++w.k;
   if (faulty >= 0) {
     w.out.diverged = true;
@@ -493,29 +512,23 @@ void advance(const SimulationModel& m, SimulationWorkspace& w) {
   }
 }
 
-void metrics(const ScenarioSpec& s, SimulationOutput& out) {
-  const Eigen::Index N = out.records;
-  if (out.diverged || N == 0) return;
-  // Only the rows after the last transition of the slots count (docs/metrics.md).
-  const double t0 = s.events.empty() ? 0.0 : metrics_start(s);
-  Eigen::Index first = 0;
-  while (first < N && out.time[first] < t0) ++first;
-  Eigen::Index last_above = first - 1;
-  for (Eigen::Index r = first; r < N; ++r) {
-    if (out.formation_error[r] >= s.settle_threshold) last_above = r;
+// The paper's loop and the loop with real-world conditions are one code, compiled twice:
+// with C = false every test of the air, the radio, the events and the shaped position
+// error folds away (docs/architecture.md).
+void observe(const SimulationModel& m, SimulationWorkspace& w) {
+  if (m.conditions) {
+    observe_steps<true>(m, w);
+  } else {
+    observe_steps<false>(m, w);
   }
-  out.settling_time.reset();
-  if (last_above < N - 1) out.settling_time = out.time[last_above + 1];
-  const double t_start = std::max(0.75 * out.time[N - 1], t0);
-  double acc = 0.0;
-  int count = 0;
-  for (Eigen::Index r = 0; r < N; ++r) {
-    if (out.time[r] >= t_start) {
-      acc += out.formation_error[r] * out.formation_error[r];
-      ++count;
-    }
+}
+
+void advance(const SimulationModel& m, SimulationWorkspace& w) {
+  if (m.conditions) {
+    advance_steps<true>(m, w);
+  } else {
+    advance_steps<false>(m, w);
   }
-  out.steady_state_error = count ? std::sqrt(acc / count) : 0.0;
 }
 
 }  // namespace uavform::loop
