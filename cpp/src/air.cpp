@@ -241,8 +241,13 @@ void formation_axes(const SimulationModel& m, SimulationWorkspace& w) {
 void extend_field(const SimulationModel& m, SimulationWorkspace& w) {
   double front = -std::numeric_limits<double>::infinity();
   for (const UavWork& u : w.uav) front = std::max(front, u.air.coordinate);
+  // Not finite, or beyond any countable index: a diverging run, which its fault check ends.
+  if (!(std::abs(front) / m.air.ds < 0x1p62)) return;
   const std::int64_t target = floor_index(front / m.air.ds) + 1;
   AirField& f = w.air;
+  // Only the newest `ring` samples are ever read: a front that jumps farther in one step
+  // (a run flying apart) skips the ones that would be overwritten at once.
+  if (target - f.newest > m.air.ring) f.newest = target - m.air.ring;
   while (f.newest < target) {
     f.state.advance(m.air.step);
     ++f.newest;
