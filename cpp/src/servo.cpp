@@ -36,6 +36,24 @@ void check_poles(const Eigen::Ref<const Eigen::VectorXcd>& poles, const char* na
   }
 }
 
+// One channel's gain. An input the design cannot honour (poles it cannot assign, weights the
+// Riccati solver cannot use) is an invalid argument naming that channel's key ("Q: ..." becomes
+// "Q_lon: ..."; anything else is headed by `key`), so that a scenario reports it at its key
+// path. An airframe that cannot be controlled stays a ControllabilityError.
+template <class Design>
+ServoGain channel_gain(const char* channel, const char* key, Design&& design) {
+  try {
+    return design();
+  } catch (const ControllabilityError&) {
+    throw;
+  } catch (const std::exception& e) {
+    const std::string msg = e.what();
+    if (msg.size() > 1 && (msg[0] == 'Q' || msg[0] == 'R') && msg[1] == ':')
+      throw std::invalid_argument(msg.substr(0, 1) + "_" + channel + msg.substr(1));
+    throw std::invalid_argument(std::string(key) + ": " + msg);
+  }
+}
+
 }  // namespace
 
 AugmentedPair augmented_lon(const LinearModel& m) {
@@ -109,8 +127,10 @@ ServoGains design_servo_place(const LinearModel& m,
   check_servo_design(m);
   const AugmentedPair lon = augmented_lon(m), lat = augmented_lat(m);
   ServoGains g;
-  g.K_lon = place(lon.A, lon.B, poles_lon);
-  g.K_lat = place(lat.A, lat.B, poles_lat);
+  g.K_lon =
+      channel_gain("lon", "poles_lon", [&] { return ServoGain(place(lon.A, lon.B, poles_lon)); });
+  g.K_lat =
+      channel_gain("lat", "poles_lat", [&] { return ServoGain(place(lat.A, lat.B, poles_lat)); });
   g.poles_lon = closed_loop_poles(lon, g.K_lon);
   g.poles_lat = closed_loop_poles(lat, g.K_lat);
   g.method = "place";
@@ -124,8 +144,10 @@ ServoGains design_servo_lqr(const LinearModel& m, const Eigen::Ref<const Eigen::
   check_servo_design(m);
   const AugmentedPair lon = augmented_lon(m), lat = augmented_lat(m);
   ServoGains g;
-  g.K_lon = lqr(lon.A, lon.B, Q_lon, R_lon).K;
-  g.K_lat = lqr(lat.A, lat.B, Q_lat, R_lat).K;
+  g.K_lon =
+      channel_gain("lon", "Q_lon", [&] { return ServoGain(lqr(lon.A, lon.B, Q_lon, R_lon).K); });
+  g.K_lat =
+      channel_gain("lat", "Q_lat", [&] { return ServoGain(lqr(lat.A, lat.B, Q_lat, R_lat).K); });
   g.poles_lon = closed_loop_poles(lon, g.K_lon);
   g.poles_lat = closed_loop_poles(lat, g.K_lat);
   g.method = "lqr";

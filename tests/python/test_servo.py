@@ -170,6 +170,16 @@ def test_bad_design_inputs(lin) -> None:
         uavform.design_servo(lin, method="lqr", Q_lon=np.eye(3))
     with pytest.raises(ValueError, match="conjugate"):
         uavform.design_servo(lin, poles_lon=[-1 + 1j, -2, -3, -4, -5, -6, -7, -8])
+    # Poles the channel cannot be given (repeated far beyond its dynamics: the eigenvector
+    # matrix is singular) name the channel's key; a scenario reports them at servo.poles_lon.
+    huge = [1e308, 1e308, -1e308, -1e308, 1e30, 1e30, -1e30, -1e30]
+    with pytest.raises(ValueError, match="^poles_lon: place: .*cannot be assigned"):
+        uavform.design_servo(lin, poles_lon=huge)
+    sc = uavform.Scenario.paper()
+    sc.servo.poles_lon = [complex(p) for p in huge]
+    with pytest.raises(uavform.ConfigError, match="^servo.poles_lon: ") as err:
+        uavform.simulate(sc, seed=0)
+    assert err.value.path == "servo.poles_lon"
 
 
 def test_uncontrollable_channel_raises(lin) -> None:
