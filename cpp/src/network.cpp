@@ -38,6 +38,31 @@ Blend quintic(double tau) {
           60.0 * tau * (1.0 - 3.0 * tau + 2.0 * t2)};
 }
 
+// A link that goes down at step k: the messages it carries that have not arrived (arrival
+// at k or later) are lost, and its ring is emptied. Without jitter those are the ones sent at
+// the broadcast steps of [k − delay_steps, k − 1], each in its own slot.
+void lose_in_flight(const SimulationModel& m, SimulationWorkspace& w, int l) {
+  NetworkWork& net = w.net;
+  const NetworkModel& nm = m.net;
+  const std::size_t links = m.link_sender.size();
+  const auto lu = static_cast<std::size_t>(l);
+  if (nm.jitter) {
+    for (int q = 0; q < nm.capacity; ++q) {
+      Message& msg = net.ring[static_cast<std::size_t>(q) * links + lu];
+      if (msg.stamp >= 0 && msg.arrival >= w.k) ++net.tally[lu].lost;
+      msg.stamp = -1;
+    }
+    return;
+  }
+  const std::int64_t p = nm.period_steps;
+  const std::int64_t from = std::max<std::int64_t>(0, w.k - nm.link[lu].delay_steps);
+  for (std::int64_t ks = (from + p - 1) / p * p; ks < w.k; ks += p) {
+    const auto q = static_cast<std::size_t>((ks / p) % nm.capacity);
+    net.tally[lu].lost += net.passed[q * links + lu];
+  }
+  for (int q = 0; q < nm.capacity; ++q) net.passed[static_cast<std::size_t>(q) * links + lu] = 0;
+}
+
 }  // namespace
 
 NetworkModel make_network_model(const ScenarioSpec& s, const std::vector<int>& link_begin,
@@ -66,23 +91,26 @@ NetworkModel make_network_model(const ScenarioSpec& s, const std::vector<int>& l
   net.extrapolate = c.extrapolate;
   net.placement_all = c.placement == Placement::kAll;
   const std::size_t links = link_sender.size();
-  net.link.assign(links, NetworkModel::Link{c.delay, c.loss});
+  net.link.assign(links, NetworkModel::Link{});
+  std::vector<double> loss(links, c.loss);
+  for (NetworkModel::Link& k : net.link) k.delay = c.delay;
   for (const LinkOverride& o : c.links) {
     for (int l = link_begin[o.receiver]; l < link_begin[o.receiver + 1]; ++l) {
       if (link_sender[l] != o.sender) continue;
       if (o.delay) net.link[l].delay = *o.delay;
-      if (o.loss) net.link[l].loss = *o.loss;
+      if (o.loss) loss[l] = *o.loss;
     }
   }
   double max_delay = links ? 0.0 : c.delay;
   for (const NetworkModel::Link& k : net.link) max_delay = std::max(max_delay, k.delay);
   const std::int64_t span = steps_at_or_after(max_delay + c.jitter, dt);
   net.capacity = static_cast<int>(span / net.period_steps + 2);
-  for (NetworkModel::Link& k : net.link) {
+  for (std::size_t l = 0; l < links; ++l) {
+    NetworkModel::Link& k = net.link[l];
     k.delay_steps = steps_at_or_after(k.delay, dt);
-    k.delay_phase = k.delay_steps % net.period_steps;
+    k.delay_phase = static_cast<int>(k.delay_steps % net.period_steps);
     k.delay_slots = static_cast<int>(k.delay_steps / net.period_steps);
-    k.loss_below = static_cast<std::uint64_t>(std::ceil(k.loss * 0x1.0p53));
+    k.loss_below = static_cast<std::uint64_t>(std::ceil(loss[l] * 0x1.0p53));
   }
   net.range_on = std::isfinite(c.range);
   for (const EventSpec& e : s.events) net.event_step.push_back(steps_at_or_after(e.time, dt));
@@ -109,7 +137,9 @@ void allocate_network(const SimulationModel& m, SimulationWorkspace& w) {
     return;
   }
   const std::size_t links = m.link_sender.size(), n = static_cast<std::size_t>(m.n);
-  net.ring.resize(links * static_cast<std::size_t>(nm.capacity));
+  const std::size_t slots = links * static_cast<std::size_t>(nm.capacity);
+  net.ring.resize(nm.jitter ? slots : 0);
+  net.passed.resize(nm.jitter ? 0 : slots);
   net.history.resize(n * static_cast<std::size_t>(nm.capacity));
   if (nm.placement_all) net.own_held.resize(links);
   net.held.resize(links);
@@ -123,18 +153,9 @@ void allocate_network(const SimulationModel& m, SimulationWorkspace& w) {
   net.active.resize(n);
   for (auto* x : {&net.offsets, &net.from, &net.to}) x->resize(3, m.n);  // no allocation later
   for (auto* x : {&net.sdot, &net.sddot, &net.sdot_g, &net.sddot_g}) x->setZero(3, m.n);
-  net.age_sum.resize(links);
-  net.uses.resize(links);
+  net.tally.resize(links);
   out.message_age.resize(m.records, m.n);
   if (nm.events) out.active.resize(m.records, m.n);
-  SimulationOutput::LinkStats& st = out.links;
-  st.sender.assign(m.link_sender.begin(), m.link_sender.end());
-  st.receiver.resize(links);
-  for (int i = 0; i < m.n; ++i) {
-    for (int l = m.link_begin[i]; l < m.link_begin[i + 1]; ++l) st.receiver[l] = i;
-  }
-  for (auto* v : {&st.sent, &st.delivered, &st.lost}) v->assign(links, 0);
-  for (auto* v : {&st.mean_age, &st.max_age}) v->assign(links, 0.0);
 }
 
 void start_network(const SimulationModel& m, std::uint64_t seed, std::uint64_t run,
@@ -145,16 +166,16 @@ void start_network(const SimulationModel& m, std::uint64_t seed, std::uint64_t r
   const std::size_t links = m.link_sender.size();
   const double pi_bad = nm.p_gb + nm.p_bg > 0.0 ? nm.p_gb / (nm.p_gb + nm.p_bg) : 0.0;
   for (std::size_t l = 0; l < links; ++l) {
-    net.rng[l] = NormalStream(domain_stream_key(StreamDomain::kNetwork, seed, run, l));
+    net.rng[l] = UniformStream(domain_stream_key(StreamDomain::kNetwork, seed, run, l));
     // The chain starts in its stationary distribution: the stream's first draw.
     net.bad[l] = nm.gilbert_elliott && net.rng[l].uniform() < pi_bad;
     net.held[l].stamp = -1;
     net.held[l].fresh = -1;
-    for (int q = 0; q < nm.capacity; ++q) net.ring[q * links + l].stamp = -1;
     net.up[l] = 1;
-    net.age_sum[l] = 0.0;
-    net.uses[l] = 0;
+    net.tally[l] = LinkTally{};
   }
+  for (Message& msg : net.ring) msg.stamp = -1;
+  std::fill(net.passed.begin(), net.passed.end(), std::uint8_t{0});
   std::fill(net.active.begin(), net.active.end(), std::uint8_t{1});
   net.offsets = m.spec.offsets;
   net.sdot.setZero();
@@ -164,9 +185,7 @@ void start_network(const SimulationModel& m, std::uint64_t seed, std::uint64_t r
   net.moving = false;
   net.gamma = m.spec.gamma;
   net.next_event = 0;
-  SimulationOutput::LinkStats& st = w.out.links;
-  for (auto* v : {&st.sent, &st.delivered, &st.lost}) std::fill(v->begin(), v->end(), 0);
-  for (auto* v : {&st.mean_age, &st.max_age}) std::fill(v->begin(), v->end(), 0.0);
+  finish_link_stats(m, w);
 }
 
 void apply_events(const SimulationModel& m, SimulationWorkspace& w) {
@@ -184,12 +203,7 @@ void apply_events(const SimulationModel& m, SimulationWorkspace& w) {
           net.up[l] = e.kind == EventKind::kLinkUp;
           // A link that goes down loses what it carried and what its receiver held.
           if (e.kind == EventKind::kLinkDown) {
-            const std::size_t links = m.link_sender.size();
-            for (int q = 0; q < m.net.capacity; ++q) {
-              Message& msg = net.ring[q * links + l];
-              if (msg.stamp >= 0 && msg.arrival >= w.k) ++w.out.links.lost[l];
-              msg.stamp = -1;
-            }
+            lose_in_flight(m, w, l);
             net.held[l].stamp = -1;
           }
         }
@@ -243,17 +257,21 @@ namespace {
 //   and keeps the newest stamp: without jitter the only candidate is the message sent
 //   delay_steps ago, in slot `slot_now` − delay / period; with jitter every slot is looked at;
 // * compacts the held message, if used, into the receiver's part of `received`.
-template <bool Jitter, bool All>
+// `Plain` is the common radio (Bernoulli loss, no events, no range, hold, ground frame, no
+// jitter, placement "transmitted"), compiled apart so that the tests of the other switches
+// fold away.
+template <bool Jitter, bool All, bool Plain>
 void radio_links(const SimulationModel& m, SimulationWorkspace& w) {
+  static_assert(!Plain || (!Jitter && !All));
   const NetworkModel& nm = m.net;
   NetworkWork& net = w.net;
-  SimulationOutput::LinkStats& st = w.out.links;
   // Locals, so that the stores below do not make the compiler reload them.
   const std::int64_t k = w.k;
   const double dt = m.dt;
-  const bool drop = nm.drop, extrapolate = nm.extrapolate, ge = nm.gilbert_elliott;
-  const bool events = nm.events;
-  const bool range_on = nm.range_on;
+  const bool drop = !Plain && nm.drop, extrapolate = nm.extrapolate;
+  const bool ge = !Plain && nm.gilbert_elliott;
+  const bool events = !Plain && nm.events;
+  const bool range_on = !Plain && nm.range_on;
   const double range2 = nm.range2, jitter_s = nm.jitter_s;
   const double p_gb = nm.p_gb, p_bg = nm.p_bg, loss_bad = nm.loss_bad;
   const std::int64_t max_age = nm.max_age_steps;
@@ -263,8 +281,11 @@ void radio_links(const SimulationModel& m, SimulationWorkspace& w) {
   const bool sending = phase == 0;
   const int slot_now = static_cast<int>((k / nm.period_steps) % capacity);
   const std::size_t links = m.link_sender.size();
-  Message* const ring_now = net.ring.data() + static_cast<std::size_t>(slot_now) * links;
   Message* const ring = net.ring.data();
+  Message* const ring_now = ring + (Jitter ? static_cast<std::size_t>(slot_now) * links : 0);
+  std::uint8_t* const passed = net.passed.data();
+  std::uint8_t* const passed_now =
+      passed + (Jitter ? 0 : static_cast<std::size_t>(slot_now) * links);
   const std::size_t n = static_cast<std::size_t>(m.n);
   OwnState* const history = net.history.data();
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -273,18 +294,18 @@ void radio_links(const SimulationModel& m, SimulationWorkspace& w) {
   const std::uint8_t* up = net.up.data();
   const std::uint8_t* active = net.active.data();
   std::uint8_t* bad = net.bad.data();
-  NormalStream* rng = net.rng.data();
+  UniformStream* rng = net.rng.data();
   Held* held = net.held.data();
   const Broadcast* sent = w.sent.data();
   NeighbourState* received = w.received.data();
   double* weight = net.weight.data();
   int* sender = net.sender.data();
-  double* age_sum = net.age_sum.data();
-  std::int64_t* uses = net.uses.data();
-  std::int64_t* n_sent = st.sent.data();
-  std::int64_t* n_lost = st.lost.data();
-  std::int64_t* n_delivered = st.delivered.data();
-  double* max_age_seen = st.max_age.data();
+  LinkTally* tally = net.tally.data();
+  // In the ground frame the receiver's formation view of a neighbour is its position less
+  // its slot (Eq. 1), formed here in the one pass; in the velocity frame the formation
+  // phase turns the slots first.
+  const bool ground_frame = Plain || !m.velocity_frame;
+  const Eigen::Matrix3Xd& offsets = events ? net.offsets : m.spec.offsets;
   if (sending) {
     OwnState* now = history + static_cast<std::size_t>(slot_now) * n;
     for (std::size_t j = 0; j < n; ++j) now[j] = OwnState{sent[j].position, sent[j].ground.v};
@@ -295,12 +316,33 @@ void radio_links(const SimulationModel& m, SimulationWorkspace& w) {
     const Broadcast& own = sent[i];
     int used = 0;
     double age_total = 0.0;
+    // While every link is used, the weights and senders of those used are the topology's
+    // own; from the first link left out, the ones used after it move down, and the weights
+    // and senders are written beside them (used[i] below the in-degree says so).
+    bool compacted = false;
+    const auto leave_out = [&] {
+      if (compacted) return;
+      compacted = true;
+      for (int q = 0; q < used; ++q) {
+        weight[begin + q] = wt[q];
+        sender[begin + q] = sender_of[begin + q];
+      }
+    };
     for (int l = begin; l < end; ++l) {
       const int j = sender_of[l];
-      if (events && !up[l]) continue;
+      if (events && !up[l]) {
+        if constexpr (!Jitter) {
+          if (sending) passed_now[l] = 0;
+        }
+        leave_out();
+        continue;
+      }
       const NetworkModel::Link& pl = par[l];
+      if constexpr (!Jitter) {
+        if (sending && events && !active[j]) passed_now[l] = 0;
+      }
       if (sending && (!events || active[j])) {
-        NormalStream& r = rng[l];
+        UniformStream& r = rng[l];
         bool lost_channel;
         if (ge) {
           const double u = r.uniform();
@@ -311,16 +353,16 @@ void radio_links(const SimulationModel& m, SimulationWorkspace& w) {
         }
         const bool out_of_range = range_on && (w.uav[j].pos - w.uav[i].pos).squaredNorm() > range2;
         const bool lost = lost_channel || out_of_range;
-        Message& msg = ring_now[l];
-        msg.stamp = lost ? -1 : k;
         if constexpr (Jitter) {
+          Message& msg = ring_now[l];
+          msg.stamp = lost ? -1 : k;
           const double jitter = jitter_s * r.uniform();
           msg.arrival = k + steps_at_or_after(pl.delay + jitter, dt);
         } else {
-          msg.arrival = k + pl.delay_steps;
+          passed_now[l] = !lost;
         }
-        ++n_sent[l];
-        n_lost[l] += lost;
+        ++tally[l].sent;
+        tally[l].lost += lost;
       }
       Held& h = held[l];
       int best = -1;
@@ -329,7 +371,7 @@ void radio_links(const SimulationModel& m, SimulationWorkspace& w) {
         for (int q = 0; q < capacity; ++q) {
           const Message& msg = ring[static_cast<std::size_t>(q) * links + l];
           if (msg.stamp < 0 || msg.arrival != k) continue;
-          ++n_delivered[l];
+          ++tally[l].delivered;
           if (msg.stamp > newest) {
             newest = msg.stamp;
             best = q;
@@ -338,22 +380,29 @@ void radio_links(const SimulationModel& m, SimulationWorkspace& w) {
       } else if (phase == pl.delay_phase && k >= pl.delay_steps) {
         best = slot_now - pl.delay_slots;
         if (best < 0) best += capacity;
-        if (ring[static_cast<std::size_t>(best) * links + l].stamp == k - pl.delay_steps) {
-          ++n_delivered[l];
+        if (passed[static_cast<std::size_t>(best) * links + l]) {
+          ++tally[l].delivered;
         } else {
           best = -1;  // lost
         }
       }
       if (best >= 0) {
         const OwnState* then = history + static_cast<std::size_t>(best) * n;
-        h.stamp = ring[static_cast<std::size_t>(best) * links + l].stamp;
+        if constexpr (Jitter) {
+          h.stamp = ring[static_cast<std::size_t>(best) * links + l].stamp;
+        } else {
+          h.stamp = k - pl.delay_steps;
+        }
         h.fresh = k;
         h.p = then[j].p;
         h.v = then[j].v;
         if constexpr (All) net.own_held[l] = then[i];
       }
       const std::int64_t age_steps = k - h.stamp;
-      if (h.stamp < 0 || (drop && h.fresh != k) || age_steps > max_age) continue;
+      if (h.stamp < 0 || (drop && h.fresh != k) || age_steps > max_age) {
+        leave_out();
+        continue;
+      }
       const double age = static_cast<double>(age_steps) * dt;
       const int c = begin + used++;
       NeighbourState& r = received[c];
@@ -370,12 +419,16 @@ void radio_links(const SimulationModel& m, SimulationWorkspace& w) {
         }
         r.v = h.v;
       }
-      weight[c] = wt[l - begin];
-      sender[c] = j;
+      if (ground_frame) r.p -= offsets.col(j);
+      if (compacted) {
+        weight[c] = wt[l - begin];
+        sender[c] = j;
+      }
       age_total += age;
-      age_sum[l] += age;
-      ++uses[l];
-      max_age_seen[l] = std::max(max_age_seen[l], age);
+      LinkTally& tl = tally[l];
+      tl.age_sum += age;
+      ++tl.uses;
+      tl.max_age = std::max(tl.max_age, age);
     }
     net.used[i] = used;
     net.age_now[i] = used ? age_total / used : nan;
@@ -385,10 +438,15 @@ void radio_links(const SimulationModel& m, SimulationWorkspace& w) {
 }  // namespace
 
 void radio(const SimulationModel& m, SimulationWorkspace& w) {
-  if (m.net.jitter) {
-    m.net.placement_all ? radio_links<true, true>(m, w) : radio_links<true, false>(m, w);
+  const NetworkModel& nm = m.net;
+  if (nm.jitter) {
+    nm.placement_all ? radio_links<true, true, false>(m, w) : radio_links<true, false, false>(m, w);
+  } else if (nm.placement_all) {
+    radio_links<false, true, false>(m, w);
+  } else if (!nm.events && !nm.gilbert_elliott && !nm.range_on && !nm.drop && !m.velocity_frame) {
+    radio_links<false, false, true>(m, w);
   } else {
-    m.net.placement_all ? radio_links<false, true>(m, w) : radio_links<false, false>(m, w);
+    radio_links<false, false, false>(m, w);
   }
 }
 
@@ -413,14 +471,29 @@ void record_network(const SimulationModel& m, SimulationWorkspace& w, Eigen::Ind
   finish_link_stats(m, w);
 }
 
-void finish_link_stats(const SimulationModel& m, SimulationWorkspace& w) {
-  SimulationOutput::LinkStats& st = w.out.links;
-  const NetworkWork& net = w.net;
+void link_stats(const SimulationModel& m, const SimulationWorkspace& w,
+                SimulationOutput::LinkStats& st) {
   const std::size_t links = m.link_sender.size();
-  for (std::size_t l = 0; l < links; ++l) {
-    st.mean_age[l] = net.uses[l] ? net.age_sum[l] / static_cast<double>(net.uses[l])
-                                 : std::numeric_limits<double>::quiet_NaN();
+  st.sender.assign(m.link_sender.begin(), m.link_sender.end());
+  st.receiver.resize(links);
+  for (int i = 0; i < m.n; ++i) {
+    for (int l = m.link_begin[i]; l < m.link_begin[i + 1]; ++l) st.receiver[l] = i;
   }
+  for (auto* v : {&st.sent, &st.delivered, &st.lost}) v->resize(links);
+  for (auto* v : {&st.mean_age, &st.max_age}) v->resize(links);
+  for (std::size_t l = 0; l < links; ++l) {
+    const LinkTally& t = w.net.tally[l];
+    st.sent[l] = t.sent;
+    st.delivered[l] = t.delivered;
+    st.lost[l] = t.lost;
+    st.max_age[l] = t.max_age;
+    st.mean_age[l] =
+        t.uses ? t.age_sum / static_cast<double>(t.uses) : std::numeric_limits<double>::quiet_NaN();
+  }
+}
+
+void finish_link_stats(const SimulationModel& m, SimulationWorkspace& w) {
+  link_stats(m, w, w.out.links);
 }
 
 }  // namespace uavform::loop

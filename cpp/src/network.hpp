@@ -33,15 +33,16 @@ struct NetworkModel {
   double jitter_s = 0.0, range2 = 0.0;
   std::int64_t max_age_steps = 0;  // older than this many steps: left out
   double p_gb = 0.0, p_bg = 1.0, loss_bad = 1.0;
-  // Per link (CSR order), overrides applied, together so that one read fetches them.
+  // Per link (CSR order), overrides applied, together (32 bytes) so that one read fetches
+  // them.
   struct Link {
-    double delay = 0.0, loss = 0.0;
     // Bernoulli loss as an integer test on the stream's 53 bits m: the uniform m·2⁻⁵³ is
-    // below `loss` exactly when m < ⌈loss·2⁵³⌉, so no conversion per message.
+    // below the loss probability exactly when m < ⌈loss·2⁵³⌉, so no conversion per message.
     std::uint64_t loss_below = 0;
     std::int64_t delay_steps = 0;  // without jitter
-    std::int64_t delay_phase = 0;  // delay_steps mod period_steps
+    int delay_phase = 0;           // delay_steps mod period_steps
     int delay_slots = 0;           // delay_steps / period_steps
+    double delay = 0.0;            // [s]
   };
   std::vector<Link> link;
   bool range_on = false;
@@ -72,6 +73,14 @@ struct OwnState {
   Eigen::Vector3d p = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero();
 };
 
+// What one link has done so far, together so that the radio's pass over the links writes one
+// stream: messages sent, delivered and lost; steps it was used, and the sum and maximum of
+// the ages of the data used [s]. SimulationOutput::links is made from it.
+struct LinkTally {
+  std::int64_t sent = 0, delivered = 0, lost = 0, uses = 0;
+  double age_sum = 0.0, max_age = 0.0;
+};
+
 struct NetworkWork {
   // The messages of the last `capacity` broadcast periods, slot-major (entry
   // slot · links + l, the slot of send step k_s being (k_s / period) mod capacity), so that
@@ -79,11 +88,14 @@ struct NetworkWork {
   // the broadcasts of those periods, once per sender (entry slot · n + j). Per link: the
   // newest message received, the link's random stream and Gilbert–Elliott state, whether it
   // is up.
-  std::vector<Message> ring;
+  std::vector<Message> ring;  // with jitter only
+  // Without jitter a message's stamp and arrival follow from its slot, and the ring keeps
+  // only whether it got through (1) or not (0): entry slot · links + l.
+  std::vector<std::uint8_t> passed;
   std::vector<OwnState> history;
   std::vector<OwnState> own_held;  // beside held, placement "all" only
   std::vector<Held> held;
-  std::vector<NormalStream> rng;
+  std::vector<UniformStream> rng;
   std::vector<std::uint8_t> bad, up;
   // Per receiver, the links used this step compacted at [link_begin[i], link_begin[i] + used[i])
   // of SimulationWorkspace::received, with their weights and senders.
@@ -100,8 +112,7 @@ struct NetworkWork {
   double gamma = 0.0;
   std::size_t next_event = 0;
   SimulationOutput::LinkStats stats;
-  std::vector<double> age_sum;     // per link: sum of ages of the data used
-  std::vector<std::int64_t> uses;  // per link: steps the link was used
+  std::vector<LinkTally> tally;
 };
 
 void allocate_network(const SimulationModel& m, SimulationWorkspace& w);
@@ -116,7 +127,10 @@ void radio(const SimulationModel& m, SimulationWorkspace& w);
 // the rows of message_age and active with the links' statistics so far.
 Eigen::Vector3d active_centre(const SimulationModel& m, const SimulationWorkspace& w);
 void record_network(const SimulationModel& m, SimulationWorkspace& w, Eigen::Index r);
-// The per-link statistics into the output (mean ages from the sums).
+// The per-link statistics so far (mean ages from the sums), into `st`.
+void link_stats(const SimulationModel& m, const SimulationWorkspace& w,
+                SimulationOutput::LinkStats& st);
+// The same into the run's output.
 void finish_link_stats(const SimulationModel& m, SimulationWorkspace& w);
 
 }  // namespace loop

@@ -109,6 +109,15 @@ void slot_rates(const SimulationModel& m, SimulationWorkspace& w, int i, int end
   for (int l = m.link_begin[i]; l < end; ++l) w.received[l].v -= turn(net.sdot.col(from[l]));
 }
 
+// Whether the radio left some of UAV i's links out this step: then the links it uses are
+// compacted, with their weights and senders in w.net (network.cpp); else they are all of its
+// in-links, in the topology's order.
+template <bool C>
+[[gnu::always_inline]] inline bool compacted(const SimulationModel& m, const SimulationWorkspace& w,
+                                             int i) {
+  return (C && m.net.on) && w.net.used[i] < m.link_begin[i + 1] - m.link_begin[i];
+}
+
 template <bool C>
 void formation_view(const SimulationModel& m, SimulationWorkspace& w, int i) {
   UavWork& u = w.uav[i];
@@ -117,11 +126,14 @@ void formation_view(const SimulationModel& m, SimulationWorkspace& w, int i) {
   // The links used: all of them, or those the radio compacted.
   const int begin = m.link_begin[i];
   const int end = (C && m.net.on) ? begin + w.net.used[i] : m.link_begin[i + 1];
-  const int* from = (C && m.net.on) ? w.net.sender.data() : m.link_sender.data();
+  const int* from = compacted<C>(m, w, i) ? w.net.sender.data() : m.link_sender.data();
   if (!m.velocity_frame) {
     u.p_f = w.sent[i].ground.p;
     if (m.messages_shared) return;  // the senders formed them
-    for (int l = begin; l < end; ++l) heard[l].p -= offsets.col(from[l]);
+    // The radio formed them as it delivered them.
+    if (!(C && m.net.on)) {
+      for (int l = begin; l < end; ++l) heard[l].p -= offsets.col(from[l]);
+    }
     if ((C && m.net.events)) slot_rates(m, w, i, end, from, 1.0, 0.0);
     return;
   }
@@ -136,9 +148,10 @@ void formation_view(const SimulationModel& m, SimulationWorkspace& w, int i) {
 
 // The weights of the links UAV i uses this step (all of its in-links on the ideal network).
 template <bool C>
-std::span<const double> link_weights(const SimulationModel& m, const SimulationWorkspace& w,
-                                     int i) {
-  if (!(C && m.net.on)) return m.spec.topology.weights(i);
+[[gnu::always_inline]] inline std::span<const double> link_weights(const SimulationModel& m,
+                                                                   const SimulationWorkspace& w,
+                                                                   int i) {
+  if (!compacted<C>(m, w, i)) return m.spec.topology.weights(i);
   return {w.net.weight.data() + m.link_begin[i], static_cast<std::size_t>(w.net.used[i])};
 }
 
@@ -471,7 +484,6 @@ void observe_steps(const SimulationModel& m, SimulationWorkspace& w) {
     w.finished = true;
   } else if (w.k == m.steps) {
     w.finished = true;
-    if ((C && m.net.on)) finish_link_stats(m, w);
     metrics(m.spec, w.out);
   }
 }

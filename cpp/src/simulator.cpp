@@ -107,7 +107,7 @@ SimulationOutput Simulation::result() const {
         std::pair{&o.active, &r.active}, std::pair{&o.message_age, &r.message_age}}) {
     if (from->size() != 0) *to = from->topRows(N);
   }
-  r.links = o.links;
+  if (model_->net.on) loop::link_stats(*model_, *work_, r.links);
   r.diverged = o.diverged;
   r.diverged_at = o.diverged_at;
   r.diverged_uav = o.diverged_uav;
@@ -117,6 +117,7 @@ SimulationOutput Simulation::result() const {
 }
 
 SimulationOutput Simulation::take_result() {
+  if (model_->net.on) loop::finish_link_stats(*model_, *work_);
   SimulationOutput out = std::move(work_->out);
   work_->out = SimulationOutput{};
   work_->out.n = out.n;

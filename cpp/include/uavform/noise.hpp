@@ -42,10 +42,11 @@ inline constexpr std::uint64_t domain_stream_key(StreamDomain domain, std::uint6
   return splitmix64(stream_key(seed, run, index) ^ static_cast<std::uint64_t>(domain));
 }
 
-class NormalStream {
+// The xoshiro256** generator of one stream: uniforms and raw 64-bit draws.
+class UniformStream {
  public:
-  NormalStream() : NormalStream(0) {}
-  explicit NormalStream(std::uint64_t key) {
+  UniformStream() : UniformStream(0) {}
+  explicit UniformStream(std::uint64_t key) {
     std::uint64_t x = key;
     for (auto& s : s_) {
       x += 0x9e3779b97f4a7c15ULL;
@@ -55,6 +56,29 @@ class NormalStream {
 
   // Uniform in [0, 1) with 53 random bits.
   double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
+
+  std::uint64_t next() {
+    const std::uint64_t result = rotl(s_[1] * 5, 7) * 9;
+    const std::uint64_t t = s_[1] << 17;
+    s_[2] ^= s_[0];
+    s_[3] ^= s_[1];
+    s_[1] ^= s_[2];
+    s_[0] ^= s_[3];
+    s_[2] ^= t;
+    s_[3] = rotl(s_[3], 45);
+    return result;
+  }
+
+ private:
+  static constexpr std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+  std::uint64_t s_[4]{};
+};
+
+// The same generator with standard normals.
+class NormalStream : public UniformStream {
+ public:
+  NormalStream() = default;
+  explicit NormalStream(std::uint64_t key) : UniformStream(key) {}
 
   // Standard normal (Marsaglia polar method; the second value is cached).
   double normal() {
@@ -74,21 +98,7 @@ class NormalStream {
     return u * f;
   }
 
-  std::uint64_t next() {
-    const std::uint64_t result = rotl(s_[1] * 5, 7) * 9;
-    const std::uint64_t t = s_[1] << 17;
-    s_[2] ^= s_[0];
-    s_[3] ^= s_[1];
-    s_[1] ^= s_[2];
-    s_[0] ^= s_[3];
-    s_[2] ^= t;
-    s_[3] = rotl(s_[3], 45);
-    return result;
-  }
-
  private:
-  static constexpr std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
-  std::uint64_t s_[4]{};
   double spare_ = 0.0;
   bool has_spare_ = false;
 };
