@@ -112,6 +112,7 @@ NetworkModel make_network_model(const ScenarioSpec& s, const std::vector<int>& l
     k.delay_slots = static_cast<int>(k.delay_steps / net.period_steps);
     k.loss_below = static_cast<std::uint64_t>(std::ceil(loss[l] * 0x1.0p53));
   }
+  net.uniform_links = c.links.empty();
   net.range_on = std::isfinite(c.range);
   for (const EventSpec& e : s.events) net.event_step.push_back(steps_at_or_after(e.time, dt));
   return net;
@@ -177,6 +178,7 @@ void start_network(const SimulationModel& m, std::uint64_t seed, std::uint64_t r
   for (Message& msg : net.ring) msg.stamp = -1;
   std::fill(net.passed.begin(), net.passed.end(), std::uint8_t{0});
   std::fill(net.active.begin(), net.active.end(), std::uint8_t{1});
+  net.sends = 0;
   net.offsets = m.spec.offsets;
   net.sdot.setZero();
   net.sddot.setZero();
@@ -257,9 +259,9 @@ namespace {
 //   and keeps the newest stamp: without jitter the only candidate is the message sent
 //   delay_steps ago, in slot `slot_now` − delay / period; with jitter every slot is looked at;
 // * compacts the held message, if used, into the receiver's part of `received`.
-// `Plain` is the common radio (Bernoulli loss, no events, no range, hold, ground frame, no
-// jitter, placement "transmitted"), compiled apart so that the tests of the other switches
-// fold away.
+// `Plain` is the common radio (the same Bernoulli loss and delay on every link, no events, no
+// range, hold, ground frame, no jitter, placement "transmitted"), compiled apart so that the tests
+// of the other switches fold away.
 template <bool Jitter, bool All, bool Plain>
 void radio_links(const SimulationModel& m, SimulationWorkspace& w) {
   static_assert(!Plain || (!Jitter && !All));
@@ -291,6 +293,13 @@ void radio_links(const SimulationModel& m, SimulationWorkspace& w) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const int* sender_of = m.link_sender.data();
   const NetworkModel::Link* par = nm.link.data();
+  // The plain radio's links all have the same parameters (no per-link overrides): one copy,
+  // which no store in the loop can alias, and the one ring slot due for delivery.
+  const NetworkModel::Link pl0 = Plain && !nm.link.empty() ? nm.link[0] : NetworkModel::Link{};
+  const bool due0 = Plain && phase == pl0.delay_phase && k >= pl0.delay_steps;
+  int slot_due0 = slot_now - pl0.delay_slots;
+  if (slot_due0 < 0) slot_due0 += capacity;
+  const std::uint8_t* const passed_due0 = passed + static_cast<std::size_t>(slot_due0) * links;
   const std::uint8_t* up = net.up.data();
   const std::uint8_t* active = net.active.data();
   std::uint8_t* bad = net.bad.data();
@@ -307,6 +316,7 @@ void radio_links(const SimulationModel& m, SimulationWorkspace& w) {
   const bool ground_frame = Plain || !m.velocity_frame;
   const Eigen::Matrix3Xd& offsets = events ? net.offsets : m.spec.offsets;
   if (sending) {
+    ++net.sends;
     OwnState* now = history + static_cast<std::size_t>(slot_now) * n;
     for (std::size_t j = 0; j < n; ++j) now[j] = OwnState{sent[j].position, sent[j].ground.v};
   }
@@ -337,7 +347,7 @@ void radio_links(const SimulationModel& m, SimulationWorkspace& w) {
         leave_out();
         continue;
       }
-      const NetworkModel::Link& pl = par[l];
+      const NetworkModel::Link& pl = Plain ? pl0 : par[l];
       if constexpr (!Jitter) {
         if (sending && events && !active[j]) passed_now[l] = 0;
       }
@@ -361,7 +371,7 @@ void radio_links(const SimulationModel& m, SimulationWorkspace& w) {
         } else {
           passed_now[l] = !lost;
         }
-        ++tally[l].sent;
+        if (events) ++tally[l].sent;  // else every link sends at every broadcast step
         tally[l].lost += lost;
       }
       Held& h = held[l];
@@ -375,6 +385,13 @@ void radio_links(const SimulationModel& m, SimulationWorkspace& w) {
           if (msg.stamp > newest) {
             newest = msg.stamp;
             best = q;
+          }
+        }
+      } else if constexpr (Plain) {
+        if (due0) {
+          if (passed_due0[l]) {
+            ++tally[l].delivered;
+            best = slot_due0;
           }
         }
       } else if (phase == pl.delay_phase && k >= pl.delay_steps) {
@@ -443,7 +460,8 @@ void radio(const SimulationModel& m, SimulationWorkspace& w) {
     nm.placement_all ? radio_links<true, true, false>(m, w) : radio_links<true, false, false>(m, w);
   } else if (nm.placement_all) {
     radio_links<false, true, false>(m, w);
-  } else if (!nm.events && !nm.gilbert_elliott && !nm.range_on && !nm.drop && !m.velocity_frame) {
+  } else if (nm.uniform_links && !nm.events && !nm.gilbert_elliott && !nm.range_on && !nm.drop &&
+             !m.velocity_frame) {
     radio_links<false, false, true>(m, w);
   } else {
     radio_links<false, false, false>(m, w);
@@ -483,7 +501,7 @@ void link_stats(const SimulationModel& m, const SimulationWorkspace& w,
   for (auto* v : {&st.mean_age, &st.max_age}) v->resize(links);
   for (std::size_t l = 0; l < links; ++l) {
     const LinkTally& t = w.net.tally[l];
-    st.sent[l] = t.sent;
+    st.sent[l] = m.net.events ? t.sent : w.net.sends;
     st.delivered[l] = t.delivered;
     st.lost[l] = t.lost;
     st.max_age[l] = t.max_age;

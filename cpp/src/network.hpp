@@ -45,6 +45,7 @@ struct NetworkModel {
     double delay = 0.0;            // [s]
   };
   std::vector<Link> link;
+  bool uniform_links = true;  // no per-link overrides: every link has the same parameters
   bool range_on = false;
   int capacity = 1;  // ring slots per link: broadcasts of the last `capacity` periods
   std::vector<std::int64_t> event_step;  // per event: the step it applies at
@@ -112,7 +113,8 @@ struct NetworkWork {
   double gamma = 0.0;
   std::size_t next_event = 0;
   SimulationOutput::LinkStats stats;
-  std::vector<LinkTally> tally;
+  std::vector<LinkTally> tally;  // `sent` counted per link with events only, else:
+  std::int64_t sends = 0;        // the broadcast steps so far
 };
 
 void allocate_network(const SimulationModel& m, SimulationWorkspace& w);
