@@ -20,6 +20,16 @@
 #include "uavform/servo.hpp"
 #include "uavform/simulation.hpp"
 
+// The hot functions of the step are compiled twice on x86-64: for the baseline and for AVX,
+// the copy chosen when the library is loaded. AVX here is the VEX encoding of the same SSE2
+// operations (three-operand, fewer register moves) and no FMA, so both copies round every
+// operation alike and give the same bits.
+#if defined(__x86_64__) && defined(__GNUC__) && defined(__linux__)
+#define UAVFORM_STEP_CLONES gnu::target_clones("avx", "default"),
+#else
+#define UAVFORM_STEP_CLONES
+#endif
+
 namespace uavform {
 
 namespace loop {

@@ -98,8 +98,9 @@ constexpr int kExactCourseEvery = 64;
 // tails, and the position by Simpson's rule on the exact velocity. Kept out of line (and out
 // of the phases' file): inlined into the step loop, GCC hoists the transition matrices out of
 // the substep loop into registers and spills them to the stack for every UAV.
-[[gnu::noinline]] void advance_linear(const LinearStep& ls, const TrimPoint& trim, double h,
-                                      int sub, UavWork& u) {
+[[UAVFORM_STEP_CLONES gnu::noinline]] void advance_linear(const LinearStep& ls,
+                                                          const TrimPoint& trim, double h, int sub,
+                                                          UavWork& u) {
   Eigen::Vector3d v0 = u.vel;
   for (int q = 0; q < sub; ++q) {
     // Step-end state and, below it, the mid-step rows the kinematics need.
