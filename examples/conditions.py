@@ -9,9 +9,6 @@ figures go to the output directory. About 10 minutes on a 2-core machine.
 
 from __future__ import annotations
 
-import argparse
-import math
-import re
 import time
 from pathlib import Path
 from typing import Any
@@ -20,13 +17,12 @@ import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 import uavform
+from study_tables import ROOT, arguments, metrics_table, write_block
 from uavform.montecarlo.overrides import apply_overrides
 
 matplotlib.use("Agg")  # this script writes PNG files; the library leaves the backend alone
 
-ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "conditions.md"
-BEGIN, END = "<!-- conditions:begin -->", "<!-- conditions:end -->"
 
 
 def across_course(speed: float) -> list[float]:
@@ -69,30 +65,6 @@ def study(plant: str, runs: int, workers: int) -> tuple[uavform.MonteCarloResult
         sc, runs=runs, seed=2026, variants=conditions(), workers=workers, progress=False
     )
     return mc, time.perf_counter() - t0
-
-
-def fmt(mean: float, lo: float, hi: float, digits: int) -> str:
-    if not math.isfinite(mean):
-        return "—"
-    return f"{mean:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
-
-
-def table(mc: uavform.MonteCarloResult) -> str:
-    s = mc.summary
-    rows = [
-        "| condition | steady-state formation error [m] | settling time [s] | settled | diverged |",
-        "|---|---|---|---|---|",
-    ]
-    for v in mc.variant_names:
-        e = s.loc[(v, "steady_state_error")]
-        t = s.loc[(v, "settling_time")]
-        settled = s.loc[(v, "settled")]["mean"]
-        diverged = s.loc[(v, "diverged")]["mean"]
-        rows.append(
-            f"| {v} | {fmt(e['mean'], e['ci_low'], e['ci_high'], 3)} | "
-            f"{fmt(t['mean'], t['ci_low'], t['ci_high'], 1)} | {settled:.0%} | {diverged:.0%} |"
-        )
-    return "\n".join(rows)
 
 
 def bar_figure(results: dict[str, uavform.MonteCarloResult], path: Path) -> None:
@@ -149,13 +121,7 @@ def series_figure(plant: str, path: Path) -> None:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--runs", type=int, default=200)
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--out", type=Path, default=ROOT / "docs" / "figures" / "conditions")
-    ap.add_argument("--no-doc", action="store_true", help="print the tables, leave the doc")
-    args = ap.parse_args()
-    args.out.mkdir(parents=True, exist_ok=True)
+    args = arguments("conditions")
     results: dict[str, uavform.MonteCarloResult] = {}
     parts = []
     for plant in ("linear", "nonlinear"):
@@ -163,7 +129,7 @@ def main() -> None:
         results[plant] = mc
         parts.append(
             f"**{plant} plant** ({args.runs} runs per condition, seed 2026, {secs:.0f} s on "
-            f"{args.workers} workers):\n\n{table(mc)}\n"
+            f"{args.workers} workers):\n\n{metrics_table(mc, mc.variant_names, 'condition')}\n"
         )
         print(parts[-1])
         series_figure(plant, args.out / f"series_{plant}.png")
@@ -171,11 +137,7 @@ def main() -> None:
     block = "\n".join(parts)
     if args.no_doc:
         return
-    text = DOC.read_text()
-    pattern = re.compile(re.escape(BEGIN) + ".*?" + re.escape(END), re.S)
-    if not pattern.search(text):
-        raise SystemExit(f"{DOC}: markers {BEGIN} ... {END} not found")
-    DOC.write_text(pattern.sub(lambda _: f"{BEGIN}\n{block}\n{END}", text))
+    write_block(DOC, "conditions", block)
     print(f"wrote the tables into {DOC} and the figures into {args.out}")
 
 

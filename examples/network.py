@@ -11,9 +11,6 @@ docs/network.md; the figures go to the output directory. A few minutes on 2 core
 
 from __future__ import annotations
 
-import argparse
-import math
-import re
 import time
 from pathlib import Path
 from typing import Any
@@ -22,13 +19,12 @@ import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 import uavform
+from study_tables import ROOT, arguments, metrics_table, write_block
 from uavform.montecarlo.overrides import apply_overrides
 
 matplotlib.use("Agg")  # this script writes PNG files; the library leaves the backend alone
 
-ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "network.md"
-BEGIN, END = "<!-- network:begin -->", "<!-- network:end -->"
 
 DELAYS = (0.1, 0.3, 0.5, 1.0, 2.0, 3.0)
 PERIODS = (0.1, 0.2, 0.5, 1.0)
@@ -69,28 +65,6 @@ def groups() -> dict[str, dict[str, dict[str, Any]]]:
         for i in range(5)
     }
     return g
-
-
-def fmt(mean: float, lo: float, hi: float, digits: int) -> str:
-    if not math.isfinite(mean):
-        return "—"
-    return f"{mean:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
-
-
-def table(mc: uavform.MonteCarloResult, names: list[str]) -> str:
-    s = mc.summary
-    rows = [
-        "| case | steady-state formation error [m] | settling time [s] | settled | diverged |",
-        "|---|---|---|---|---|",
-    ]
-    for v in names:
-        e, t = s.loc[(v, "steady_state_error")], s.loc[(v, "settling_time")]
-        rows.append(
-            f"| {v} | {fmt(e['mean'], e['ci_low'], e['ci_high'], 3)} | "
-            f"{fmt(t['mean'], t['ci_low'], t['ci_high'], 1)} | "
-            f"{s.loc[(v, 'settled')]['mean']:.0%} | {s.loc[(v, 'diverged')]['mean']:.0%} |"
-        )
-    return "\n".join(rows)
 
 
 def sweep_figure(mc: uavform.MonteCarloResult, path: Path) -> None:
@@ -148,13 +122,7 @@ def series_figure(cases: dict[str, dict[str, Any]], path: Path) -> None:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--runs", type=int, default=200)
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--out", type=Path, default=ROOT / "docs" / "figures" / "network")
-    ap.add_argument("--no-doc", action="store_true", help="print the tables, leave the doc")
-    args = ap.parse_args()
-    args.out.mkdir(parents=True, exist_ok=True)
+    args = arguments("network")
     g = groups()
     cases = {name: ov for group in g.values() for name, ov in group.items()}
     t0 = time.perf_counter()
@@ -168,18 +136,14 @@ def main() -> None:
         f"{args.workers} workers.\n"
     ]
     for title, group in g.items():
-        parts.append(f"**{title}**\n\n{table(mc, list(group))}\n")
+        parts.append(f"**{title}**\n\n{metrics_table(mc, list(group), 'case')}\n")
     block = "\n".join(parts)
     print(block)
     sweep_figure(mc, args.out / "sweeps.png")
     series_figure(cases, args.out / "series.png")
     if args.no_doc:
         return
-    text = DOC.read_text()
-    pattern = re.compile(re.escape(BEGIN) + ".*?" + re.escape(END), re.S)
-    if not pattern.search(text):
-        raise SystemExit(f"{DOC}: markers {BEGIN} ... {END} not found")
-    DOC.write_text(pattern.sub(lambda _: f"{BEGIN}\n{block}\n{END}", text))
+    write_block(DOC, "network", block)
     print(f"wrote the tables into {DOC} and the figures into {args.out}")
 
 

@@ -10,28 +10,10 @@ import math
 import numpy as np
 import pytest
 import uavform
-from scipy import stats
 from scipy.linalg import null_space, solve_discrete_lyapunov
+from steady_state import CHI, in_formation, mean_interval
 from uavform import Scenario, _core
 from uavform.spec import build_spec
-
-CHI = math.radians(55.3)
-
-
-def in_formation(plant: str, mode: str, sigma: float, duration: float = 100.0) -> Scenario:
-    """The paper scenario started in its steady state (every UAV in its slot at the trim
-    speed, level, on course 55.3°), so that only the noise moves it."""
-    sc = Scenario.paper()
-    sc.plant = plant
-    sc.sync.mode = mode
-    sc.noise.position_std = sigma
-    sc.duration = duration
-    for i, u in enumerate(sc.uavs):
-        u.position = np.array([0.0, 0.0, 500.0]) + np.asarray(sc.formation.offsets)[i]
-        u.airspeed = sc.trim_airspeed
-        u.flight_path_angle = 0.0
-        u.course = CHI
-    return sc
 
 
 def gps_spec(sc: Scenario, tau: float | None, c: float) -> _core.ScenarioSpec:
@@ -203,13 +185,8 @@ def test_monte_carlo_variance_within_its_confidence_interval(plant: str, mode: s
     assert (np.asarray(out["status"]) == 0).all()
     ms = np.asarray(out["rms_slot_error"])[0] ** 2  # (runs, n)
 
-    def ci(samples: np.ndarray, level: float) -> tuple[float, float]:
-        z = stats.norm.ppf(0.5 + level / 2)
-        half = z * samples.std(ddof=1) / math.sqrt(samples.size)
-        return samples.mean() - half, samples.mean() + half
-
-    lo, hi = ci(ms.mean(axis=1), 0.95)
+    lo, hi = mean_interval(ms.mean(axis=1), 0.95)
     assert lo <= expected.mean() <= hi, (lo, expected.mean(), hi)
     for i in range(sc.n):
-        lo, hi = ci(ms[:, i], 1 - 0.05 / sc.n)
+        lo, hi = mean_interval(ms[:, i], 1 - 0.05 / sc.n)
         assert lo <= expected[i] <= hi, (i, lo, expected[i], hi)

@@ -1,0 +1,62 @@
+"""What the study scripts (examples/conditions.py, examples/network.py) share: their command
+line, the table of Monte Carlo metrics with 95 % intervals, and the writing of a generated
+block between two markers of a docs page.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import re
+from pathlib import Path
+
+import uavform
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def arguments(figures: str) -> argparse.Namespace:
+    """--runs, --workers, --out (default docs/figures/<figures>) and --no-doc."""
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--runs", type=int, default=200)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--out", type=Path, default=ROOT / "docs" / "figures" / figures)
+    ap.add_argument("--no-doc", action="store_true", help="print the tables, leave the doc")
+    args = ap.parse_args()
+    args.out.mkdir(parents=True, exist_ok=True)
+    return args
+
+
+def interval(mean: float, lo: float, hi: float, digits: int) -> str:
+    """'mean [lo, hi]', or a dash when the mean is not finite (no run settled)."""
+    if not math.isfinite(mean):
+        return "—"
+    return f"{mean:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
+
+
+def metrics_table(mc: uavform.MonteCarloResult, names: list[str], label: str) -> str:
+    """One row per variant: steady-state formation error and settling time (means with their
+    95 % intervals), the fractions of runs settled and diverged."""
+    s = mc.summary
+    rows = [
+        f"| {label} | steady-state formation error [m] | settling time [s] | settled | diverged |",
+        "|---|---|---|---|---|",
+    ]
+    for v in names:
+        e, t = s.loc[(v, "steady_state_error")], s.loc[(v, "settling_time")]
+        rows.append(
+            f"| {v} | {interval(e['mean'], e['ci_low'], e['ci_high'], 3)} | "
+            f"{interval(t['mean'], t['ci_low'], t['ci_high'], 1)} | "
+            f"{s.loc[(v, 'settled')]['mean']:.0%} | {s.loc[(v, 'diverged')]['mean']:.0%} |"
+        )
+    return "\n".join(rows)
+
+
+def write_block(doc: Path, name: str, block: str) -> None:
+    """Replace what lies between <!-- name:begin --> and <!-- name:end --> in `doc`."""
+    begin, end = f"<!-- {name}:begin -->", f"<!-- {name}:end -->"
+    text = doc.read_text()
+    pattern = re.compile(re.escape(begin) + ".*?" + re.escape(end), re.S)
+    if not pattern.search(text):
+        raise SystemExit(f"{doc}: markers {begin} ... {end} not found")
+    doc.write_text(pattern.sub(lambda _: f"{begin}\n{block}\n{end}", text))
