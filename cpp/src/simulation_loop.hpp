@@ -138,10 +138,11 @@ struct SimulationModel {
   double max_airspeed_dev = 0.0;  // linear plant: |V − V*| beyond this is divergence
   loop::LinearStep zoh;           // linear plant's transition over h
   ModelOptions plant_options;
-  std::vector<int> link_begin;   // links heard by UAV i: [link_begin[i], link_begin[i + 1])
-  std::vector<int> link_sender;  // per link: the UAV heard
-  loop::NetworkModel net;        // the radio and the events (network.hpp); off: ideal
-  std::uint64_t output_bytes = 0;
+  std::vector<int> link_begin;         // links heard by UAV i: [link_begin[i], link_begin[i + 1])
+  std::vector<int> link_sender;        // per link: the UAV heard
+  loop::NetworkModel net;              // the radio and the events (network.hpp); off: ideal
+  std::uint64_t record_row_bytes = 0;  // every series of one record
+  std::uint64_t output_bytes = 0;      // all records, saturated at the uint64 range
   // Gauss–Markov and common-mode position error (docs/sensors.md).
   loop::PositionErrorModel position_error;
   air::AirModel air;  // wind, gusts, turbulence (docs/wind.md); off: still air

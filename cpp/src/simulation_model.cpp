@@ -36,11 +36,11 @@ Eigen::Index step_count(const ScenarioSpec& s) {
   return static_cast<Eigen::Index>(std::llround(steps));
 }
 
-// Bytes of the records of a run with `steps` steps, saturated at the uint64 range.
-std::uint64_t record_bytes(Eigen::Index records, int n) {
-  const double bytes = static_cast<double>(records) * static_cast<double>(bytes_per_record(n));
+// Bytes of `records` rows of `row` bytes, saturated at the uint64 range.
+std::uint64_t record_bytes(Eigen::Index records, std::uint64_t row) {
+  const double bytes = static_cast<double>(records) * static_cast<double>(row);
   if (!(bytes < 1.8e19)) return std::numeric_limits<std::uint64_t>::max();
-  return static_cast<std::uint64_t>(records) * bytes_per_record(n);
+  return static_cast<std::uint64_t>(records) * row;
 }
 
 std::string what_of(std::uint64_t needed, std::uint64_t limit, std::int64_t fit) {
@@ -63,11 +63,7 @@ OutputTooLarge::OutputTooLarge(std::uint64_t bytes_needed, std::uint64_t limit,
       limit_(limit),
       record_every_fit_(record_every_fit) {}
 
-std::uint64_t output_bytes(const ScenarioSpec& s) {
-  validate(s);
-  const Eigen::Index steps = step_count(s);
-  return record_bytes(steps / s.record_every + 1, static_cast<int>(s.uavs.size()));
-}
+std::uint64_t output_bytes(const ScenarioSpec& s) { return make_simulation_model(s)->output_bytes; }
 
 std::uint64_t available_memory_bytes() {
   std::ifstream meminfo("/proc/meminfo");
@@ -117,8 +113,12 @@ std::shared_ptr<const SimulationModel> make_simulation_model(const ScenarioSpec&
   m.net = loop::make_network_model(s, m.link_begin, m.link_sender);
   m.messages_shared = !m.velocity_frame && !m.net.on;
   m.conditions = m.air.on || m.net.on || m.position_error.active;
-  m.output_bytes = record_bytes(m.records, m.n);
-  if (m.air.on) m.output_bytes += static_cast<std::uint64_t>(m.records) * air::bytes_per_record(m);
+  // One record row: the series every run records, and those of the features that are on
+  // (wind and ground speed; message ages; the UAVs still in the formation).
+  const auto n = static_cast<std::uint64_t>(m.n);
+  m.record_row_bytes = bytes_per_record(m.n) + air::bytes_per_record(m) +
+                       sizeof(double) * ((m.net.on ? n : 0) + (m.net.events ? n : 0));
+  m.output_bytes = record_bytes(m.records, m.record_row_bytes);
   return model;
 }
 
@@ -127,7 +127,7 @@ namespace loop {
 void check_output_budget(const SimulationModel& m, std::optional<std::uint64_t> limit) {
   const std::uint64_t cap = limit ? *limit : available_memory_bytes();
   if (m.output_bytes <= cap) return;
-  const std::uint64_t fitting_records = cap / bytes_per_record(m.n);
+  const std::uint64_t fitting_records = cap / m.record_row_bytes;
   const std::int64_t fit =
       fitting_records == 0
           ? 0

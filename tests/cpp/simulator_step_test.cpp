@@ -154,6 +154,35 @@ TEST(SimulationStep, DivergenceStopsTheSteps) {
   EXPECT_EQ(sim.result().reason, whole.reason);
 }
 
+// The budget counts the series of the features that are on (wind and ground speed: 4 per
+// UAV; message ages and, with events, the UAVs in the formation: 1 each), and so does the
+// stride it names.
+TEST(SimulationStep, TheOutputBudgetCountsTheSeriesOfTheFeaturesOn) {
+  ScenarioSpec s = cases()[0];
+  s.record_every = 1;
+  s.duration = 2e6;
+  s.wind.steady = Eigen::Vector3d(3.0, 0.0, 0.0);
+  s.comm.delay = 0.1;
+  EventSpec e;
+  e.time = 1.0;
+  e.kind = EventKind::kSetGamma;
+  e.gamma = s.gamma;
+  s.events = {e};
+  const std::uint64_t need = output_bytes(s);
+  EXPECT_EQ(need, (100000000ull + 1) * 8 * (2 + 13 * 4 + 4 * 4 + 4 + 4));
+  const std::uint64_t limit = 1ull << 30;
+  try {
+    Simulation sim(s, 0, 0, limit);
+    FAIL() << "no exception";
+  } catch (const OutputTooLarge& err) {
+    EXPECT_EQ(err.bytes_needed(), need);
+    s.record_every = static_cast<int>(err.record_every_fit());
+    EXPECT_LE(output_bytes(s), limit);
+    s.record_every -= 1;
+    EXPECT_GT(output_bytes(s), limit);
+  }
+}
+
 TEST(SimulationStep, OutputBeyondTheLimitIsRefusedWithAFittingStride) {
   ScenarioSpec s = cases()[0];
   s.record_every = 1;

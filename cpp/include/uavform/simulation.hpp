@@ -34,7 +34,8 @@ class OutputTooLarge : public SpecError {
 };
 
 // Bytes of every recorded series of one run of s (time, positions, e*, the six flight
-// variables, slot and formation errors). Validates s.
+// variables, slot and formation errors, and those of the features on: wind and ground speed,
+// message ages, the UAVs in the formation). Validates s.
 std::uint64_t output_bytes(const ScenarioSpec& s);
 // Memory the system can still hand out: MemAvailable of /proc/meminfo, else the free pages.
 std::uint64_t available_memory_bytes();
