@@ -1,18 +1,22 @@
 // Google Benchmark of the formation simulator core (C++ only; the Python script
 // bench/bench_simulate.py measures the same through the bindings on the shipped scenario).
-// The 5-UAV case below restates the paper scenario of python/uavform/data/paper.toml.
+// The 5-UAV case is the paper scenario of python/uavform/data/paper.toml, restated in
+// tests/cpp/formation_test_support.hpp.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <numbers>
 #include <string>
 
+#include "formation_test_support.hpp"
 #include "uavform/simulation.hpp"
 #include "uavform/simulator.hpp"
 
 namespace {
 using namespace uavform;
-constexpr double kDeg = std::numbers::pi / 180.0;
+
+// The sync of the benchmarks: the estimator, with the gains of the shipped scenarios.
+SyncSpec estimator_sync() { return SyncSpec{SyncMode::kEstimator, 0.2, 0.3, 0.2, 0.01}; }
 
 ScenarioSpec base_spec() {
   ScenarioSpec s;
@@ -22,37 +26,15 @@ ScenarioSpec base_spec() {
   s.linear = linearize(p, s.servo.trim);
   s.servo.gains = design_servo_place(s.linear, default_poles_lon(), default_poles_lat());
   s.noise.position_std = 1.0;
-  s.sync = SyncSpec{SyncMode::kEstimator, 0.2, 0.3, 0.2, 0.01};
+  s.sync = estimator_sync();
   return s;
 }
 
+// The paper scenario with its position noise and the estimator sync.
 ScenarioSpec paper_spec() {
-  ScenarioSpec s = base_spec();
-  const double table[5][6] = {{20, 5, 502, 38.0, -2.3, 48.8},
-                              {10, 10, 496, 39.0, 0.0, 57.4},
-                              {30, -5, 494, 40.8, 3.8, 68.5},
-                              {10, 5, 492, 39.0, 2.0, 62.8},
-                              {20, -10, 490, 40.0, -1.2, 53.0}};
-  for (const auto& r : table) {
-    s.uavs.push_back(UavInit{{r[0], r[1], r[2]}, r[3], r[4] * kDeg, r[5] * kDeg});
-  }
-  const double c30 = std::cos(30 * kDeg), h = 55.3 * kDeg;
-  const double fla[5][3] = {
-      {0, 0, 0}, {-4 * c30, 2, -4}, {-4 * c30, -2, -4}, {-8 * c30, 4, -8}, {-8 * c30, -4, -8}};
-  s.offsets.resize(3, 5);
-  for (int i = 0; i < 5; ++i) {
-    s.offsets.col(i) << fla[i][0] * std::cos(h) + fla[i][1] * std::sin(h),
-        fla[i][0] * std::sin(h) - fla[i][1] * std::cos(h), fla[i][2];
-  }
-  s.topology = Topology(5, {{0, 1, 0.02},
-                            {0, 2, 0.02},
-                            {1, 0, 0.02},
-                            {2, 1, 0.02},
-                            {1, 2, 0.02},
-                            {1, 3, 0.02},
-                            {2, 4, 0.02},
-                            {4, 3, 0.02},
-                            {3, 4, 0.02}});
+  ScenarioSpec s = test::paper_formation();
+  s.noise.position_std = 1.0;
+  s.sync = estimator_sync();
   return s;
 }
 

@@ -17,48 +17,7 @@
 using namespace uavform;
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
-
-// Formation axes (fwd, left, up) at the paper's axes heading 55.3° into G.
-Eigen::Matrix3Xd in_ground(const Eigen::Matrix3Xd& f) {
-  const double h = 55.3 * kDeg;
-  Eigen::Matrix3Xd g(3, f.cols());
-  for (Eigen::Index i = 0; i < f.cols(); ++i) {
-    g.col(i) << f(0, i) * std::cos(h) + f(1, i) * std::sin(h),
-        f(0, i) * std::sin(h) - f(1, i) * std::cos(h), f(2, i);
-  }
-  return g;
-}
-
-// The paper scenario without noise (python/uavform/data/paper.toml restated, offsets in G).
-ScenarioSpec paper_spec() {
-  ScenarioSpec s = test::four_uav_formation(SimPlant::kLinear);
-  s.uavs.clear();
-  const double table[5][6] = {{20, 5, 502, 38.0, -2.3, 48.8},
-                              {10, 10, 496, 39.0, 0.0, 57.4},
-                              {30, -5, 494, 40.8, 3.8, 68.5},
-                              {10, 5, 492, 39.0, 2.0, 62.8},
-                              {20, -10, 490, 40.0, -1.2, 53.0}};
-  for (const auto& r : table) {
-    s.uavs.push_back(UavInit{{r[0], r[1], r[2]}, r[3], r[4] * kDeg, r[5] * kDeg});
-  }
-  const double c30 = std::cos(30 * kDeg);
-  Eigen::Matrix3Xd f(3, 5);
-  f << 0, -4 * c30, -4 * c30, -8 * c30, -8 * c30,  //
-      0, 2, -2, 4, -4,                             //
-      0, -4, -4, -8, -8;
-  s.offsets = in_ground(f);
-  s.topology = Topology(5, {{0, 1, 0.02},
-                            {0, 2, 0.02},
-                            {1, 0, 0.02},
-                            {2, 1, 0.02},
-                            {1, 2, 0.02},
-                            {1, 3, 0.02},
-                            {2, 4, 0.02},
-                            {4, 3, 0.02},
-                            {3, 4, 0.02}});
-  return s;
-}
+using test::in_ground;
 
 ScenarioSpec noisy_four(SyncMode sync) {
   ScenarioSpec s = test::four_uav_formation(SimPlant::kLinear);
@@ -310,7 +269,7 @@ TEST(Network, MaxAgeIsTheGraphWithoutTheEdge) {
 }
 
 TEST(Network, LostUavLeavesTheFormationAndTheOthersKeepIt) {
-  const ScenarioSpec paper = paper_spec();
+  const ScenarioSpec paper = test::paper_formation();
   const SimulationOutput ref = simulate(paper, 0);
   ScenarioSpec s = paper;
   EventSpec e;
@@ -334,7 +293,7 @@ TEST(Network, LostUavLeavesTheFormationAndTheOthersKeepIt) {
 }
 
 TEST(Network, SetOffsetsTransitionIsFedForward) {
-  const ScenarioSpec paper = paper_spec();
+  const ScenarioSpec paper = test::paper_formation();
   Eigen::Matrix3Xd line(3, 5);  // line abreast, 4 m apart, one altitude
   line << 0, 0, 0, 0, 0, 0, 4, -4, 8, -8, 0, 0, 0, 0, 0;
   auto run = [&](double transition) {
@@ -361,7 +320,7 @@ TEST(Network, SetOffsetsTransitionIsFedForward) {
 }
 
 TEST(Network, DelayedFormationSettlesWithExtrapolation) {
-  ScenarioSpec s = paper_spec();
+  ScenarioSpec s = test::paper_formation();
   s.comm.delay = 0.3;
   const SimulationOutput o = simulate(s, 0);
   ASSERT_FALSE(o.diverged) << o.reason;
