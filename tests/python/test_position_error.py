@@ -15,65 +15,22 @@ import math
 import numpy as np
 import pytest
 import uavform
+from documented_streams import domain_key, normals, stream_key
 from scipy import stats
 from uavform import Scenario, _core
 from uavform.spec import build_spec
 
 B, GAMMA, DT = 1.0, 2.0, 0.02  # the probe's leader weight, guidance gain and step
-M64 = (1 << 64) - 1
-
-
-# --------------------------------------------------- the documented streams, in Python
-def _splitmix64(x: int) -> int:
-    x = (x + 0x9E3779B97F4A7C15) & M64
-    x = ((x ^ (x >> 30)) * 0xBF58476D1CE4E5B9) & M64
-    x = ((x ^ (x >> 27)) * 0x94D049BB133111EB) & M64
-    return x ^ (x >> 31)
-
-
-def _stream_key(seed: int, run: int, uav: int) -> int:
-    return _splitmix64(_splitmix64(_splitmix64(seed) ^ run) ^ uav)
-
-
 COMMON_DOMAIN = 0x436F6D6D6F  # "Commo"
 
 
-def _common_key(seed: int, run: int) -> int:
-    return _splitmix64(_stream_key(seed, run, 0) ^ COMMON_DOMAIN)
-
-
+# The documented streams (tests/python/documented_streams.py) as arrays.
 def _normals(key: int, count: int) -> np.ndarray:
-    """xoshiro256** seeded with four splitmix64 outputs of the key, Marsaglia's polar method
-    with the second value cached."""
-    s, x = [], key
-    for _ in range(4):
-        x = (x + 0x9E3779B97F4A7C15) & M64
-        s.append(_splitmix64(x))
+    return np.array(normals(key, count))
 
-    def rotl(v: int, k: int) -> int:
-        return ((v << k) | (v >> (64 - k))) & M64
 
-    def uniform() -> float:
-        r = (rotl((s[1] * 5) & M64, 7) * 9) & M64
-        t = (s[1] << 17) & M64
-        s[2] ^= s[0]
-        s[3] ^= s[1]
-        s[1] ^= s[2]
-        s[0] ^= s[3]
-        s[2] ^= t
-        s[3] = rotl(s[3], 45)
-        return (r >> 11) * 2.0**-53
-
-    out: list[float] = []
-    while len(out) < count:
-        while True:
-            u, v = 2.0 * uniform() - 1.0, 2.0 * uniform() - 1.0
-            q = u * u + v * v
-            if 0.0 < q < 1.0:
-                break
-        f = math.sqrt(-2.0 * math.log(q) / q)
-        out += [u * f, v * f]
-    return np.array(out[:count])
+def _common_key(seed: int, run: int) -> int:
+    return domain_key(COMMON_DOMAIN, seed, run, 0)
 
 
 def _gauss_markov(xi: np.ndarray, sigma: float, tau: float | None) -> np.ndarray:
@@ -91,7 +48,7 @@ def _gauss_markov(xi: np.ndarray, sigma: float, tau: float | None) -> np.ndarray
 def test_python_streams_match_the_library() -> None:
     for seed, run, uav in [(0, 0, 0), (7, 3, 2), (2026, 11, 4)]:
         np.testing.assert_array_equal(
-            _normals(_stream_key(seed, run, uav), 9), _core.stream_normals(seed, run, uav, 9)
+            _normals(stream_key(seed, run, uav), 9), _core.stream_normals(seed, run, uav, 9)
         )
 
 
@@ -152,7 +109,7 @@ def test_error_is_the_documented_mix_of_the_two_streams(tau: float | None, c: fl
     e = measured_error(sc, probe_spec(sc, tau, c), seed)
     common = _gauss_markov(_normals(_common_key(seed, 0), 3 * steps).reshape(-1, 3), 0.7, tau)
     for i in range(sc.n):
-        xi = _normals(_stream_key(seed, 0, i), 3 * steps).reshape(-1, 3)
+        xi = _normals(stream_key(seed, 0, i), 3 * steps).reshape(-1, 3)
         ref = math.sqrt(c) * common + math.sqrt(1.0 - c) * _gauss_markov(xi, 0.7, tau)
         np.testing.assert_allclose(e[:, i], ref[: e.shape[0]], rtol=0, atol=1e-8)
 
@@ -168,7 +125,7 @@ def test_velocity_noise_keeps_its_draws() -> None:
     for tau, c in ((None, 0.0), (4.0, 0.5)):
         e = measured_error(sc, probe_spec(sc, tau, c), seed)
         for i in range(sc.n):
-            xi = _normals(_stream_key(seed, 0, i), 6 * steps).reshape(-1, 6)
+            xi = _normals(stream_key(seed, 0, i), 6 * steps).reshape(-1, 6)
             pos = math.sqrt(c) * _gauss_markov(common, 0.5, tau)
             pos = pos + math.sqrt(1.0 - c) * _gauss_markov(xi[:, :3], 0.5, tau)
             ref = pos + GAMMA * 0.2 * xi[:, 3:]

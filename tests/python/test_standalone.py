@@ -4,12 +4,12 @@ and every docs/ page they cite exists."""
 
 from __future__ import annotations
 
-import math
 import re
 from pathlib import Path
 
 import pytest
 from conftest import REPO
+from documented_streams import normals, stream_key
 
 TREES = ("cpp", "python", "tests", "docs")
 TEXT_SUFFIXES = {".py", ".pyi", ".cpp", ".hpp", ".h", ".md", ".toml", ".txt", ".cmake", ".json"}
@@ -95,48 +95,10 @@ def test_cited_docs_pages_exist() -> None:
 # --------------------------------------------------------------------------------------
 # The docs carry the equations the code implements: the random streams of
 # docs/montecarlo.md, re-implemented here from that page alone, give the core's numbers.
-_M64 = (1 << 64) - 1
-_GOLDEN = 0x9E3779B97F4A7C15
-
-
-def _splitmix64(x: int) -> int:
-    x = (x + _GOLDEN) & _M64
-    x = ((x ^ (x >> 30)) * 0xBF58476D1CE4E5B9) & _M64
-    x = ((x ^ (x >> 27)) * 0x94D049BB133111EB) & _M64
-    return x ^ (x >> 31)
-
-
-def _documented_normals(seed: int, run: int, uav: int, count: int) -> list[float]:
-    key = _splitmix64(_splitmix64(_splitmix64(seed) ^ run) ^ uav)
-    s = [_splitmix64((key + k * _GOLDEN) & _M64) for k in range(1, 5)]
-
-    def rotl(x: int, k: int) -> int:
-        return ((x << k) | (x >> (64 - k))) & _M64
-
-    def uniform() -> float:  # xoshiro256**, top 53 bits
-        out = (rotl((s[1] * 5) & _M64, 7) * 9) & _M64
-        t = (s[1] << 17) & _M64
-        s[2] ^= s[0]
-        s[3] ^= s[1]
-        s[1] ^= s[2]
-        s[0] ^= s[3]
-        s[2] ^= t
-        s[3] = rotl(s[3], 45)
-        return (out >> 11) * 2.0**-53
-
-    normals: list[float] = []
-    while len(normals) < count:  # Marsaglia polar method, both values used
-        u, v = 2.0 * uniform() - 1.0, 2.0 * uniform() - 1.0
-        q = u * u + v * v
-        if 0.0 < q < 1.0:
-            f = math.sqrt(-2.0 * math.log(q) / q)
-            normals += [u * f, v * f]
-    return normals[:count]
-
-
+# (tests/python/documented_streams.py)
 @pytest.mark.parametrize(("seed", "run", "uav"), [(0, 0, 0), (1, 2, 3), (2**64 - 1, 999, 4)])
 def test_documented_noise_streams_are_the_cores(seed: int, run: int, uav: int) -> None:
     from uavform import _core
 
     got = list(_core.stream_normals(seed, run, uav, 9))
-    assert got == _documented_normals(seed, run, uav, 9)  # bit for bit
+    assert got == normals(stream_key(seed, run, uav), 9)  # bit for bit
