@@ -4,6 +4,7 @@ the normal-approximation confidence interval of a Monte Carlo mean."""
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from scipy import stats
@@ -34,3 +35,27 @@ def mean_interval(samples: np.ndarray, level: float) -> tuple[float, float]:
     z = stats.norm.ppf(0.5 + level / 2)
     half = z * samples.std(ddof=1) / math.sqrt(samples.size)
     return samples.mean() - half, samples.mean() + half
+
+
+def sampled_loop(sc: Scenario, d: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The formation's loop over one step from the core's sampled UAV model `d`
+    (`_core.sample_uav`), written out from docs/montecarlo.md (the analytic covariance): the
+    transition Φ = I ⊗ F − L ⊗ M(γ), and per UAV how its position and velocity noise (6
+    columns) enter its own state (`local`) and, through the graph, its neighbours'
+    (`coupled`, times −L)."""
+    n, nx, dt, g = sc.n, np.asarray(d.F).shape[0], sc.dt, sc.guidance.gamma
+    L = np.asarray(sc.topology.laplacian)
+    Ba, Be = np.asarray(d.B_a), np.asarray(d.B_e)
+    I3 = np.eye(3)
+    local, coupled = np.zeros((nx, 6)), np.zeros((nx, 6))
+    if sc.sync.mode == "estimator":
+        K3, _ = sc.sync.gains()
+        local[nx - 6 : nx - 3, :3] = dt * K3 * I3
+        local[nx - 3 :, :3] = dt * I3
+        local[nx - 6 : nx - 3, 3:] = dt * I3
+        coupled[:, 3:] = g * Ba + sc.sync.c * Be
+    else:
+        coupled[:, :3] = Ba
+        coupled[:, 3:] = g * Ba
+    Phi = np.kron(np.eye(n), np.asarray(d.F)) - np.kron(L, np.asarray(d.M(g)))
+    return Phi, local, coupled

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 import uavform
 from scipy import stats
-from steady_state import CHI, in_formation, mean_interval
+from steady_state import CHI, in_formation, mean_interval, sampled_loop
 from uavform import NotStableError, Scenario, _core
 from uavform.spec import build_spec
 
@@ -59,22 +59,9 @@ def _quotient_reference(sc: Scenario, course: float) -> np.ndarray:
     spec = build_spec(sc)
     m = _core.linearize_uav(spec, course)
     d = _core.sample_uav(spec, course)
-    n, nx, dt = sc.n, np.asarray(d.F).shape[0], sc.dt
+    n = sc.n
     L = np.asarray(sc.topology.laplacian)
-    Ba, Be = np.asarray(d.B_a), np.asarray(d.B_e)
-    I3 = np.eye(3)
-    loc, cpl = np.zeros((nx, 6)), np.zeros((nx, 6))
-    g = sc.guidance.gamma
-    if sc.sync.mode == "estimator":
-        K3, _ = sc.sync.gains()
-        loc[nx - 6 : nx - 3, :3] = dt * K3 * I3
-        loc[nx - 3 :, :3] = dt * I3
-        loc[nx - 6 : nx - 3, 3:] = dt * I3
-        cpl[:, 3:] = g * Ba + sc.sync.c * Be
-    else:
-        cpl[:, :3] = Ba
-        cpl[:, 3:] = g * Ba
-    Phi = np.kron(np.eye(n), np.asarray(d.F)) - np.kron(L, np.asarray(d.M(g)))
+    Phi, loc, cpl = sampled_loop(sc, d)
     Gam = np.kron(np.eye(n), loc) - np.kron(L, cpl)
     sp, sv = sc.noise.position_std, sc.noise.velocity_std
     W = np.kron(np.eye(n), np.diag([sp**2] * 3 + [sv**2] * 3))

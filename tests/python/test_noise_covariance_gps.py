@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 import uavform
 from scipy.linalg import null_space, solve_discrete_lyapunov
-from steady_state import CHI, in_formation, mean_interval
+from steady_state import CHI, in_formation, mean_interval, sampled_loop
 from uavform import Scenario, _core
 from uavform.spec import build_spec
 
@@ -96,21 +96,9 @@ def test_matches_scipy_on_the_sampled_model(
     spec = gps_spec(sc, tau, c)
     m = _core.linearize_uav(spec, CHI)
     d = _core.sample_uav(spec, CHI)
-    n, nx, dt, g = sc.n, np.asarray(d.F).shape[0], sc.dt, sc.guidance.gamma
+    n = sc.n
     L = np.asarray(sc.topology.laplacian)
-    Ba, Be = np.asarray(d.B_a), np.asarray(d.B_e)
-    I3 = np.eye(3)
-    loc, cpl = np.zeros((nx, 6)), np.zeros((nx, 6))
-    if mode == "estimator":
-        K3, _ = sc.sync.gains()
-        loc[nx - 6 : nx - 3, :3] = dt * K3 * I3
-        loc[nx - 3 :, :3] = dt * I3
-        loc[nx - 6 : nx - 3, 3:] = dt * I3
-        cpl[:, 3:] = g * Ba + sc.sync.c * Be
-    else:
-        cpl[:, :3] = Ba
-        cpl[:, 3:] = g * Ba
-    Phi = np.kron(np.eye(n), np.asarray(d.F)) - np.kron(L, np.asarray(d.M(g)))
+    Phi, loc, cpl = sampled_loop(sc, d)
     Gp = np.kron(np.eye(n), loc[:, :3]) - np.kron(L, cpl[:, :3])
     Gv = np.kron(np.eye(n), loc[:, 3:]) - np.kron(L, cpl[:, 3:])
     Z = null_space(np.kron(np.ones((n, 1)), np.asarray(m.rigid_basis)).T)
