@@ -1,5 +1,6 @@
-"""What the noise-covariance tests share: the paper scenario started in its steady state, and
-the normal-approximation confidence interval of a Monte Carlo mean."""
+"""What the noise-covariance and position-error tests share: the paper scenario started in
+its steady state, a scenario's spec with a GPS-like position error, the sampled formation
+loop, and the normal-approximation confidence interval of a Monte Carlo mean."""
 
 from __future__ import annotations
 
@@ -8,7 +9,8 @@ from typing import Any
 
 import numpy as np
 from scipy import stats
-from uavform import Scenario
+from uavform import Scenario, _core
+from uavform.spec import build_spec
 
 CHI = math.radians(55.3)  # the paper formation's axes heading
 
@@ -27,6 +29,17 @@ def in_formation(plant: str, mode: str, sigma: float, duration: float = 100.0) -
         u.flight_path_angle = 0.0
         u.course = CHI
     return sc
+
+
+def gps_error_spec(sc: Scenario, tau: float | None, c: float) -> _core.ScenarioSpec:
+    """The spec of `sc` with a Gauss–Markov position error of correlation time `tau` (None:
+    white) whose fraction `c` is common to the formation (docs/sensors.md)."""
+    spec = build_spec(sc)
+    if tau is not None:
+        spec.noise.model = _core.NoiseModel.gauss_markov
+        spec.noise.correlation_time = tau
+    spec.noise.common_fraction = c
+    return spec
 
 
 def mean_interval(samples: np.ndarray, level: float) -> tuple[float, float]:

@@ -11,18 +11,8 @@ import numpy as np
 import pytest
 import uavform
 from scipy.linalg import null_space, solve_discrete_lyapunov
-from steady_state import CHI, in_formation, mean_interval, sampled_loop
+from steady_state import CHI, gps_error_spec, in_formation, mean_interval, sampled_loop
 from uavform import Scenario, _core
-from uavform.spec import build_spec
-
-
-def gps_spec(sc: Scenario, tau: float | None, c: float) -> _core.ScenarioSpec:
-    spec = build_spec(sc)
-    if tau is not None:
-        spec.noise.model = _core.NoiseModel.gauss_markov
-        spec.noise.correlation_time = tau
-    spec.noise.common_fraction = c
-    return spec
 
 
 def covariance(spec: _core.ScenarioSpec, method: str = "auto") -> np.ndarray:
@@ -79,7 +69,7 @@ def test_point_mass_matches_a_recursion_written_from_the_model() -> None:
     Cy = np.kron(np.eye(n) - np.full((n, n), 1.0 / n), np.hstack([I3, np.zeros((3, 3))]))
     Y = Cy @ P[: 6 * n, : 6 * n] @ Cy.T
     ref = np.stack([Y[3 * i : 3 * i + 3, 3 * i : 3 * i + 3] for i in range(n)])
-    got = covariance(gps_spec(sc, tau, c))
+    got = covariance(gps_error_spec(sc, tau, c))
     np.testing.assert_allclose(got, ref, rtol=1e-7, atol=1e-12 * np.abs(ref).max())
 
 
@@ -93,7 +83,7 @@ def test_matches_scipy_on_the_sampled_model(
     appended here, the rigid motion removed by an SVD basis."""
     sc = in_formation(plant, mode, 1.0)
     sc.noise.velocity_std = 0.1
-    spec = gps_spec(sc, tau, c)
+    spec = gps_error_spec(sc, tau, c)
     m = _core.linearize_uav(spec, CHI)
     d = _core.sample_uav(spec, CHI)
     n = sc.n
@@ -117,9 +107,9 @@ def test_common_part_is_invisible_in_the_slot_errors(mode: str, tau: float | Non
     """Without velocity noise, fraction c of σ² common equals σ²(1 − c) independent: the
     common part moves every UAV alike."""
     sc = in_formation("linear", mode, 1.0)
-    P = covariance(gps_spec(sc, tau, 0.6))
+    P = covariance(gps_error_spec(sc, tau, 0.6))
     sc.noise.position_std = math.sqrt(0.4)
-    ref = covariance(gps_spec(sc, tau, 0.0))
+    ref = covariance(gps_error_spec(sc, tau, 0.0))
     np.testing.assert_allclose(P, ref, rtol=1e-8, atol=1e-14)
     assert np.trace(P, axis1=1, axis2=2).min() > 0
 
@@ -128,8 +118,8 @@ def test_fast_gauss_markov_is_white() -> None:
     """τ ≪ dt: φ = exp(−50) and the Gauss–Markov error is white noise of variance σ²."""
     sc = in_formation("linear", "estimator", 1.0)
     sc.noise.velocity_std = 0.1
-    white = covariance(gps_spec(sc, None, 0.0))
-    fast = covariance(gps_spec(sc, sc.dt / 50, 0.0))
+    white = covariance(gps_error_spec(sc, None, 0.0))
+    fast = covariance(gps_error_spec(sc, sc.dt / 50, 0.0))
     np.testing.assert_allclose(fast, white, rtol=1e-9, atol=1e-15)
 
 
@@ -140,7 +130,7 @@ def test_slow_error_passes_the_loop() -> None:
     error is the UAV's error minus the formation mean), and grows with τ on the way."""
     sc = in_formation("point_mass", "off", 1.0)
     traces = [
-        np.trace(covariance(gps_spec(sc, tau, 0.0)), axis1=1, axis2=2) for tau in (5, 50, 5e4)
+        np.trace(covariance(gps_error_spec(sc, tau, 0.0)), axis1=1, axis2=2) for tau in (5, 50, 5e4)
     ]
     assert (traces[0] < traces[1]).all() and (traces[1] < traces[2]).all()
     np.testing.assert_allclose(traces[2], 3 * (1 - 1 / sc.n), rtol=2e-2)
@@ -150,7 +140,7 @@ def test_decomposed_agrees_with_dense() -> None:
     sc = in_formation("linear", "estimator", 1.0)
     sc.topology = uavform.Topology.ring(5, weight=0.02)
     sc.noise.velocity_std = 0.1
-    spec = gps_spec(sc, 30.0, 0.5)
+    spec = gps_error_spec(sc, 30.0, 0.5)
     np.testing.assert_allclose(
         covariance(spec, "decomposed"), covariance(spec, "dense"), rtol=1e-7, atol=1e-14
     )
@@ -167,7 +157,7 @@ def test_monte_carlo_variance_within_its_confidence_interval(plant: str, mode: s
     transient has decayed to e^−7 by 75 s); the runs are independent, so the normal CI over
     runs is valid: the formation mean at 95% and each UAV at 95% family-wise (Bonferroni)."""
     sc = in_formation(plant, mode, 0.1)
-    spec = gps_spec(sc, 20.0, 0.5)
+    spec = gps_error_spec(sc, 20.0, 0.5)
     expected = np.trace(covariance(spec), axis1=1, axis2=2)
     out = _core.run_batch([spec], 2026, 0, 500)
     assert (np.asarray(out["status"]) == 0).all()

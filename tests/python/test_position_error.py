@@ -17,6 +17,7 @@ import pytest
 import uavform
 from documented_streams import domain_key, normals, stream_key
 from scipy import stats
+from steady_state import gps_error_spec
 from uavform import Scenario, _core
 from uavform.spec import build_spec
 
@@ -72,15 +73,6 @@ def probe(n: int, duration: float, sigma: float = 1.0) -> Scenario:
     return sc
 
 
-def probe_spec(sc: Scenario, tau: float | None, c: float) -> _core.ScenarioSpec:
-    spec = build_spec(sc)
-    if tau is not None:
-        spec.noise.model = _core.NoiseModel.gauss_markov
-        spec.noise.correlation_time = tau
-    spec.noise.common_fraction = c
-    return spec
-
-
 def measured_error(sc: Scenario, spec: _core.ScenarioSpec, seed: int) -> np.ndarray:
     """The position error e (steps, n, 3) each UAV measured at t_0 … t_{N−2}."""
     out = _core.simulate(spec, seed)
@@ -106,7 +98,7 @@ def test_error_is_the_documented_mix_of_the_two_streams(tau: float | None, c: fl
     per step: the UAV-stream part is the same sequence whatever c (and whatever model)."""
     sc = probe(3, 4.0, sigma=0.7)
     seed, steps = 5, 200
-    e = measured_error(sc, probe_spec(sc, tau, c), seed)
+    e = measured_error(sc, gps_error_spec(sc, tau, c), seed)
     common = _gauss_markov(_normals(_common_key(seed, 0), 3 * steps).reshape(-1, 3), 0.7, tau)
     for i in range(sc.n):
         xi = _normals(stream_key(seed, 0, i), 3 * steps).reshape(-1, 3)
@@ -123,7 +115,7 @@ def test_velocity_noise_keeps_its_draws() -> None:
     seed, steps = 8, 150
     common = _normals(_common_key(seed, 0), 3 * steps).reshape(-1, 3)
     for tau, c in ((None, 0.0), (4.0, 0.5)):
-        e = measured_error(sc, probe_spec(sc, tau, c), seed)
+        e = measured_error(sc, gps_error_spec(sc, tau, c), seed)
         for i in range(sc.n):
             xi = _normals(stream_key(seed, 0, i), 6 * steps).reshape(-1, 6)
             pos = math.sqrt(c) * _gauss_markov(common, 0.5, tau)
@@ -160,7 +152,7 @@ def test_gauss_markov_variance_and_autocorrelation() -> None:
     start itself: the variance of e_0 over the series, by its χ² interval."""
     sigma, tau = 1.3, 1.0
     sc = probe(4, 100.0, sigma)
-    spec = probe_spec(sc, tau, 0.0)
+    spec = gps_error_spec(sc, tau, 0.0)
     series = np.concatenate(
         [measured_error(sc, spec, seed).reshape(-1, 12).T for seed in range(24)]
     )  # (288, steps)
@@ -182,7 +174,7 @@ def test_two_uavs_errors_correlate_with_the_common_fraction() -> None:
     a run are not), normal CI over runs, family-wise 95% over the two checks."""
     sigma, tau, c = 1.0, 0.5, 0.6
     sc = probe(4, 40.0, sigma)
-    spec = probe_spec(sc, tau, c)
+    spec = gps_error_spec(sc, tau, c)
     cov, var = [], []
     for seed in range(120):
         e = measured_error(sc, spec, seed)  # (steps, 4, 3)
@@ -217,7 +209,7 @@ def test_common_error_only_is_invisible_to_the_formation(
     sc.noise.position_std = 0.0
     quiet = _core.simulate(build_spec(sc), 1)
     sc.noise.position_std = 2.0
-    spec = probe_spec(sc, tau, 1.0)
+    spec = gps_error_spec(sc, tau, 1.0)
     noisy = _core.simulate(spec, 1)
     assert not noisy["diverged"]
     np.testing.assert_allclose(
@@ -235,7 +227,7 @@ def test_common_error_only_is_invisible_to_the_formation(
 def test_same_seed_same_run_whatever_the_workers() -> None:
     sc = Scenario.paper()
     sc.duration = 30.0
-    spec = probe_spec(sc, 60.0, 0.5)
+    spec = gps_error_spec(sc, 60.0, 0.5)
     a = _core.run_batch([spec], 9, 0, 6, workers=1)
     b = _core.run_batch([spec], 9, 0, 6, workers=2)
     np.testing.assert_array_equal(np.asarray(a["rms_slot_error"]), np.asarray(b["rms_slot_error"]))
