@@ -17,8 +17,7 @@ import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 import uavform
-from study_tables import ROOT, arguments, metrics_table, write_block
-from uavform.montecarlo.overrides import apply_overrides
+from study_tables import ROOT, arguments, metrics_table, runs_figure, write_block
 
 matplotlib.use("Agg")  # this script writes PNG files; the library leaves the backend alone
 
@@ -102,22 +101,9 @@ def series_figure(plant: str, path: Path) -> None:
         "Gauss-Markov GPS 60 s, c = 0.0",
         "Gauss-Markov GPS 60 s, c = 0.9",
     ]
-    conds = conditions()
-    fig, ax = plt.subplots(figsize=(9, 4.5))
-    for name in picks:
-        sc = uavform.Scenario.paper()
-        sc.plant = plant
-        sc = apply_overrides(sc, conds[name])
-        r = uavform.simulate(sc, seed=0)
-        ax.semilogy(r.time, np.maximum(r.formation_error, 1e-3), label=name, lw=1)
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("formation error [m]")
-    ax.set_title(f"One run per condition, {plant} plant (seed 0)")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    sc = uavform.Scenario.paper()
+    sc.plant = plant
+    runs_figure(sc, conditions(), picks, f"One run per condition, {plant} plant (seed 0)", path)
 
 
 def main() -> None:

@@ -19,8 +19,7 @@ import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 import uavform
-from study_tables import ROOT, arguments, metrics_table, write_block
-from uavform.montecarlo.overrides import apply_overrides
+from study_tables import ROOT, arguments, metrics_table, runs_figure, write_block
 
 matplotlib.use("Agg")  # this script writes PNG files; the library leaves the backend alone
 
@@ -107,18 +106,7 @@ def sweep_figure(mc: uavform.MonteCarloResult, path: Path) -> None:
 def series_figure(cases: dict[str, dict[str, Any]], path: Path) -> None:
     picks = ["ideal radio", "delay 1 s", "delay 0.3 s, no extrapolation", "period 1 s",
              "loss 0.9", "Gilbert-Elliott, mean loss 0.9", "U2 lost"]  # fmt: skip
-    fig, ax = plt.subplots(figsize=(9, 4.5))
-    for name in picks:
-        r = uavform.simulate(apply_overrides(uavform.Scenario.paper(), cases[name]), seed=0)
-        ax.semilogy(r.time, np.maximum(r.formation_error, 1e-3), lw=1, label=name)
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("formation error [m]")
-    ax.set_title("One run per case (seed 0)")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    runs_figure(uavform.Scenario.paper(), cases, picks, "One run per case (seed 0)", path)
 
 
 def main() -> None:

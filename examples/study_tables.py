@@ -1,6 +1,6 @@
 """What the study scripts (examples/conditions.py, examples/network.py) share: their command
-line, the table of Monte Carlo metrics with 95 % intervals, and the writing of a generated
-block between two markers of a docs page.
+line, the table of Monte Carlo metrics with 95 % intervals, the figure of one run per case,
+and the writing of a generated block between two markers of a docs page.
 """
 
 from __future__ import annotations
@@ -10,7 +10,10 @@ import math
 import re
 from pathlib import Path
 
+import matplotlib.pyplot as plt
+import numpy as np
 import uavform
+from uavform.montecarlo.overrides import apply_overrides
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -50,6 +53,25 @@ def metrics_table(mc: uavform.MonteCarloResult, names: list[str], label: str) ->
             f"{s.loc[(v, 'settled')]['mean']:.0%} | {s.loc[(v, 'diverged')]['mean']:.0%} |"
         )
     return "\n".join(rows)
+
+
+def runs_figure(
+    base: uavform.Scenario, cases: dict[str, dict], picks: list[str], title: str, path: Path
+) -> None:
+    """The formation error over time of one run (seed 0) of `base` with each picked case's
+    overrides, on a log axis."""
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    for name in picks:
+        r = uavform.simulate(apply_overrides(base, cases[name]), seed=0)
+        ax.semilogy(r.time, np.maximum(r.formation_error, 1e-3), lw=1, label=name)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("formation error [m]")
+    ax.set_title(title)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def write_block(doc: Path, name: str, block: str) -> None:
