@@ -155,6 +155,15 @@ void allocate_network(const SimulationModel& m, SimulationWorkspace& w) {
   for (auto* x : {&net.offsets, &net.from, &net.to}) x->resize(3, m.n);  // no allocation later
   for (auto* x : {&net.sdot, &net.sddot, &net.sdot_g, &net.sddot_g}) x->setZero(3, m.n);
   net.tally.resize(links);
+  // The links' identities once per run; link_stats fills in their counts.
+  SimulationOutput::LinkStats& st = out.links;
+  st.sender.assign(m.link_sender.begin(), m.link_sender.end());
+  st.receiver.resize(links);
+  for (int i = 0; i < m.n; ++i) {
+    for (int l = m.link_begin[i]; l < m.link_begin[i + 1]; ++l) st.receiver[l] = i;
+  }
+  for (auto* v : {&st.sent, &st.delivered, &st.lost}) v->resize(links);
+  for (auto* v : {&st.mean_age, &st.max_age}) v->resize(links);
   out.message_age.resize(m.records, m.n);
   if (nm.events) out.active.resize(m.records, m.n);
 }
@@ -492,13 +501,6 @@ void record_network(const SimulationModel& m, SimulationWorkspace& w, Eigen::Ind
 void link_stats(const SimulationModel& m, const SimulationWorkspace& w,
                 SimulationOutput::LinkStats& st) {
   const std::size_t links = m.link_sender.size();
-  st.sender.assign(m.link_sender.begin(), m.link_sender.end());
-  st.receiver.resize(links);
-  for (int i = 0; i < m.n; ++i) {
-    for (int l = m.link_begin[i]; l < m.link_begin[i + 1]; ++l) st.receiver[l] = i;
-  }
-  for (auto* v : {&st.sent, &st.delivered, &st.lost}) v->resize(links);
-  for (auto* v : {&st.mean_age, &st.max_age}) v->resize(links);
   for (std::size_t l = 0; l < links; ++l) {
     const LinkTally& t = w.net.tally[l];
     st.sent[l] = m.net.events ? t.sent : w.net.sends;

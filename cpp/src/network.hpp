@@ -129,7 +129,8 @@ void radio(const SimulationModel& m, SimulationWorkspace& w);
 // the rows of message_age and active with the links' statistics so far.
 Eigen::Vector3d active_centre(const SimulationModel& m, const SimulationWorkspace& w);
 void record_network(const SimulationModel& m, SimulationWorkspace& w, Eigen::Index r);
-// The per-link statistics so far (mean ages from the sums), into `st`.
+// The per-link statistics so far (mean ages from the sums), into the counts of `st`, whose
+// links (sender, receiver, sizes) are those of the run's output.
 void link_stats(const SimulationModel& m, const SimulationWorkspace& w,
                 SimulationOutput::LinkStats& st);
 // The same into the run's output.

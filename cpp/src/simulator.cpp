@@ -107,6 +107,7 @@ SimulationOutput Simulation::result() const {
         std::pair{&o.active, &r.active}, std::pair{&o.message_age, &r.message_age}}) {
     if (from->size() != 0) *to = from->topRows(N);
   }
+  r.links = o.links;
   if (model_->net.on) loop::link_stats(*model_, *work_, r.links);
   r.diverged = o.diverged;
   r.diverged_at = o.diverged_at;
