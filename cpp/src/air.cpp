@@ -100,7 +100,7 @@ DrydenStep DrydenStep::make(const Eigen::Vector3d& sigma, const Eigen::Vector3d&
 }
 
 void DrydenState::start(const DrydenStep& d, std::uint64_t key) {
-  rng = NormalStream(key);
+  rng = ZigguratStream(key);
   u = d.p_u * rng.normal();
   const double v1 = rng.normal(), v2 = rng.normal();
   const double w1 = rng.normal(), w2 = rng.normal();
@@ -134,6 +134,7 @@ AirModel make_model(const ScenarioSpec& s, double dt) {
   a.step = DrydenStep::make(a.dryden.sigma, a.dryden.length, V, dt);
   if (a.correlation == TurbulenceCorrelation::kFrozen) {
     a.ds = V * dt;
+    a.inv_ds = 1.0 / a.ds;
     // The ring spans a bound on the formation's along-track extent: four times the initial
     // spread plus the slots' spread, and 50 m.
     const int n = static_cast<int>(s.uavs.size());
@@ -174,6 +175,7 @@ void allocate(const SimulationModel& m, SimulationWorkspace& w) {
   out.ground_speed.resize(m.records, m.n);
   w.air.samples.resize(static_cast<std::size_t>(m.air.ring));
   w.air.gust_path0.resize(m.spec.wind.gusts.size() * static_cast<std::size_t>(m.n));
+  w.air.map.resize(m.linear ? static_cast<std::size_t>(m.n) : 0);
 }
 
 std::uint64_t bytes_per_record(const SimulationModel& m) {
@@ -210,31 +212,31 @@ std::int64_t floor_index(double x) {
 // The sums the formation's axes are made of (one pass over the UAVs).
 struct AxesSums {
   Eigen::Vector2d dir = Eigen::Vector2d::Zero(), centre = Eigen::Vector2d::Zero();
-  double path = 0.0;
   void add(const Eigen::Vector3d& mean_air, const UavWork& u) {
     dir += mean_air.head<2>();
     centre += u.pos.head<2>();
-    path += u.air.path;
   }
 };
 
 // The formation's mean air-relative horizontal direction (kept when it vanishes) and, for
-// `frozen`, each UAV's along-track coordinate: the mean path flown plus its along-track
-// offset from the formation's centre.
-void formation_axes(const SimulationModel& m, SimulationWorkspace& w, AxesSums sums) {
-  if (sums.dir.norm() > 0.0) w.air.direction = sums.dir / sums.dir.norm();
+// `frozen`, each UAV's along-track coordinate in the air mass: the path the formation's centre
+// has flown along that direction (advanced over dt at the centre's horizontal speed through
+// the mean air) plus the UAV's along-track offset from the centre.
+void formation_axes(const SimulationModel& m, SimulationWorkspace& w, AxesSums sums, double dt) {
+  const double norm = sums.dir.norm();
+  if (norm > 0.0) w.air.direction = sums.dir / norm;
   if (m.air.correlation != TurbulenceCorrelation::kFrozen) return;
+  w.air.path += dt * norm / m.n;
   sums.centre /= m.n;
-  sums.path /= m.n;
   for (UavWork& u : w.uav) {
-    u.air.coordinate = sums.path + w.air.direction.dot(u.pos.head<2>() - sums.centre);
+    u.air.coordinate = w.air.path + w.air.direction.dot(u.pos.head<2>() - sums.centre);
   }
 }
 
 void formation_axes(const SimulationModel& m, SimulationWorkspace& w) {
   AxesSums sums;
   for (const UavWork& u : w.uav) sums.add(mean_air_velocity(m, u), u);
-  formation_axes(m, w, sums);
+  formation_axes(m, w, sums, 0.0);
 }
 
 // Draw the frozen field ahead up to the front-most UAV (and one sample beyond).
@@ -242,8 +244,8 @@ void extend_field(const SimulationModel& m, SimulationWorkspace& w) {
   double front = -std::numeric_limits<double>::infinity();
   for (const UavWork& u : w.uav) front = std::max(front, u.air.coordinate);
   // Not finite, or beyond any countable index: a diverging run, which its fault check ends.
-  if (!(std::abs(front) / m.air.ds < 0x1p62)) return;
-  const std::int64_t target = floor_index(front / m.air.ds) + 1;
+  if (!(std::abs(front) * m.air.inv_ds < 0x1p62)) return;
+  const std::int64_t target = floor_index(front * m.air.inv_ds) + 1;
   AirField& f = w.air;
   // Only the newest `ring` samples are ever read: a front that jumps farther in one step
   // (a run flying apart) skips the ones that would be overwritten at once.
@@ -260,7 +262,7 @@ void extend_field(const SimulationModel& m, SimulationWorkspace& w) {
 // samples kept (the ring overrun) reads the oldest one (`lo`: the lowest index kept).
 inline Eigen::Vector3d field_at(const SimulationModel& m, const AirField& f, std::int64_t lo,
                                 std::int64_t newest_slot, double x) {
-  const double g = x / m.air.ds;
+  const double g = x * m.air.inv_ds;
   std::int64_t j = floor_index(g);
   double frac = g - static_cast<double>(j);
   if (j < lo) {
@@ -360,31 +362,77 @@ inline Eigen::Vector3d wind_at(const SimulationModel& m, SimulationWorkspace& w,
   return wind;
 }
 
-// The new wind at a UAV: the ground velocity is kept, the air-relative velocity takes the
-// change (the linear plant's V, α, β by the exact map of v_a − Δw at θ and ψ held).
-void take_wind(const SimulationModel& m, UavWork& u, const Eigen::Vector3d& wind) {
-  if (m.linear && wind != u.air.wind) {
-    const TrimPoint& t = m.spec.servo.trim;
-    const Eigen::Vector3d va = u.vel - wind;
-    // The new course as a rotation from the old one (whose cos/sin the plant keeps).
-    const double chi0 = u.lat[2] + t.beta + u.lat[0];
-    const double along = va.x() * u.cos_chi + va.y() * u.sin_chi;
-    const double across = va.y() * u.cos_chi - va.x() * u.sin_chi;
-    const double chi = chi0 + angle_small(across, along);
-    const double hv = std::sqrt(va.x() * va.x() + va.y() * va.y());
-    const double gamma = angle_small(va.z(), hv);
-    u.lon[0] = va.norm() - t.airspeed;
-    u.lon[1] = (t.theta + u.lon[2]) - gamma - t.alpha;
-    u.lat[0] = chi - u.lat[2] - t.beta;
-    u.chi = u.lat[2] + t.beta + u.lat[0];
+// The new wind at every UAV: the ground velocity is kept, the air-relative velocity takes the
+// change. For the linear plant V, α, β follow by the exact map of v_a − Δw at θ and ψ held:
+// V = |v_a|, the flight-path angle atan(v_z / |v_h|) and the course turned from the old one
+// by asin(across / |v_h|), with one division, in one pass over the UAVs whose wind changed
+// (the arithmetic vectorizes); a UAV whose angles are beyond the series' range (or that flies
+// vertically, or turned by more than 90°) takes libm's.
+void take_winds(const SimulationModel& m, SimulationWorkspace& w, double t,
+                const StepTurbulence& st) {
+  if (!m.linear) {
+    for (int i = 0; i < m.n; ++i)
+      w.uav[static_cast<std::size_t>(i)].air.wind = wind_at(m, w, i, t, st);
+    return;
+  }
+  AirField::MapBatch& b = w.air.map;
+  int count = 0;
+  for (int i = 0; i < m.n; ++i) {
+    UavWork& u = w.uav[static_cast<std::size_t>(i)];
+    const Eigen::Vector3d wind = wind_at(m, w, i, t, st);
+    if (wind != u.air.wind) {
+      const auto k = static_cast<std::size_t>(count++);
+      b.uav[k] = i;
+      b.vx[k] = u.vel.x() - wind.x();
+      b.vy[k] = u.vel.y() - wind.y();
+      b.vz[k] = u.vel.z() - wind.z();
+      b.c[k] = u.cos_chi;
+      b.s[k] = u.sin_chi;
+    }
+    u.air.wind = wind;
+  }
+  const auto n = static_cast<std::size_t>(count);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double vx = b.vx[k], vy = b.vy[k], vz = b.vz[k];
+    const double h2 = vx * vx + vy * vy;
+    const double r = 1.0 / std::sqrt(h2);
+    b.along[k] = vx * b.c[k] + vy * b.s[k];
+    b.turn[k] = asin_series5((vy * b.c[k] - vx * b.s[k]) * r);
+    b.path_angle[k] = atan_series(vz * r);
+    b.inv_h[k] = r;
+    b.speed[k] = std::sqrt(h2 + vz * vz);
+  }
+  const TrimPoint& tp = m.spec.servo.trim;
+  for (std::size_t k = 0; k < n; ++k) {
+    UavWork& u = w.uav[static_cast<std::size_t>(b.uav[k])];
+    const double r = b.inv_h[k];
+    double turn = b.turn[k], gamma = b.path_angle[k];
+    const double across = (b.vy[k] * b.c[k] - b.vx[k] * b.s[k]) * r, up = b.vz[k] * r;
+    if (!(r < std::numeric_limits<double>::infinity()) || !(b.along[k] > 0.0) ||
+        !(std::abs(across) <= 0x1p-5) || !(std::abs(up) <= 0.125)) {
+      // Rare: a turn beyond the short series (a gust front, a step of the wind), a steep
+      // flight path, a vertical or reversed velocity.
+      if (std::abs(across) <= 0.125 && b.along[k] > 0.0) {
+        turn = asin_series(across);
+      } else {
+        turn = std::atan2(b.vy[k] * b.c[k] - b.vx[k] * b.s[k], b.along[k]);
+      }
+      if (!(std::abs(up) <= 0.125)) {
+        gamma = std::atan2(b.vz[k], std::sqrt(b.vx[k] * b.vx[k] + b.vy[k] * b.vy[k]));
+      }
+    }
+    const double chi = (u.lat[2] + tp.beta + u.lat[0]) + turn;
+    u.lon[0] = b.speed[k] - tp.airspeed;
+    u.lon[1] = (tp.theta + u.lon[2]) - gamma - tp.alpha;
+    u.lat[0] = chi - u.lat[2] - tp.beta;
+    u.chi = u.lat[2] + tp.beta + u.lat[0];
     // The course's cos/sin from v_a itself; the ground velocity u.vel is kept as it is.
-    if (hv > 0.0) {
-      u.cos_chi = va.x() / hv;
-      u.sin_chi = va.y() / hv;
+    if (r < std::numeric_limits<double>::infinity()) {
+      u.cos_chi = b.vx[k] * r;
+      u.sin_chi = b.vy[k] * r;
     }
     u.course_rotations = 0;
   }
-  u.air.wind = wind;
 }
 
 }  // namespace
@@ -395,6 +443,7 @@ void start(const SimulationModel& m, std::uint64_t seed, std::uint64_t run,
   AirField& f = w.air;
   std::fill(f.gust_path0.begin(), f.gust_path0.end(), std::numeric_limits<double>::quiet_NaN());
   f.direction = {1.0, 0.0};
+  f.path = 0.0;
   if (m.air.turbulence) {
     const auto key = [&](int i) {
       return domain_stream_key(StreamDomain::kTurbulence, seed, run, static_cast<std::uint64_t>(i));
@@ -412,7 +461,7 @@ void start(const SimulationModel& m, std::uint64_t seed, std::uint64_t run,
   if (m.air.turbulence && m.air.correlation == TurbulenceCorrelation::kFrozen) {
     double rear = std::numeric_limits<double>::infinity();
     for (const UavWork& u : w.uav) rear = std::min(rear, u.air.coordinate);
-    f.oldest = f.newest = static_cast<std::int64_t>(std::floor(rear / m.air.ds)) - 1;
+    f.oldest = f.newest = static_cast<std::int64_t>(std::floor(rear * m.air.inv_ds)) - 1;
     f.samples[static_cast<std::size_t>(ring_slot(f.newest, m.air.ring))] =
         f.state.output(m.air.step);
     extend_field(m, w);
@@ -434,32 +483,31 @@ void start(const SimulationModel& m, std::uint64_t seed, std::uint64_t run,
 }
 
 void update(const SimulationModel& m, SimulationWorkspace& w, double t) {
-  // One pass: the path flown and the sums of the formation's axes.
-  AxesSums sums;
-  for (UavWork& u : w.uav) {
-    const Eigen::Vector3d mean_air = mean_air_velocity(m, u);
-    u.air.path += m.dt * mean_air.norm();
-    sums.add(mean_air, u);
+  // One pass: the path each UAV flew (the gusts') and the sums of the formation's axes.
+  if (!m.spec.wind.gusts.empty()) {
+    for (UavWork& u : w.uav) u.air.path += m.dt * mean_air_velocity(m, u).norm();
   }
   if (m.air.turbulence) {
+    AxesSums sums;
+    if (m.air.correlation != TurbulenceCorrelation::kIndependent) {
+      for (const UavWork& u : w.uav) sums.add(mean_air_velocity(m, u), u);
+    }
     switch (m.air.correlation) {
       case TurbulenceCorrelation::kIndependent:
         for (UavWork& u : w.uav) u.air.turbulence.advance(m.air.step);
         break;
       case TurbulenceCorrelation::kCommon:
         w.air.state.advance(m.air.step);
-        formation_axes(m, w, sums);
+        formation_axes(m, w, sums, m.dt);
         break;
       case TurbulenceCorrelation::kFrozen:
       default:
-        formation_axes(m, w, sums);
+        formation_axes(m, w, sums, m.dt);
         extend_field(m, w);
         break;
     }
   }
-  const StepTurbulence st = step_turbulence(m, w.air);
-  for (int i = 0; i < m.n; ++i)
-    take_wind(m, w.uav[static_cast<std::size_t>(i)], wind_at(m, w, i, t, st));
+  take_winds(m, w, t, step_turbulence(m, w.air));
 }
 
 void estimate_wind(const SimulationModel& m, UavWork& u) {

@@ -192,7 +192,8 @@ void metrics(const ScenarioSpec& s, SimulationOutput& out);
 // What the record phase writes and Simulation::state reads (inline: per UAV and record).
 // C = false: the air is still (compiled out of the paper's loop, simulation_phases.cpp).
 template <bool C = true>
-inline FlightVariables flight_variables(const SimulationModel& m, const UavWork& u) {
+[[gnu::always_inline]] inline FlightVariables flight_variables(const SimulationModel& m,
+                                                               const UavWork& u) {
   const TrimPoint& trim = m.spec.servo.trim;
   FlightVariables f{};
   if (m.linear) {  // the plant's own kinematics (docs/guidance.md)
@@ -203,11 +204,10 @@ inline FlightVariables flight_variables(const SimulationModel& m, const UavWork&
     f.course = u.lat[2] + trim.beta + u.lat[0];
     f.bank = u.lat[1];
     if ((C && m.air.on)) {  // flight-path angle and course of the ground velocity (docs/wind.md)
-      const Eigen::Vector3d& v = u.vel;
-      f.flight_path_angle = air::angle_small(v.z(), std::sqrt(v.x() * v.x() + v.y() * v.y()));
       // The crab: the ground course from the air-relative one, whose cos/sin the plant keeps.
-      f.course += air::angle_small(v.y() * u.cos_chi - v.x() * u.sin_chi,
-                                   v.x() * u.cos_chi + v.y() * u.sin_chi);
+      const air::VelocityAngles a = air::velocity_angles(u.vel, u.cos_chi, u.sin_chi);
+      f.flight_path_angle = a.flight_path;
+      f.course += a.turn;
     }
   } else if (m.nonlinear) {
     const double hv = std::hypot(u.vel.x(), u.vel.y());
@@ -240,6 +240,7 @@ inline FlightVariables flight_variables(const SimulationModel& m, const UavWork&
 Eigen::Vector3d linear_velocity(const LonAug& lon, const LatAug& lat, const TrimPoint& t);
 Eigen::Vector3d nonlinear_velocity(const State& x);
 void advance_linear(const LinearStep& ls, const TrimPoint& trim, double h, int sub, UavWork& u);
+void advance_linear_air(const LinearStep& ls, const TrimPoint& trim, double h, int sub, UavWork& u);
 
 }  // namespace loop
 }  // namespace uavform

@@ -68,6 +68,32 @@ namespace {
                                            x2 * (1.0 / 479001600 + x2 * (-1.0 / 87178291200)))))));
 }
 
+// The same over the whole |x| <= 0.5 with the long series only, evaluated by Estrin's scheme:
+// no branch but on the rare larger angle, a short dependency chain. The flight-path angle in
+// moving air wanders across 1/32 at random, where the branch above would be mispredicted.
+inline double estrin8(double z, const double (&a)[8]) {
+  const double z2 = z * z, z4 = z2 * z2;
+  return ((a[0] + a[1] * z) + z2 * (a[2] + a[3] * z)) +
+         z4 * ((a[4] + a[5] * z) + z2 * (a[6] + a[7] * z));
+}
+
+[[gnu::always_inline]] inline void sincos_smooth(double x, double& s, double& c) {
+  if (!(std::abs(x) <= 0.5)) {
+    s = std::sin(x);
+    c = std::cos(x);
+    return;
+  }
+  static constexpr double ks[8] = {
+      1.0,          -1.0 / 6,        1.0 / 120,        -1.0 / 5040,
+      1.0 / 362880, -1.0 / 39916800, 1.0 / 6227020800, -1.0 / 1307674368000};
+  static constexpr double kc[8] = {
+      1.0,         -0.5,           1.0 / 24,        -1.0 / 720,
+      1.0 / 40320, -1.0 / 3628800, 1.0 / 479001600, -1.0 / 87178291200};
+  const double z = x * x;
+  s = x * estrin8(z, ks);
+  c = estrin8(z, kc);
+}
+
 }  // namespace
 
 // Ground velocity of the linear plant: V (cos γ cos χ, cos γ sin χ, sin γ) with
@@ -98,9 +124,19 @@ constexpr int kExactCourseEvery = 64;
 // tails, and the position by Simpson's rule on the exact velocity. Kept out of line (and out
 // of the phases' file): inlined into the step loop, GCC hoists the transition matrices out of
 // the substep loop into registers and spills them to the stack for every UAV.
-[[UAVFORM_STEP_CLONES gnu::noinline]] void advance_linear(const LinearStep& ls,
-                                                          const TrimPoint& trim, double h, int sub,
-                                                          UavWork& u) {
+// The flight-path angle's sine and cosine: the paper's series, or in moving air the smooth one.
+template <bool Air>
+[[gnu::always_inline]] inline void sincos_gamma(double x, double& s, double& c) {
+  if constexpr (Air) {
+    sincos_smooth(x, s, c);
+  } else {
+    sincos_small(x, s, c);
+  }
+}
+
+template <bool Air>
+[[gnu::always_inline]] inline void linear_steps(const LinearStep& ls, const TrimPoint& trim,
+                                                double h, int sub, UavWork& u) {
   Eigen::Vector3d v0 = u.vel;
   for (int q = 0; q < sub; ++q) {
     // Step-end state and, below it, the mid-step rows the kinematics need.
@@ -108,7 +144,7 @@ constexpr int kExactCourseEvery = 64;
     const StepRows yt = ls.step_lat(u.lat);
     double sg, cg, sd, cd;
     // Mid-step: γ small, χ a small rotation away from the last step end.
-    sincos_small((trim.theta + yl[kLonMid + 2]) - (trim.alpha + yl[kLonMid + 1]), sg, cg);
+    sincos_gamma<Air>((trim.theta + yl[kLonMid + 2]) - (trim.alpha + yl[kLonMid + 1]), sg, cg);
     sincos_small(yt[kLatMid + 1] + trim.beta + yt[kLatMid] - u.chi, sd, cd);
     const double Vm = trim.airspeed + yl[kLonMid];
     const double cm = u.cos_chi * cd - u.sin_chi * sd, sm = u.sin_chi * cd + u.cos_chi * sd;
@@ -129,7 +165,7 @@ constexpr int kExactCourseEvery = 64;
       u.sin_chi = std::sin(chi1);
     }
     u.chi = chi1;
-    sincos_small((trim.theta + u.lon[2]) - (trim.alpha + u.lon[1]), sg, cg);
+    sincos_gamma<Air>((trim.theta + u.lon[2]) - (trim.alpha + u.lon[1]), sg, cg);
     const double V1 = trim.airspeed + u.lon[0];
     const Eigen::Vector3d v1(V1 * cg * u.cos_chi, V1 * cg * u.sin_chi, V1 * sg);
     // RK4 on ρ̇ = v(x(t)) with x advanced exactly: Simpson's rule.
@@ -137,6 +173,20 @@ constexpr int kExactCourseEvery = 64;
     v0 = v1;
   }
   u.vel = v0;
+}
+
+// The paper's plant step, and the same in moving air (the flight-path angle's sine and cosine
+// by the branch-free series).
+[[UAVFORM_STEP_CLONES gnu::noinline]] void advance_linear(const LinearStep& ls,
+                                                          const TrimPoint& trim, double h, int sub,
+                                                          UavWork& u) {
+  linear_steps<false>(ls, trim, h, sub, u);
+}
+
+[[UAVFORM_STEP_CLONES gnu::noinline]] void advance_linear_air(const LinearStep& ls,
+                                                              const TrimPoint& trim, double h,
+                                                              int sub, UavWork& u) {
+  linear_steps<true>(ls, trim, h, sub, u);
 }
 
 }  // namespace uavform::loop

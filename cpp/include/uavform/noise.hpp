@@ -103,4 +103,55 @@ class NormalStream : public UniformStream {
   bool has_spare_ = false;
 };
 
+// Standard normals by the ziggurat method (Marsaglia & Tsang 2000, 128 layers, with the layer,
+// the sign and the uniform taken from disjoint bits of one draw, as Doornik 2005 recommends):
+// about one 64-bit draw and one comparison per normal, no logarithm but in the tail. The
+// streams of the real-world conditions that draw a normal per step and per filter state (the
+// Dryden turbulence) use it; the measurement noise keeps the polar method (docs/montecarlo.md).
+class ZigguratStream : public UniformStream {
+ public:
+  ZigguratStream() = default;
+  explicit ZigguratStream(std::uint64_t key) : UniformStream(key) {}
+
+  // The layers: x[0] = v / f(r) (the base strip with the tail beyond r), x[1] = r,
+  // x[i+1] = f⁻¹(f(x[i]) + v / x[i]) down to x[128] = 0, and f[i] = f(x[i]), f(x) = exp(−x²/2)
+  // (noise.cpp).
+  struct Tables {
+    double x[129];
+    double f[129];
+  };
+  static const Tables& tables();
+
+  double normal() {
+    const Tables& t = *tables_;
+    for (;;) {
+      const std::uint64_t b = next();
+      const unsigned i = static_cast<unsigned>(b & 127u);
+      const bool negative = (b & 128u) != 0;
+      const double x = static_cast<double>(b >> 11) * 0x1.0p-53 * t.x[i];
+      if (x < t.x[i + 1]) return negative ? -x : x;  // inside the layer's core
+      if (i == 0) {
+        const double y = tail();
+        return negative ? -y : y;
+      }
+      // The wedge between the layer's core and its box: under the curve?
+      if (t.f[i] + uniform() * (t.f[i + 1] - t.f[i]) < std::exp(-0.5 * x * x)) {
+        return negative ? -x : x;
+      }
+    }
+  }
+
+ private:
+  static constexpr double kR = 3.442619855899;  // where the tail begins
+  // Beyond r (Marsaglia 1964): r + a with a = −ln(U1)/r accepted when −2 ln(U2) > a².
+  double tail() {
+    for (;;) {
+      const double a = -std::log(1.0 - uniform()) / kR;
+      const double b = -std::log(1.0 - uniform());
+      if (b + b > a * a) return kR + a;
+    }
+  }
+  const Tables* tables_ = &tables();
+};
+
 }  // namespace uavform
