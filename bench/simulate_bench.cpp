@@ -100,7 +100,7 @@ BENCHMARK(BM_PaperRun)->Unit(benchmark::kMillisecond);
 // The paper run in real-world conditions: moderate frozen Dryden turbulence and a Gauss–Markov
 // position error (τ = 60 s, half of it common to the formation; docs/wind.md, docs/sensors.md).
 // Compare its time with BM_PaperRun's (docs/performance.md, "Real-world conditions").
-void BM_PaperConditions(benchmark::State& st) {
+ScenarioSpec conditions_spec() {
   ScenarioSpec s = paper_spec();
   s.turbulence.model = TurbulenceModel::kDryden;
   s.turbulence.intensity = TurbulenceIntensity::kModerate;
@@ -108,6 +108,11 @@ void BM_PaperConditions(benchmark::State& st) {
   s.noise.model = NoiseModel::kGaussMarkov;
   s.noise.correlation_time = 60.0;
   s.noise.common_fraction = 0.5;
+  return s;
+}
+
+void BM_PaperConditions(benchmark::State& st) {
+  const ScenarioSpec s = conditions_spec();
   std::uint64_t seed = 0;
   for (auto _ : st) benchmark::DoNotOptimize(simulate(s, ++seed));
   st.counters["ns_per_uav_step"] = benchmark::Counter(
@@ -131,6 +136,23 @@ void BM_PaperSteps(benchmark::State& st) {
       5.0 * 10000, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_PaperSteps)->Unit(benchmark::kMillisecond);
+
+// The conditions run through the step API, one workspace reset per run: the loop's cost
+// without the allocation and first touch of the output (compare with BM_PaperSteps).
+void BM_PaperConditionsSteps(benchmark::State& st) {
+  const auto model = make_simulation_model(conditions_spec());
+  std::uint64_t seed = 0;
+  Simulation sim(model, seed);
+  for (auto _ : st) {
+    sim.reset(model, ++seed);
+    while (sim.step(1)) {
+    }
+    benchmark::DoNotOptimize(sim.output().formation_error.data());
+  }
+  st.counters["ns_per_uav_step"] = benchmark::Counter(
+      5.0 * 10000, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_PaperConditionsSteps)->Unit(benchmark::kMillisecond);
 
 void BM_Ring(benchmark::State& st) {
   const int n = static_cast<int>(st.range(0));

@@ -192,8 +192,7 @@ void metrics(const ScenarioSpec& s, SimulationOutput& out);
 // What the record phase writes and Simulation::state reads (inline: per UAV and record).
 // C = false: the air is still (compiled out of the paper's loop, simulation_phases.cpp).
 template <bool C = true>
-[[gnu::always_inline]] inline FlightVariables flight_variables(const SimulationModel& m,
-                                                               const UavWork& u) {
+inline FlightVariables flight_variables(const SimulationModel& m, const UavWork& u) {
   const TrimPoint& trim = m.spec.servo.trim;
   FlightVariables f{};
   if (m.linear) {  // the plant's own kinematics (docs/guidance.md)
