@@ -1,7 +1,7 @@
 """Why the paper's law diverges in independent moderate turbulence (docs/conditions.md): the
 paper formation in moderate Dryden turbulence drawn independently per UAV, with the paper's
 speed band and coupling and with wider bands and stronger couplings, and how the diverged
-runs end. Prints one table; about 5 minutes at the default 12 runs per case.
+runs end. Prints one table; a few seconds at the default 12 runs per case.
 
     .venv/bin/python examples/independent_turbulence.py [--runs 12]
 """
