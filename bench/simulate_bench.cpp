@@ -120,10 +120,10 @@ void BM_PaperConditions(benchmark::State& st) {
 }
 BENCHMARK(BM_PaperConditions)->Unit(benchmark::kMillisecond);
 
-// The same run through the step API, one step per call, one workspace reset per run (the
-// Monte Carlo workers' pattern): the cost of stepping from outside.
-void BM_PaperSteps(benchmark::State& st) {
-  const auto model = make_simulation_model(paper_spec());
+// A run through the step API, one step per call, one workspace reset per run (the Monte Carlo
+// workers' pattern): the loop's cost without the allocation and first touch of the output.
+void run_steps(benchmark::State& st, const ScenarioSpec& s) {
+  const auto model = make_simulation_model(s);
   std::uint64_t seed = 0;
   Simulation sim(model, seed);
   for (auto _ : st) {
@@ -135,23 +135,12 @@ void BM_PaperSteps(benchmark::State& st) {
   st.counters["ns_per_uav_step"] = benchmark::Counter(
       5.0 * 10000, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
+
+void BM_PaperSteps(benchmark::State& st) { run_steps(st, paper_spec()); }
 BENCHMARK(BM_PaperSteps)->Unit(benchmark::kMillisecond);
 
-// The conditions run through the step API, one workspace reset per run: the loop's cost
-// without the allocation and first touch of the output (compare with BM_PaperSteps).
-void BM_PaperConditionsSteps(benchmark::State& st) {
-  const auto model = make_simulation_model(conditions_spec());
-  std::uint64_t seed = 0;
-  Simulation sim(model, seed);
-  for (auto _ : st) {
-    sim.reset(model, ++seed);
-    while (sim.step(1)) {
-    }
-    benchmark::DoNotOptimize(sim.output().formation_error.data());
-  }
-  st.counters["ns_per_uav_step"] = benchmark::Counter(
-      5.0 * 10000, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
-}
+// The conditions run the same way (compare with BM_PaperSteps).
+void BM_PaperConditionsSteps(benchmark::State& st) { run_steps(st, conditions_spec()); }
 BENCHMARK(BM_PaperConditionsSteps)->Unit(benchmark::kMillisecond);
 
 void BM_Ring(benchmark::State& st) {

@@ -28,12 +28,15 @@ namespace air {
 // and 5e-17 of |x|): the angles the wind changes per step, the crab and the flight-path angle
 // are mostly that small. Branch-free, so that a loop over the UAVs vectorizes, and evaluated
 // by Estrin's scheme (powers of x² in parallel) for a short dependency chain.
-inline double series8(double x, const double (&a)[8]) {
-  const double z = x * x, z2 = z * z, z4 = z2 * z2;
-  const double p01 = a[0] + a[1] * z, p23 = a[2] + a[3] * z;
-  const double p45 = a[4] + a[5] * z, p67 = a[6] + a[7] * z;
-  return x * ((p01 + z2 * p23) + z4 * (p45 + z2 * p67));
+// a0 + a1 z + … + a7 z⁷ by Estrin's scheme (also the moving-air plant step's sine and cosine,
+// simulation_plant.cpp).
+inline double estrin8(double z, const double (&a)[8]) {
+  const double z2 = z * z, z4 = z2 * z2;
+  return ((a[0] + a[1] * z) + z2 * (a[2] + a[3] * z)) +
+         z4 * ((a[4] + a[5] * z) + z2 * (a[6] + a[7] * z));
 }
+
+inline double series8(double x, const double (&a)[8]) { return x * estrin8(x * x, a); }
 
 inline double atan_series(double x) {
   static constexpr double a[8] = {1.0,     -1.0 / 3,  1.0 / 5,  -1.0 / 7,

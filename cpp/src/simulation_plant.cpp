@@ -71,11 +71,6 @@ namespace {
 // The same over the whole |x| <= 0.5 with the long series only, evaluated by Estrin's scheme:
 // no branch but on the rare larger angle, a short dependency chain. The flight-path angle in
 // moving air wanders across 1/32 at random, where the branch above would be mispredicted.
-inline double estrin8(double z, const double (&a)[8]) {
-  const double z2 = z * z, z4 = z2 * z2;
-  return ((a[0] + a[1] * z) + z2 * (a[2] + a[3] * z)) +
-         z4 * ((a[4] + a[5] * z) + z2 * (a[6] + a[7] * z));
-}
 
 [[gnu::always_inline]] inline void sincos_smooth(double x, double& s, double& c) {
   if (!(std::abs(x) <= 0.5)) {
@@ -90,8 +85,8 @@ inline double estrin8(double z, const double (&a)[8]) {
       1.0,         -0.5,           1.0 / 24,        -1.0 / 720,
       1.0 / 40320, -1.0 / 3628800, 1.0 / 479001600, -1.0 / 87178291200};
   const double z = x * x;
-  s = x * estrin8(z, ks);
-  c = estrin8(z, kc);
+  s = x * air::estrin8(z, ks);
+  c = air::estrin8(z, kc);
 }
 
 }  // namespace

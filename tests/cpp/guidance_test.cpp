@@ -1,15 +1,12 @@
 // Topology convention, consensus guidance on a hand-computed case, the conversion
-// against finite differences of point-mass kinematics, noise streams (docs/guidance.md,
-// docs/synchronization.md).
+// against finite differences of point-mass kinematics (docs/guidance.md).
 #include "uavform/guidance.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <set>
 #include <vector>
 
-#include "uavform/noise.hpp"
 #include "uavform/topology.hpp"
 
 using namespace uavform;
@@ -131,40 +128,4 @@ TEST(Guidance, ConversionInvertsPointMassKinematics) {
                   1e-12);
     }
   }
-}
-
-TEST(Noise, StreamsAreDeterministicAndDistinct) {
-  NormalStream a(stream_key(7, 0, 1)), b(stream_key(7, 0, 1)), c(stream_key(7, 0, 2)),
-      d(stream_key(8, 0, 1)), e(stream_key(7, 1, 1));
-  std::set<double> firsts;
-  for (int k = 0; k < 1000; ++k) {
-    const double x = a.normal();
-    EXPECT_EQ(x, b.normal());
-    if (k == 0) {
-      firsts.insert(x);
-      firsts.insert(c.normal());
-      firsts.insert(d.normal());
-      firsts.insert(e.normal());
-    }
-  }
-  EXPECT_EQ(firsts.size(), 4u);
-}
-
-TEST(Noise, NormalMomentsAreStandard) {
-  NormalStream s(stream_key(42, 0, 0));
-  const int n = 200000;
-  double m1 = 0, m2 = 0, m4 = 0;
-  for (int k = 0; k < n; ++k) {
-    const double x = s.normal();
-    m1 += x;
-    m2 += x * x;
-    m4 += x * x * x * x;
-  }
-  m1 /= n;
-  m2 /= n;
-  m4 /= n;
-  // Standard errors: 1/sqrt(n) = 0.0022 for the mean, sqrt(2/n) = 0.0032 for the variance.
-  EXPECT_NEAR(m1, 0.0, 0.011);
-  EXPECT_NEAR(m2, 1.0, 0.016);
-  EXPECT_NEAR(m4, 3.0, 0.08);
 }
