@@ -31,6 +31,12 @@ def across_course(speed: float) -> list[float]:
     return list(speed * w / np.linalg.norm(w))
 
 
+# The reference anti-windup of the guidance's references (docs/guidance.md): the references
+# held while a clipped throttle or elevator would be pushed further, and V_ref drawn toward
+# the airspeed the idle (or full) throttle cannot correct.
+PROTECTED = {"guidance.reference_anti_windup": True}
+
+
 def conditions() -> dict[str, dict[str, Any]]:
     """Condition name → Monte Carlo overrides of the paper scenario (dotted paths)."""
     out: dict[str, dict[str, Any]] = {"still air, white GPS": {}}
@@ -42,6 +48,11 @@ def conditions() -> dict[str, dict[str, Any]]:
                 "turbulence.intensity": intensity,
                 "turbulence.correlation": corr,
             }
+    # The case the paper's law loses, with the reference anti-windup.
+    out["moderate turbulence, independent, protected"] = {
+        **out["moderate turbulence, independent"],
+        **PROTECTED,
+    }
     # A 5 m/s gust across the course inside the steady-state window (150-200 s).
     gust = {"start": 160.0, "length": 100.0, "amplitude": across_course(5.0)}
     out["1 - cos gust 5 m/s"] = {"wind.gusts": [gust]}
@@ -96,6 +107,7 @@ def series_figure(plant: str, path: Path) -> None:
         "still air, white GPS",
         "crosswind 10 m/s",
         "moderate turbulence, independent",
+        "moderate turbulence, independent, protected",
         "moderate turbulence, frozen",
         "1 - cos gust 5 m/s",
         "Gauss-Markov GPS 60 s, c = 0.0",

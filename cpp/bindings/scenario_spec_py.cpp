@@ -99,6 +99,8 @@ void bind_scenario_spec(py::module_& m) {
       .def_readwrite("conversion", &ScenarioSpec::conversion)
       .def_readwrite("speed_min", &ScenarioSpec::speed_min)
       .def_readwrite("speed_max", &ScenarioSpec::speed_max)
+      .def_readwrite("flight_path_max", &ScenarioSpec::flight_path_max)
+      .def_readwrite("reference_anti_windup", &ScenarioSpec::reference_anti_windup)
       .def("set_leader",
            [](ScenarioSpec& s, const Eigen::Vector3d& p0, const Eigen::Vector3d& v,
               const std::vector<double>& weights) {

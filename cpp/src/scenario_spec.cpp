@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <sstream>
 #include <string>
@@ -48,6 +49,10 @@ void validate_guidance(const ScenarioSpec& s, int n) {
   require_finite(s.gamma, "guidance.gamma");
   require_positive(s.speed_min, "guidance.speed_min");
   require_finite(s.speed_max, "guidance.speed_max");
+  const bool unlimited = s.flight_path_max == std::numeric_limits<double>::infinity();
+  if (!unlimited && !(s.flight_path_max > 0.0 && s.flight_path_max <= std::numbers::pi / 2)) {
+    bad("guidance.flight_path_max", num(s.flight_path_max) + " must lie in (0, pi/2] rad");
+  }
   if (!(s.speed_max > s.speed_min)) {
     bad("guidance.speed_max", num(s.speed_max) + " must be > speed_min = " + num(s.speed_min));
   }

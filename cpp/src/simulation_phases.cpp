@@ -13,11 +13,10 @@
 #include <string>
 
 #include "simulation_loop.hpp"
+#include "simulation_references.hpp"
 
 namespace uavform::loop {
 namespace {
-
-using detail::wrap_pi;
 
 std::string num(double v) {
   std::ostringstream os;
@@ -414,32 +413,6 @@ void point_mass_step(const SimulationModel& m, const Eigen::Vector3d& a,
   u.vel += m.dt * a;
 }
 
-// The servo's references: r += dt · ṙ (Eq. 14) with the speed held inside the band, or
-// (integrated) those of the desired velocity v_d += dt · a.
-template <bool C>
-void references(const SimulationModel& m, const RateCommand& rc, const Eigen::Vector3d& a,
-                UavWork& u) {
-  const ScenarioSpec& s = m.spec;
-  const double dt = m.dt;
-  if (m.kinematic) {
-    double vdot = rc.airspeed_rate;
-    const double next = u.V_ref + dt * vdot;
-    if ((next > s.speed_max && vdot > 0.0) || (next < s.speed_min && vdot < 0.0)) vdot = 0.0;
-    u.V_ref += dt * vdot;
-    u.gamma_ref += dt * rc.flight_path_rate;
-    u.chi_ref += dt * rc.course_rate;
-    return;
-  }
-  u.v_desired += dt * a;
-  Eigen::Vector3d vc = u.v_desired;  // in wind: the air-relative v_d − ŵ (docs/wind.md)
-  if ((C && m.air.on)) vc -= u.air.estimate;
-  const double hv = std::hypot(vc.x(), vc.y());
-  u.V_ref = std::clamp(vc.norm(), s.speed_min, s.speed_max);
-  u.gamma_ref = std::atan2(vc.z(), hv);
-  // Unwrap the course command: no jump at ±180°.
-  u.chi_ref += wrap_pi(std::atan2(vc.y(), vc.x()) - u.chi_ref);
-}
-
 // Whether the vehicle's state is no longer trustworthy, and why (written only then).
 [[gnu::always_inline]] inline bool vehicle_fault(const SimulationModel& m, const UavWork& u,
                                                  std::string& why) {
@@ -508,7 +481,7 @@ void advance_steps(const SimulationModel& m, SimulationWorkspace& w) {
       const RateCommand rc = conversion<C>(m, a, u);
       const ServoCommand cmd = servo<C>(m, u);
       plant_step<C>(m, cmd, air, u);
-      references<C>(m, rc, a, u);
+      references<C>(m, rc, a, cmd, u);
     }
     // The first UAV found is reported.
     if (faulty < 0 && vehicle_fault(m, u, why)) faulty = i;

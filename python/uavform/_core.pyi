@@ -1563,6 +1563,7 @@ class ScenarioSpec:
     linear: LinearModelData
     noise: NoiseSpec
     plant: SimPlant
+    reference_anti_windup: bool
     servo: ServoConfig
     topology: TopologyData
     turbulence: TurbulenceSpec
@@ -1596,6 +1597,12 @@ class ScenarioSpec:
         ...
     @events.setter
     def events(self, arg0: collections.abc.Sequence[EventSpec]) -> None:
+        ...
+    @property
+    def flight_path_max(self) -> float:
+        ...
+    @flight_path_max.setter
+    def flight_path_max(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def gamma(self) -> float:

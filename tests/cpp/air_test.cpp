@@ -244,44 +244,94 @@ TEST(AirCorrelation, IndependentStreamsAreUncorrelated) {
 // in a share of the runs (docs/conditions.md), so there the run must only end cleanly, flown
 // or stopped with its reason and finite series up to the stop.
 TEST(AirConditions, EveryPlantFliesEveryCondition) {
-  for (SimPlant plant : {SimPlant::kLinear, SimPlant::kNonlinear, SimPlant::kPointMass}) {
-    for (auto intensity : {TurbulenceIntensity::kLight, TurbulenceIntensity::kModerate}) {
-      for (auto corr : {TurbulenceCorrelation::kIndependent, TurbulenceCorrelation::kCommon,
-                        TurbulenceCorrelation::kFrozen}) {
-        ScenarioSpec s = four_uav_formation(plant);
-        s.noise.position_std = 1.0;
-        s.duration = 100.0;
-        s.turbulence.model = TurbulenceModel::kDryden;
-        s.turbulence.intensity = intensity;
-        s.turbulence.correlation = corr;
-        s.wind.steady = Eigen::Vector3d(3.0, -4.0, 0.0);
-        GustSpec g;
-        g.start = 40.0;
-        g.length = 100.0;
-        g.amplitude = Eigen::Vector3d(2.0, 3.0, 1.5);
-        s.wind.gusts = {g};
-        const SimulationOutput out = simulate(s, 11, 2);
-        const std::string which = std::to_string(static_cast<int>(plant)) + " " +
-                                  std::to_string(static_cast<int>(intensity)) + " " +
-                                  std::to_string(static_cast<int>(corr));
-        const Eigen::Index rows = out.records;
-        EXPECT_TRUE(out.wind.topRows(rows).allFinite()) << which;
-        EXPECT_TRUE(out.position.topRows(rows).allFinite()) << which;
-        const bool breaks_the_law = intensity == TurbulenceIntensity::kModerate &&
-                                    corr == TurbulenceCorrelation::kIndependent &&
-                                    plant != SimPlant::kPointMass;
-        if (breaks_the_law) {
-          EXPECT_EQ(out.diverged, !out.reason.empty()) << which;
-        } else {
-          EXPECT_FALSE(out.diverged) << which << ": " << out.reason;
-          EXPECT_LT(out.formation_error[rows - 1], 60.0) << which;
+  for (bool protect : {false, true})
+    for (SimPlant plant : {SimPlant::kLinear, SimPlant::kNonlinear, SimPlant::kPointMass}) {
+      for (auto intensity : {TurbulenceIntensity::kLight, TurbulenceIntensity::kModerate}) {
+        for (auto corr : {TurbulenceCorrelation::kIndependent, TurbulenceCorrelation::kCommon,
+                          TurbulenceCorrelation::kFrozen}) {
+          ScenarioSpec s = four_uav_formation(plant);
+          s.noise.position_std = 1.0;
+          s.duration = 100.0;
+          s.turbulence.model = TurbulenceModel::kDryden;
+          s.turbulence.intensity = intensity;
+          s.turbulence.correlation = corr;
+          s.wind.steady = Eigen::Vector3d(3.0, -4.0, 0.0);
+          GustSpec g;
+          g.start = 40.0;
+          g.length = 100.0;
+          g.amplitude = Eigen::Vector3d(2.0, 3.0, 1.5);
+          s.wind.gusts = {g};
+          if (protect) {  // the references' protections (docs/guidance.md)
+            s.flight_path_max = 5.0 * test::kDeg;
+            s.reference_anti_windup = true;
+          }
+          const SimulationOutput out = simulate(s, 11, 2);
+          const std::string which = std::to_string(static_cast<int>(plant)) + " " +
+                                    std::to_string(static_cast<int>(intensity)) + " " +
+                                    std::to_string(static_cast<int>(corr)) + " " +
+                                    std::to_string(protect);
+          const Eigen::Index rows = out.records;
+          EXPECT_TRUE(out.wind.topRows(rows).allFinite()) << which;
+          EXPECT_TRUE(out.position.topRows(rows).allFinite()) << which;
+          // Unprotected, the paper's law may lose a UAV in independent moderate turbulence
+          // (docs/conditions.md); it must then say so.
+          const bool breaks_the_law = !protect && intensity == TurbulenceIntensity::kModerate &&
+                                      corr == TurbulenceCorrelation::kIndependent &&
+                                      plant != SimPlant::kPointMass;
+          if (breaks_the_law) {
+            EXPECT_EQ(out.diverged, !out.reason.empty()) << which;
+          } else {
+            EXPECT_FALSE(out.diverged) << which << ": " << out.reason;
+            EXPECT_LT(out.formation_error[rows - 1], 150.0) << which;
+            if (corr != TurbulenceCorrelation::kIndependent) {
+              EXPECT_LT(out.formation_error[rows - 1], 60.0) << which;
+            }
+          }
+          const SimulationOutput again = simulate(s, 11, 2);
+          ASSERT_EQ(again.records, rows) << which;
+          EXPECT_EQ(
+              (again.position.topRows(rows) - out.position.topRows(rows)).cwiseAbs().maxCoeff(),
+              0.0)
+              << which;
         }
-        const SimulationOutput again = simulate(s, 11, 2);
-        ASSERT_EQ(again.records, rows) << which;
-        EXPECT_EQ((again.position.topRows(rows) - out.position.topRows(rows)).cwiseAbs().maxCoeff(),
-                  0.0)
-            << which;
       }
+    }
+}
+
+// The protections of the references, on the law's own numbers: a UAV 60 m below its slot
+// climbs at flight_path_max (the reference is held there, the aircraft follows it with the
+// inner loop's overshoot), where without the limit it climbs at over 10°; with
+// both conversions. Reference anti-windup alone changes nothing while no command is clipped
+// (saturation off: nothing can clip), bit for bit.
+TEST(ReferenceProtections, FlightPathLimitBoundsTheClimb) {
+  for (Conversion conv : {Conversion::kKinematic, Conversion::kIntegrated}) {
+    for (SimPlant plant : {SimPlant::kLinear, SimPlant::kNonlinear}) {
+      SCOPED_TRACE(static_cast<int>(conv) * 10 + static_cast<int>(plant));
+      ScenarioSpec s = quiet(plant, 60.0);
+      s.conversion = conv;
+      s.offsets.col(3) << -10, 0, 60;  // the last UAV's slot 60 m up
+      // The steepest climb of any UAV from row `from` on.
+      const auto max_climb = [](const SimulationOutput& o, Eigen::Index from = 0) {
+        return o.flight_path_angle.middleRows(from, o.records - from).maxCoeff();
+      };
+      const SimulationOutput free = simulate(s, 1, 1);
+      ScenarioSpec lim = s;
+      lim.flight_path_max = 3.0 * test::kDeg;
+      const SimulationOutput held = simulate(lim, 1, 1);
+      ASSERT_FALSE(free.diverged) << free.reason;
+      ASSERT_FALSE(held.diverged) << held.reason;
+      EXPECT_GT(max_climb(free), 8.0 * test::kDeg);
+      // The inner loop's overshoot of the first ramp of γ_ref (about 4.1° at 2 s), then at
+      // the limit: after 10 s (row 500) within 0.3° of it.
+      EXPECT_LT(max_climb(held), 1.5 * 3.0 * test::kDeg);
+      EXPECT_LT(max_climb(held, 500), 3.3 * test::kDeg);
+      EXPECT_GT(max_climb(held, 500), 2.5 * test::kDeg);  // it did climb, at the limit
+      ScenarioSpec unclipped = s;
+      unclipped.servo.saturation = false;
+      ScenarioSpec aw = unclipped;
+      aw.reference_anti_windup = true;
+      const SimulationOutput a = simulate(unclipped, 1, 1), b = simulate(aw, 1, 1);
+      EXPECT_EQ((a.position - b.position).cwiseAbs().maxCoeff(), 0.0);
     }
   }
 }

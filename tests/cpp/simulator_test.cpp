@@ -103,4 +103,17 @@ TEST(Simulator, ValidationNamesTheField) {
   s = two_point_masses();
   s.noise.position_std = -1.0;
   EXPECT_THROW(validate(s), std::invalid_argument);
+  for (double bad : {0.0, -0.1, 1.6, std::nan("")}) {
+    s = two_point_masses();
+    s.flight_path_max = bad;
+    try {
+      validate(s);
+      ADD_FAILURE() << bad;
+    } catch (const SpecError& e) {
+      EXPECT_EQ(e.path(), "guidance.flight_path_max") << bad;
+    }
+  }
+  s = two_point_masses();
+  s.flight_path_max = std::numbers::pi / 2;
+  EXPECT_NO_THROW(validate(s));
 }

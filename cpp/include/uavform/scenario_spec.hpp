@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -71,6 +72,11 @@ struct ScenarioSpec {
   Conversion conversion = Conversion::kKinematic;
   double speed_min = 32.0;
   double speed_max = 46.0;
+  // Protections of the references (docs/guidance.md), off by default (the paper has none):
+  // |γ_ref| held at or below flight_path_max [rad]; and, with reference_anti_windup, V_ref
+  // and γ_ref held while a clipped throttle or elevator would be pushed further.
+  double flight_path_max = std::numeric_limits<double>::infinity();
+  bool reference_anti_windup = false;
   LeaderSpec leader;
   NoiseSpec noise;
   SyncSpec sync;

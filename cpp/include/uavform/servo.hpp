@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -85,6 +86,8 @@ struct ServoIntegrators {
 struct ServoCommand {
   Control command;  // absolute actuator commands (elevator, aileron, rudder, throttle)
   bool saturated;   // any command clipped
+  // Per actuator (ControlIndex order): +1 clipped at its upper limit, −1 at its lower, 0 not.
+  std::array<signed char, 4> clipped{};
 };
 
 namespace detail {
@@ -145,6 +148,7 @@ inline double wrap_pi(double a) {
       if (out.command[i] < raw[i]) dir[i] = 1.0;
       if (out.command[i] > raw[i]) dir[i] = -1.0;
       if (dir[i] != 0.0) out.saturated = true;
+      out.clipped[i] = static_cast<signed char>(dir[i]);
     }
   }
 

@@ -9,7 +9,17 @@ from typing import Any
 
 import numpy as np
 
-from ._parse import FloatArray, as_float, as_table, check_keys, choice, number_list, vector
+from ._parse import (
+    FloatArray,
+    angle,
+    as_float,
+    as_table,
+    boolean,
+    check_keys,
+    choice,
+    number_list,
+    vector,
+)
 from .names import CONVERSION, CONVERSIONS, SPEC_DEFAULTS, name_of
 
 
@@ -60,11 +70,19 @@ class Guidance:
     speed_min: float = SPEC_DEFAULTS.speed_min
     speed_max: float = SPEC_DEFAULTS.speed_max
     leader: Leader | None = None
+    #: Protections of the references (docs/guidance.md), off by default as in the paper:
+    #: |γ_ref| ≤ flight_path_max [rad] (None: no limit), and V_ref, γ_ref held while a
+    #: clipped throttle or elevator would be pushed further (reference_anti_windup).
+    flight_path_max: float | None = None
+    reference_anti_windup: bool = False
 
     @classmethod
     def from_dict(cls, table: Mapping[str, Any], where: str) -> Guidance:
         t = as_table(table, where)
-        check_keys(t, {"gamma", "conversion", "speed_min", "speed_max", "leader"}, set(), where)
+        keys = {"gamma", "conversion", "speed_min", "speed_max", "leader",
+                "flight_path_max", "flight_path_max_deg", "reference_anti_windup"}  # fmt: skip
+        check_keys(t, keys, set(), where)
+        limited = "flight_path_max" in t or "flight_path_max_deg" in t
         return cls(
             gamma=as_float(t.get("gamma", cls.gamma), f"{where}.gamma"),
             conversion=choice(
@@ -73,6 +91,10 @@ class Guidance:
             speed_min=as_float(t.get("speed_min", cls.speed_min), f"{where}.speed_min"),
             speed_max=as_float(t.get("speed_max", cls.speed_max), f"{where}.speed_max"),
             leader=Leader.from_dict(t["leader"], f"{where}.leader") if "leader" in t else None,
+            flight_path_max=angle(t, "flight_path_max", where, None) if limited else None,
+            reference_anti_windup=boolean(
+                t.get("reference_anti_windup", False), f"{where}.reference_anti_windup"
+            ),
         )
 
     def to_dict(self) -> dict[str, Any]:
@@ -82,6 +104,11 @@ class Guidance:
             "speed_min": float(self.speed_min),
             "speed_max": float(self.speed_max),
         }
+        # Written only when set, so that a scenario without them keeps its hash().
+        if self.flight_path_max is not None:
+            d["flight_path_max"] = float(self.flight_path_max)
+        if self.reference_anti_windup:
+            d["reference_anti_windup"] = True
         if self.leader is not None:
             d["leader"] = self.leader.to_dict()
         return d
@@ -91,5 +118,10 @@ class Guidance:
         spec.conversion = CONVERSION[choice(self.conversion, f"{where}.conversion", CONVERSIONS)]
         spec.speed_min = as_float(self.speed_min, f"{where}.speed_min")
         spec.speed_max = as_float(self.speed_max, f"{where}.speed_max")
+        if self.flight_path_max is not None:
+            spec.flight_path_max = as_float(self.flight_path_max, f"{where}.flight_path_max")
+        spec.reference_anti_windup = boolean(
+            self.reference_anti_windup, f"{where}.reference_anti_windup"
+        )
         if self.leader is not None:
             self.leader.to_spec(spec, f"{where}.leader")

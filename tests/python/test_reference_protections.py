@@ -1,0 +1,130 @@
+"""The protections of the guidance's references (docs/guidance.md): the flight-path limit
+and the reference anti-windup. Off by default (a scenario without them keeps its hash and
+its results); their keys, with their errors; and what they are for: with both, the paper
+formation flies moderate turbulence drawn independently per UAV on the linear and the
+6-DOF plants, where the paper's law alone loses aircraft (docs/conditions.md)."""
+
+from __future__ import annotations
+
+import copy
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import uavform
+from uavform._toml import read_toml
+from uavform.montecarlo import apply_overrides
+
+REPO = Path(__file__).resolve().parents[2]
+PAPER = read_toml(REPO / "python/uavform/data/paper.toml")
+
+INDEPENDENT_MODERATE = {
+    "turbulence.model": "dryden",
+    "turbulence.intensity": "moderate",
+    "turbulence.correlation": "independent",
+}
+BOTH = {"guidance.flight_path_max": math.radians(5.0), "guidance.reference_anti_windup": True}
+
+
+def test_off_by_default_and_left_out_of_the_file() -> None:
+    s = uavform.Scenario.paper()
+    assert s.guidance.flight_path_max is None
+    assert s.guidance.reference_anti_windup is False
+    d = s.to_dict()["guidance"]
+    assert "flight_path_max" not in d and "reference_anti_windup" not in d
+    spec = s.to_spec()
+    assert spec.flight_path_max == math.inf and spec.reference_anti_windup is False
+
+
+def test_keys_in_degrees_or_radians_round_trip(tmp_path: Path) -> None:
+    d = copy.deepcopy(PAPER)
+    d["guidance"].update(flight_path_max_deg=5.0, reference_anti_windup=True)
+    s = uavform.Scenario.from_dict(d)
+    assert s.guidance.flight_path_max == pytest.approx(math.radians(5.0), rel=1e-15)
+    assert s.guidance.reference_anti_windup is True
+    path = tmp_path / "protected.toml"
+    s.to_toml(path)
+    back = uavform.Scenario.from_toml(path)
+    assert back.guidance.flight_path_max == s.guidance.flight_path_max
+    assert back.guidance.reference_anti_windup is True
+    assert back.hash() == s.hash() != uavform.Scenario.paper().hash()
+    spec = back.to_spec()
+    assert spec.flight_path_max == s.guidance.flight_path_max and spec.reference_anti_windup
+
+
+BAD = [
+    ({"flight_path_max": 0.0}, "guidance.flight_path_max", "(0, pi/2]"),
+    ({"flight_path_max": -0.1}, "guidance.flight_path_max", "(0, pi/2]"),
+    ({"flight_path_max": 1.6}, "guidance.flight_path_max", "(0, pi/2]"),
+    ({"flight_path_max_deg": 91.0}, "guidance.flight_path_max", "(0, pi/2]"),
+    ({"flight_path_max": 0.1, "flight_path_max_deg": 5.0}, "guidance.flight_path_max", "both"),
+    ({"flight_path_max": "steep"}, "guidance.flight_path_max", "number"),
+    ({"reference_anti_windup": "yes"}, "guidance.reference_anti_windup", "true or false"),
+]
+
+
+@pytest.mark.parametrize(("edit", "path", "detail"), BAD)
+def test_bad_values_name_their_key_path(edit: dict[str, Any], path: str, detail: str) -> None:
+    d = copy.deepcopy(PAPER)
+    d["guidance"].update(edit)
+    with pytest.raises(uavform.ConfigError) as exc:
+        uavform.Scenario.from_dict(d)
+    assert exc.value.path == f"scenario.{path}", str(exc.value)
+    assert detail in str(exc.value)
+
+
+def test_python_edits_are_checked_when_run() -> None:
+    s = uavform.Scenario.paper()
+    s.guidance.flight_path_max = 2.0
+    with pytest.raises(uavform.ConfigError) as exc:
+        uavform.simulate(s, seed=1)
+    assert exc.value.path.endswith("guidance.flight_path_max")
+
+
+def test_still_air_paper_run_is_unchanged_by_them() -> None:
+    """The paper run never reaches 5° nor clips its throttle the way that would hold a
+    reference: the protected run is the paper's, bit for bit."""
+    plain = uavform.simulate(uavform.Scenario.paper(), seed=2026)
+    guarded = uavform.simulate(apply_overrides(uavform.Scenario.paper(), BOTH), seed=2026)
+    assert np.array_equal(plain.position, guarded.position)
+    assert plain.settling_time == guarded.settling_time
+
+
+@pytest.mark.parametrize("plant", ["linear", "nonlinear"])
+@pytest.mark.parametrize("conversion", ["kinematic", "integrated"])
+@pytest.mark.parametrize("limit", [None, math.radians(5.0)])
+def test_with_them_the_formation_flies_independent_moderate_turbulence(
+    plant: str, conversion: str, limit: float | None
+) -> None:
+    """Six seeds where the paper's law alone loses at least one aircraft (the shared
+    evidence: examples/independent_turbulence.py); with the reference anti-windup, with or
+    without a flight-path limit, none diverges."""
+    d = uavform.Scenario.paper().to_dict()
+    d["plant"] = plant
+    d["guidance"]["conversion"] = conversion
+    turbulent = apply_overrides(uavform.Scenario.from_dict(d), INDEPENDENT_MODERATE)
+    protect: dict[str, Any] = {"guidance.reference_anti_windup": True}
+    if limit is not None:
+        protect["guidance.flight_path_max"] = limit
+    guarded = apply_overrides(turbulent, protect)
+    seeds = range(2026, 2032)
+    if conversion == "kinematic" and limit is None:
+        plain = [uavform.simulate(turbulent, seed=k).status for k in seeds]
+        assert "diverged" in plain
+    for k in seeds:
+        r = uavform.simulate(guarded, seed=k)
+        assert r.status == "ok", (k, r.reason)
+        assert np.isfinite(r.steady_state_error) and r.steady_state_error < 200.0
+        if limit is not None:
+            # γ_ref held at 5°: the flight path stays within the inner loop's response to
+            # the gusts (unlimited, some runs pass 40° before they recover).
+            assert np.all(np.abs(r.flight_path_angle[500:]) < math.radians(25.0))
+
+
+def test_monte_carlo_variants_reach_them() -> None:
+    s = apply_overrides(uavform.Scenario.paper(), {"guidance.flight_path_max": 0.1})
+    assert s.guidance.flight_path_max == 0.1
+    s = apply_overrides(s, {"guidance.reference_anti_windup": True})
+    assert s.guidance.reference_anti_windup is True
