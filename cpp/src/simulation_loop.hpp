@@ -130,6 +130,7 @@ struct SimulationModel {
   bool linear = false, nonlinear = false, point_mass = false;
   bool sync_on = false, estimator = false, acceleration_sync = false;
   bool kinematic = false, velocity_frame = false, has_bias = false;
+  bool protect_references = false;  // a flight-path limit or the reference anti-windup
   // The receivers read the senders' broadcasts in place (ideal network, ground frame).
   bool messages_shared = false;
   // Some real-world condition is on (air, radio or events, a shaped position error): the

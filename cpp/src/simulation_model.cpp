@@ -98,6 +98,8 @@ std::shared_ptr<const SimulationModel> make_simulation_model(const ScenarioSpec&
   m.estimator = s.sync.mode == SyncMode::kEstimator;
   m.acceleration_sync = s.sync.mode == SyncMode::kAcceleration;
   m.kinematic = s.conversion == Conversion::kKinematic;
+  m.protect_references =
+      s.reference_anti_windup || s.flight_path_max < std::numeric_limits<double>::infinity();
   m.velocity_frame = s.frame == FormationFrame::kVelocity;
   m.has_bias = s.noise.bias.size() != 0;
   m.position_error = loop::PositionErrorModel::make(s.noise, s.dt);

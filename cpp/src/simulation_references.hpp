@@ -99,7 +99,17 @@ template <bool C>
                                               UavWork& u) {
   const ScenarioSpec& s = m.spec;
   const double dt = m.dt;
-  const ReferenceHold hold = reference_hold(m, cmd, u.gamma_ref);
+  if (m.kinematic && !m.protect_references) {  // the paper's references
+    double vdot = rc.airspeed_rate;
+    const double next = u.V_ref + dt * vdot;
+    if ((next > s.speed_max && vdot > 0.0) || (next < s.speed_min && vdot < 0.0)) vdot = 0.0;
+    u.V_ref += dt * vdot;
+    u.gamma_ref += dt * rc.flight_path_rate;
+    u.chi_ref += dt * rc.course_rate;
+    return;
+  }
+  const ReferenceHold hold =
+      m.protect_references ? reference_hold(m, cmd, u.gamma_ref) : ReferenceHold{};
   if (m.kinematic) {
     double vdot = held(rc.airspeed_rate, hold.airspeed);
     const double next = u.V_ref + dt * vdot;
