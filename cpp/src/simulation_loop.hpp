@@ -88,6 +88,9 @@ struct UavWork {
   Eigen::Vector3d vel = Eigen::Vector3d::Zero();
   ServoIntegrators z;
   double V_ref = 0.0, gamma_ref = 0.0, chi_ref = 0.0;
+  // How long the throttle has been clipped the same way, up to now [s]: > 0 at its top, < 0
+  // at idle (the reference anti-windup, docs/guidance.md).
+  double throttle_clipped_for = 0.0;
   Eigen::Vector3d v_desired = Eigen::Vector3d::Zero();  // `integrated` conversion
   Eigen::Vector3d xi = Eigen::Vector3d::Zero();         // sync estimator state
   Eigen::Vector3d e_int = Eigen::Vector3d::Zero();      // ∫ e* dt

@@ -57,15 +57,18 @@ template <bool C>
   return (C && m.air.on) ? (u.vel - u.air.wind).norm() : u.vel.norm();
 }
 
-// How fast V_ref is drawn toward the airspeed under the reference anti-windup [s].
+// Under the reference anti-windup: how long the throttle must have been clipped the same way
+// before V_ref is drawn toward the airspeed, and how fast it is drawn then [s].
+inline constexpr double kThrottleClipPersistence = 1.0;
 inline constexpr double kReferenceTrackingTime = 2.0;
 
 // V_ref after the step, `next`, under the reference anti-windup while the throttle is
 // clipped: held against the way the throttle cannot take the aircraft (at idle not lowered,
-// at full throttle not raised), and drawn toward the aircraft's airspeed with the time
-// constant kReferenceTrackingTime when the aircraft is past V_ref that way (faster at idle,
-// slower at full throttle) — back-calculation, so that an airspeed error the throttle cannot
-// remove does not build up in the servo. In the speed band.
+// at full throttle not raised), and, once the clip has lasted kThrottleClipPersistence,
+// drawn toward the aircraft's airspeed with the time constant kReferenceTrackingTime when
+// the aircraft is past V_ref that way (faster at idle, slower at full throttle) —
+// back-calculation, so that an airspeed error the throttle cannot remove does not build up
+// in the servo. In the speed band.
 template <bool C>
 [[gnu::always_inline]] inline double throttle_bounded(const SimulationModel& m,
                                                       const ServoCommand& cmd, const UavWork& u,
@@ -75,7 +78,9 @@ template <bool C>
   const int thr = cmd.clipped[kCmdThrottle];
   if (thr == 0) return next;
   const double V = std::clamp(airspeed_now<C>(m, u), s.speed_min, s.speed_max);
-  const double gain = std::min(1.0, m.dt / kReferenceTrackingTime);
+  // Only a clip that lasts: the brief ones of a gust would drag V_ref about at random.
+  const bool lasting = std::abs(u.throttle_clipped_for) >= kThrottleClipPersistence;
+  const double gain = lasting ? std::min(1.0, m.dt / kReferenceTrackingTime) : 0.0;
   if (thr < 0) {
     next = std::max(next, u.V_ref);
     return V > next ? next + gain * (V - next) : next;
@@ -107,6 +112,12 @@ template <bool C>
     u.gamma_ref += dt * rc.flight_path_rate;
     u.chi_ref += dt * rc.course_rate;
     return;
+  }
+  if (s.reference_anti_windup) {  // how long the throttle has been clipped the same way
+    const int thr = cmd.clipped[kCmdThrottle];
+    const double was = u.throttle_clipped_for;
+    u.throttle_clipped_for =
+        thr > 0 ? (was > 0.0 ? was + dt : dt) : (thr < 0 ? (was < 0.0 ? was - dt : -dt) : 0.0);
   }
   const ReferenceHold hold =
       m.protect_references ? reference_hold(m, cmd, u.gamma_ref) : ReferenceHold{};

@@ -128,3 +128,26 @@ def test_monte_carlo_variants_reach_them() -> None:
     assert s.guidance.flight_path_max == 0.1
     s = apply_overrides(s, {"guidance.reference_anti_windup": True})
     assert s.guidance.reference_anti_windup is True
+
+
+@pytest.mark.parametrize("plant", ["linear", "nonlinear"])
+def test_the_anti_windup_keeps_the_formations_speed_where_it_flies(plant: str) -> None:
+    """In turbulence the throttle clips briefly and often, more often at its top than at
+    idle; a V_ref that followed every clip would drift with them (the formation has no speed
+    reference of its own) — the anti-windup draws V_ref only after a lasting clip. In
+    moderate frozen turbulence the formation's speed and error stay those of the run
+    without it."""
+    d = uavform.Scenario.paper().to_dict()
+    d["plant"] = plant
+    frozen = apply_overrides(
+        uavform.Scenario.from_dict(d),
+        {**INDEPENDENT_MODERATE, "turbulence.correlation": "frozen"},
+    )
+    plain = uavform.simulate(frozen, seed=1)
+    guarded = uavform.simulate(
+        apply_overrides(frozen, {"guidance.reference_anti_windup": True}), seed=1
+    )
+    assert plain.status == guarded.status == "ok"
+    late = slice(-2500, None)  # the last 50 s
+    assert abs(guarded.airspeed[late].mean() - plain.airspeed[late].mean()) < 0.5
+    assert guarded.steady_state_error < 1.2 * plain.steady_state_error
