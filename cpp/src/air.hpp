@@ -116,14 +116,19 @@ struct DrydenState {
   }
 };
 
+// The frozen field's grid spacing per shortest scale length (docs/wind.md, "The frozen
+// field"): linear interpolation between samples this far apart keeps each component's
+// variance within 0.4 % of σ² everywhere between them.
+inline constexpr double kFrozenGridPerLength = 1.0 / 200;
+
 // The model's part (built once from the spec).
 struct AirModel {
   bool on = false;          // any wind at all: off ⇒ the still-air loop, untouched
   bool turbulence = false;  // Dryden on
   TurbulenceCorrelation correlation = TurbulenceCorrelation::kFrozen;
   DrydenParameters dryden;     // what the filters were made of
-  DrydenStep step;             // the filters over dt at the trim airspeed
-  double ds = 0.0;             // frozen field: grid spacing V* dt [m]
+  DrydenStep step;             // the filters over dt (`frozen`: over ds / V) at the trim airspeed
+  double ds = 0.0;             // frozen field: grid spacing [m]
   double inv_ds = 0.0;         // and its reciprocal
   int ring = 0;                // frozen field: samples kept
   double estimate_gain = 0.0;  // wind estimate: 1 − exp(−dt/τ)

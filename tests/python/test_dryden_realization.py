@@ -2,7 +2,9 @@
 long run, resolved into the along-course, right and up components, has Welch spectra (scipy)
 within 15 % of the one-sided temporal spectra of uavform.dryden_psd at three frequencies
 spanning the band, and the variance of each component is σ² (to the sampling error of a run
-of this length)."""
+of this length). Both for turbulence drawn per UAV and for the field frozen in the air mass,
+which is drawn on a grid 200 times finer than its shortest scale length and
+interpolated between the samples (docs/wind.md)."""
 
 from __future__ import annotations
 
@@ -11,22 +13,34 @@ import pytest
 import uavform
 from scipy import signal
 
-SIGMA = np.array([1.5, 1.2, 1.0])
-LENGTH = np.array([200.0, 150.0, 50.0])
 DT_RECORD = 0.4  # s (record_every = 20 at dt = 0.02 s)
 
 
-@pytest.fixture(scope="module")
-def components() -> np.ndarray:
-    """(3, UAVs, samples): u, v, w of the turbulence at each UAV of a 40,000 s run."""
+# Per correlation: σ, L, the run's length and the lower bound of the variance's tolerance.
+# `independent`: five realizations. `frozen`: one field that every UAV meets (shifted in
+# time), with lengths whose grid (min L / 200 = 1 m) is coarser than the path flown per step
+# (0.76 m), run longer for the same sampling error (about 1.3 %).
+CASES = {
+    "independent": (np.array([1.5, 1.2, 1.0]), np.array([200.0, 150.0, 50.0]), 40_000.0),
+    "frozen": (np.array([1.5, 1.2, 1.0]), np.array([300.0, 300.0, 200.0]), 100_000.0),
+}
+
+
+@pytest.fixture(scope="module", params=sorted(CASES))
+def case(request: pytest.FixtureRequest) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
+    """σ, L, the speed that turns the spatial spectra into temporal ones, and (3, UAVs,
+    samples): u, v, w of the turbulence at each UAV of a long run. The filters run in time at
+    the trim airspeed for `independent`; a UAV crosses the frozen field at its own speed
+    through the air (here its ground speed: there is no steady wind), about 40 m/s."""
+    sigma, length, duration = CASES[request.param]
     sc = uavform.Scenario.paper()
     sc.plant = "point_mass"  # its ground motion ignores the air: a straight, steady course
     sc.noise.position_std = 0.0
     sc.turbulence.model = "dryden"
-    sc.turbulence.sigma = SIGMA
-    sc.turbulence.length = LENGTH
-    sc.turbulence.correlation = "independent"  # five independent realizations
-    sc.duration = 40_000.0
+    sc.turbulence.sigma = sigma
+    sc.turbulence.length = length
+    sc.turbulence.correlation = request.param
+    sc.duration = duration
     sc.record_every = 20
     r = uavform.simulate(sc, seed=11)
     assert r.status == "ok"
@@ -36,24 +50,26 @@ def components() -> np.ndarray:
     c, s = np.cos(chi), np.sin(chi)
     u = w[..., 0] * c + w[..., 1] * s
     v = -w[..., 0] * s + w[..., 1] * c
-    return np.stack([u, v, w[..., 2]]).transpose(0, 2, 1)
+    speed = sc.trim_airspeed if request.param == "independent" else r.ground_speed[keep].mean()
+    return sigma, length, speed, np.stack([u, v, w[..., 2]]).transpose(0, 2, 1)
 
 
-def test_each_component_has_variance_sigma_squared(components: np.ndarray) -> None:
+def test_each_component_has_variance_sigma_squared(case: tuple) -> None:
+    sigma, _, _, components = case
     var = components.var(axis=2).mean(axis=1)
-    # 5 × 40,000 s of a process with correlation times L/V of 1.3–5.3 s: the sampling error of
-    # the variance is about 1 %.
-    np.testing.assert_allclose(var, SIGMA**2, rtol=0.04)
+    # Five realizations of 40,000 s of a process with correlation times L/V of 1.3–5.3 s, or
+    # one of 100,000 s at 5.3–7.9 s: the sampling error of the variance is about 1 %.
+    np.testing.assert_allclose(var, sigma**2, rtol=0.04)
 
 
-def test_welch_spectra_match_the_dryden_forms(components: np.ndarray) -> None:
+def test_welch_spectra_match_the_dryden_forms(case: tuple) -> None:
+    sigma, length, speed, components = case
     fs = 1.0 / DT_RECORD
     f, pxx = signal.welch(components, fs=fs, nperseg=2048, axis=-1)  # one-sided, per Hz
     pxx = pxx.mean(axis=1)  # over the five UAVs
-    airspeed = uavform.Scenario.paper().trim_airspeed
-    phi = uavform.dryden_psd(2 * np.pi * f[1:], airspeed, SIGMA, LENGTH)  # per rad/s
+    phi = uavform.dryden_psd(2 * np.pi * f[1:], speed, sigma, length)  # per rad/s
     expected = 2 * np.pi * phi  # per Hz
-    for f0 in (0.01, 0.05, 0.2):  # below, at and above the corners V/(2πL) = 0.03–0.12 Hz
+    for f0 in (0.01, 0.05, 0.2):  # below, at and above the corners V/(2πL) = 0.02–0.12 Hz
         band = (f[1:] >= f0 / 1.15) & (f[1:] <= f0 * 1.15)
         measured = pxx[:, 1:][:, band].mean(axis=1)
         model = expected[:, band].mean(axis=1)
