@@ -42,13 +42,17 @@ void start_common_error(const PositionErrorModel& pe, std::uint64_t seed, std::u
 
 // One step of e⁺ = φ e + σ √(1 − φ²) ξ per axis, or the stationary start e = σ ξ at k = 0
 // (for white noise, φ = 0, every step is a fresh σ ξ). Inline: it runs per UAV per step.
+// The three normals are drawn before the state is touched, so that the stores to it cannot be
+// taken for stores to the stream's state.
 inline void gauss_markov_step(const PositionErrorModel& pe, std::int64_t k, Eigen::Vector3d& e,
                               NormalStream& rng) {
+  const double x0 = rng.normal(), x1 = rng.normal(), x2 = rng.normal();
+  const Eigen::Vector3d xi(x0, x1, x2);
   if (k == 0 || pe.phi == 0.0) {
-    for (int a = 0; a < 3; ++a) e[a] = pe.sigma * rng.normal();
-    return;
+    e = pe.sigma * xi;
+  } else {
+    e = pe.phi * e + pe.drive * xi;
   }
-  for (int a = 0; a < 3; ++a) e[a] = pe.phi * e[a] + pe.drive * rng.normal();
 }
 
 // Once per step, before the UAVs measure: the common part at step k (k = 0: the stationary
