@@ -131,13 +131,15 @@ AirModel make_model(const ScenarioSpec& s, double dt) {
   // Read at the trim altitude unless the spec names another.
   const double h = s.turbulence.altitude > 0.0 ? s.turbulence.altitude : s.servo.trim.altitude;
   a.dryden = dryden_parameters(s.turbulence, h);
-  a.step = DrydenStep::make(a.dryden.sigma, a.dryden.length, V, dt);
-  if (a.correlation == TurbulenceCorrelation::kFrozen) {
+  const bool frozen = a.correlation == TurbulenceCorrelation::kFrozen;
+  if (frozen) {
     // The grid resolves the shortest scale length two hundred times (and is no finer than the
     // path flown per step); the filters step over one grid spacing, ds / V in time.
     a.ds = std::max(V * dt, kFrozenGridPerLength * a.dryden.length.minCoeff());
     a.inv_ds = 1.0 / a.ds;
-    a.step = DrydenStep::make(a.dryden.sigma, a.dryden.length, V, a.ds / V);
+  }
+  a.step = DrydenStep::make(a.dryden.sigma, a.dryden.length, V, frozen ? a.ds / V : dt);
+  if (frozen) {
     // The ring spans a bound on the formation's along-track extent: four times the initial
     // spread plus the slots' spread, and 50 m.
     const int n = static_cast<int>(s.uavs.size());

@@ -151,9 +151,9 @@ template <bool C>
   if (s.reference_anti_windup && cmd.saturated) {
     // The air-relative v_d rescaled to the speed throttle_bounded keeps.
     const double speed = vc.norm();
-    const double bounded =
-        throttle_bounded<C>(m, cmd, u, std::clamp(speed, s.speed_min, s.speed_max));
-    if (speed > 0.0 && bounded != std::clamp(speed, s.speed_min, s.speed_max)) {
+    const double banded = std::clamp(speed, s.speed_min, s.speed_max);
+    const double bounded = throttle_bounded<C>(m, cmd, u, banded);
+    if (speed > 0.0 && bounded != banded) {
       const Eigen::Vector3d scaled = vc * (bounded / speed);
       u.v_desired += scaled - vc;
       vc = scaled;
