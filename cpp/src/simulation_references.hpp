@@ -19,8 +19,10 @@ namespace uavform::loop {
 // anti-windup, both while a clipped command would be pushed further: a throttle clipped at
 // its top (bottom) holds V_ref and γ_ref against increase (decrease) — they ask for a
 // higher (lower) energy rate —, an elevator clipped at its nose-up (nose-down) limit holds
-// γ_ref against increase (decrease); and V_ref is drawn toward the aircraft's airspeed when the
-// clipped throttle cannot bring the aircraft back to it (throttle_bounded).
+// γ_ref against increase (decrease), an aileron or rudder clipped the way a larger course
+// reference would push it holds χ_ref against increase (and the other way against decrease);
+// and V_ref is drawn toward the aircraft's airspeed when the clipped throttle cannot bring the
+// aircraft back to it (throttle_bounded).
 enum Hold : unsigned { kFree = 0, kNoIncrease = 1, kNoDecrease = 2 };
 
 // The hold of a clip direction (+1 at the upper limit: no increase).
@@ -31,7 +33,22 @@ inline unsigned hold_of(int clipped) {
 struct ReferenceHold {
   unsigned airspeed = kFree;
   unsigned flight_path = kFree;
+  unsigned course = kFree;
 };
+
+// The hold of the course reference by the lateral commands' clips: a larger ψ_ref moves the
+// command of lateral input r by +K_lat(r, ψ) (u = −K e with e_ψ = ψ − ψ_ref), so a command
+// clipped at its upper limit holds χ_ref against increase when that gain is positive and
+// against decrease when it is negative.
+inline unsigned course_hold(const ServoGain& K_lat, const ServoCommand& cmd) {
+  unsigned h = kFree;
+  const int inputs[2] = {kCmdAileron, kCmdRudder};
+  for (int r = 0; r < 2; ++r) {
+    const double push = cmd.clipped[inputs[r]] * K_lat(r, 2);
+    h |= push > 0.0 ? kNoIncrease : (push < 0.0 ? kNoDecrease : kFree);
+  }
+  return h;
+}
 
 [[gnu::always_inline]] inline ReferenceHold reference_hold(const SimulationModel& m,
                                                            const ServoCommand& cmd,
@@ -46,6 +63,7 @@ struct ReferenceHold {
     h.flight_path |= thr;
     // A positive elevator pitches the nose down (C_mδe < 0): its upper limit is nose-down.
     h.flight_path |= hold_of(-cmd.clipped[kCmdElevator]);
+    h.course = course_hold(s.servo.gains.K_lat, cmd);
   }
   return h;
 }
@@ -128,11 +146,11 @@ template <bool C>
     u.V_ref = throttle_bounded<C>(m, cmd, u, u.V_ref + dt * vdot);
     u.gamma_ref += dt * held(rc.flight_path_rate, hold.flight_path);
     u.gamma_ref = std::clamp(u.gamma_ref, -s.flight_path_max, s.flight_path_max);
-    u.chi_ref += dt * rc.course_rate;
+    u.chi_ref += dt * held(rc.course_rate, hold.course);
     return;
   }
   Eigen::Vector3d da = a;
-  if (hold.airspeed != kFree || hold.flight_path != kFree) {
+  if (hold.airspeed != kFree || hold.flight_path != kFree || hold.course != kFree) {
     Eigen::Vector3d v = u.v_desired;  // the directions at the current air-relative v_d
     if ((C && m.air.on)) v -= u.air.estimate;
     const double speed = v.norm(), h = std::hypot(v.x(), v.y());
@@ -140,9 +158,12 @@ template <bool C>
       // Along v_d, and perpendicular to it in its vertical plane (the way γ grows).
       const Eigen::Vector3d along = v / speed;
       const Eigen::Vector3d up{-along.z() * v.x() / h, -along.z() * v.y() / h, h / speed};
-      const double a_along = a.dot(along), a_up = a.dot(up);
+      // Horizontal and to the right of it: the way χ grows.
+      const Eigen::Vector3d right{-v.y() / h, v.x() / h, 0.0};
+      const double a_along = a.dot(along), a_up = a.dot(up), a_right = a.dot(right);
       if (held(a_along, hold.airspeed) == 0.0) da -= a_along * along;
       if (held(a_up, hold.flight_path) == 0.0) da -= a_up * up;
+      if (held(a_right, hold.course) == 0.0) da -= a_right * right;
     }
   }
   u.v_desired += dt * da;
