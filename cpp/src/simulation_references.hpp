@@ -45,7 +45,7 @@ inline unsigned course_hold(const ServoGain& K_lat, const ServoCommand& cmd) {
   const int inputs[2] = {kCmdAileron, kCmdRudder};
   for (int r = 0; r < 2; ++r) {
     const double push = cmd.clipped[inputs[r]] * K_lat(r, 2);
-    h |= push > 0.0 ? kNoIncrease : (push < 0.0 ? kNoDecrease : kFree);
+    h |= hold_of((push > 0.0) - (push < 0.0));
   }
   return h;
 }
