@@ -4,7 +4,7 @@ Run: `.venv/bin/python examples/conditions.py [--runs 200] [--out docs/figures/c
 For the linear and the nonlinear plant, each condition below is a Monte Carlo variant of the
 paper scenario (200 runs, 95 % intervals of settling time and steady-state formation
 error); the tables replace the block between the markers in docs/conditions.md, and the
-figures go to the output directory. About 10 minutes on a 2-core machine.
+figures go to the output directory. About 3 minutes on a 2-core machine.
 """
 
 from __future__ import annotations

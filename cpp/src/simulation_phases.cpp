@@ -346,8 +346,9 @@ Eigen::Vector3d guidance(const SimulationModel& m, const SimulationWorkspace& w,
 // (integrated) velocity.
 template <bool C>
 RateCommand conversion(const SimulationModel& m, const Eigen::Vector3d& a, const UavWork& u) {
-  // In wind: the air-relative kinematics at the UAV's own air-relative velocity.
-  if ((C && m.air.on) && m.kinematic) return acceleration_to_rates(a, u.vel - u.air.wind);
+  // In wind: the air-relative kinematics at the UAV's own air-relative velocity as it
+  // measures it, with the velocity error of its measured ground velocity (docs/wind.md).
+  if ((C && m.air.on) && m.kinematic) return acceleration_to_rates(a, u.meas_v - u.air.wind);
   return acceleration_to_rates(a, m.kinematic ? u.meas_v : u.v_desired);
 }
 

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "../../cpp/src/simulation_loop.hpp"
 #include "formation_test_support.hpp"
 #include "uavform/air.hpp"
 #include "uavform/simulation.hpp"
@@ -109,12 +110,40 @@ TEST(AirSteadyWind, CrosswindOnlyTranslatesTheFormation) {
       EXPECT_NEAR(va.norm(), sa.airspeed[i], 1e-6);
       EXPECT_NEAR(sb.airspeed[i], sa.airspeed[i], 1e-6);
       EXPECT_NEAR(ob.ground_speed(N - 1, i), sb.velocity.col(i).norm(), 1e-12);
+      // (The point mass's heading is by definition the course of v_g − w: no check there.)
       const double crab_course = std::atan2(va.y(), va.x());
-      EXPECT_LT(std::abs(wrap(sb.heading[i] - crab_course)), 0.2 * std::numbers::pi / 180);
+      if (plant != SimPlant::kPointMass) {
+        EXPECT_LT(std::abs(wrap(sb.heading[i] - crab_course)), 0.2 * std::numbers::pi / 180);
+      }
       // The crab: the ground course differs from the heading by about asin(10/38).
       EXPECT_GT(std::abs(wrap(sb.course[i] - sb.heading[i])), 0.2);
       const Eigen::Vector3d drift = sb.position.col(i) - sa.position.col(i);
       EXPECT_NEAR((drift - T * windy.wind.steady).norm(), 0.0, 0.05);
+    }
+  }
+}
+
+// The wind estimate of the `integrated` conversion (docs/wind.md): a first-order low-pass with
+// time constant 2 s of measured ground velocity minus air-relative velocity. Held input:
+// after k steps ŵ = target + (ŵ_0 − target) e^{−k dt / 2 s}, the closed form.
+TEST(AirWindEstimate, IsTheFirstOrderLowPassOfTwoSeconds) {
+  ScenarioSpec s = quiet(SimPlant::kLinear, 10.0);
+  s.conversion = Conversion::kIntegrated;
+  s.wind.steady = Eigen::Vector3d(1.0, 2.0, 0.0);
+  const auto model = make_simulation_model(s);
+  loop::UavWork u;
+  u.vel = Eigen::Vector3d(30.0, 20.0, 1.0);
+  u.air.wind = Eigen::Vector3d(4.0, -3.0, 0.5);
+  u.meas_v = u.vel + Eigen::Vector3d(0.3, -0.2, 0.1);  // a GPS velocity error, held
+  const Eigen::Vector3d start(-1.0, 0.5, 2.0);
+  u.air.estimate = start;
+  const Eigen::Vector3d target = u.meas_v - (u.vel - u.air.wind);
+  for (int k = 1; k <= 500; ++k) {
+    air::estimate_wind(*model, u);
+    if (k % 50 == 0) {
+      const double decay = std::exp(-k * s.dt / 2.0);
+      const Eigen::Vector3d expected = target + (start - target) * decay;
+      EXPECT_LT((u.air.estimate - expected).norm(), 1e-12) << k;
     }
   }
 }

@@ -74,3 +74,29 @@ def test_welch_spectra_match_the_dryden_forms(case: tuple) -> None:
         measured = pxx[:, 1:][:, band].mean(axis=1)
         model = expected[:, band].mean(axis=1)
         np.testing.assert_allclose(measured, model, rtol=0.15, err_msg=f"at {f0} Hz")
+
+
+def test_per_uav_turbulence_has_variance_sigma_squared_within_two_percent() -> None:
+    """The filters of `independent` turbulence in the simulator, with scale lengths short
+    enough (correlation times L/V of 0.26–0.53 s) that five UAVs over 20,000 s pin the variance
+    to about 0.3 %: each component's variance is σ² within 2 %. (The frozen field above is one
+    realization of long scale lengths, whose sampling error is about 1.3 %.)"""
+    sigma, length = np.array([1.5, 1.2, 1.0]), np.array([20.0, 15.0, 10.0])
+    sc = uavform.Scenario.paper()
+    sc.plant = "point_mass"
+    sc.noise.position_std = 0.0
+    sc.turbulence.model = "dryden"
+    sc.turbulence.sigma = sigma
+    sc.turbulence.length = length
+    sc.turbulence.correlation = "independent"
+    sc.duration = 20_000.0
+    sc.record_every = 5
+    r = uavform.simulate(sc, seed=12)
+    assert r.status == "ok"
+    keep = r.time >= 100.0
+    w, chi = r.wind[keep], r.course[keep]
+    c, s = np.cos(chi), np.sin(chi)
+    u = w[..., 0] * c + w[..., 1] * s
+    v = -w[..., 0] * s + w[..., 1] * c
+    var = np.array([x.var(axis=0).mean() for x in (u, v, w[..., 2])])
+    np.testing.assert_allclose(var, sigma**2, rtol=0.02)

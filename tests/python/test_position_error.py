@@ -213,7 +213,10 @@ def test_common_error_only_is_invisible_to_the_formation(
     noisy = _core.simulate(spec, 1)
     assert not noisy["diverged"]
     np.testing.assert_allclose(
-        np.asarray(noisy["formation_error"]), np.asarray(quiet["formation_error"]), atol=1e-9
+        np.asarray(noisy["formation_error"]),
+        np.asarray(quiet["formation_error"]),
+        rtol=0.0,
+        atol=1e-9,
     )
     # ... and the error is there: with c = 0.5 the formation error moves.
     spec.noise.common_fraction = 0.5
@@ -224,13 +227,41 @@ def test_common_error_only_is_invisible_to_the_formation(
     )
 
 
-def test_same_seed_same_run_whatever_the_workers() -> None:
+@pytest.mark.parametrize("correlation", [None, "independent", "frozen"])
+def test_same_seed_same_run_whatever_the_workers(correlation: str | None) -> None:
+    """The Gauss–Markov error alone, and with turbulence drawn per UAV or frozen in the air
+    mass (its own streams): one worker or two, the same runs bit for bit."""
     sc = Scenario.paper()
     sc.duration = 30.0
+    if correlation is not None:
+        sc.turbulence.model = "dryden"
+        sc.turbulence.intensity = "moderate"
+        sc.turbulence.correlation = correlation
     spec = gps_error_spec(sc, 60.0, 0.5)
     a = _core.run_batch([spec], 9, 0, 6, workers=1)
     b = _core.run_batch([spec], 9, 0, 6, workers=2)
-    np.testing.assert_array_equal(np.asarray(a["rms_slot_error"]), np.asarray(b["rms_slot_error"]))
+    for key in ("rms_slot_error", "steady_state_error", "final_formation_error", "status"):
+        np.testing.assert_array_equal(np.asarray(a[key]), np.asarray(b[key]))
     # ... and the run is not white noise's
     white = _core.run_batch([build_spec(sc)], 9, 0, 6, workers=1)
     assert not np.array_equal(np.asarray(a["rms_slot_error"]), np.asarray(white["rms_slot_error"]))
+
+
+@pytest.mark.parametrize("plant", ["linear", "nonlinear", "point_mass"])
+def test_every_plant_flies_gauss_markov_error_in_moving_air(plant: str) -> None:
+    """The paper scenario with a Gauss–Markov GPS error (τ = 60 s) of each common fraction, in
+    a crosswind with moderate turbulence frozen in the air mass: no run diverges, and the
+    formation holds within the few metres the error's independent part explains
+    (docs/conditions.md: 3.6 m at c = 0 in still air, falling about as √(1 − c))."""
+    for c in (0.0, 0.5, 0.9):
+        sc = Scenario.paper()
+        sc.plant = plant
+        sc.wind.steady = np.array([-8.0, 6.0, 0.0])
+        sc.turbulence.model = "dryden"
+        sc.turbulence.intensity = "moderate"
+        spec = gps_error_spec(sc, 60.0, c)
+        out = _core.simulate(spec, 21)
+        assert not out["diverged"], (c, out["reason"])
+        fe = np.asarray(out["formation_error"])
+        assert np.isfinite(fe).all()
+        assert np.asarray(out["steady_state_error"]) < 8.0 * math.sqrt(1.0 - c) + 0.5, c
