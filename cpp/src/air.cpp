@@ -140,8 +140,8 @@ AirModel make_model(const ScenarioSpec& s, double dt) {
   }
   a.step = DrydenStep::make(a.dryden.sigma, a.dryden.length, V, frozen ? a.ds / V : dt);
   if (frozen) {
-    // The ring spans a bound on the formation's along-track extent: four times the initial
-    // spread plus the slots' spread, and 50 m.
+    // The ring spans a bound on the formation's along-track extent: 4 (r_0 + r_s) + 50 m and
+    // eight samples, r_0 the UAVs' initial spread and r_s the slots' (docs/wind.md).
     const int n = static_cast<int>(s.uavs.size());
     Eigen::Vector3d mean_p = Eigen::Vector3d::Zero();
     for (const UavInit& u : s.uavs) mean_p += u.position;
