@@ -263,8 +263,13 @@ TEST(AirCorrelation, IndependentStreamsAreUncorrelated) {
   s.turbulence.length = Eigen::Vector3d(20.0, 20.0, 10.0);
   const SimulationOutput out = simulate(s, 7, 0);
   ASSERT_FALSE(out.diverged);
-  // The estimate's spread is about 0.04 at this length (correlation time ~0.5 s, 600 s).
-  for (int c = 0; c < 3; ++c) EXPECT_LT(std::abs(correlation(out, c, 3 + c, 0)), 0.2);
+  // The estimate's spread is about 0.04 at this length (correlation time ~0.5 s, 600 s). No
+  // peak at any lag either, in particular none at the frozen field's gap / V = 26 steps.
+  for (int c = 0; c < 3; ++c) {
+    for (Eigen::Index lag : {0, 13, 26, 52}) {
+      EXPECT_LT(std::abs(correlation(out, c, 3 + c, lag)), 0.2) << c << " " << lag;
+    }
+  }
 }
 
 // Every plant flies light and moderate turbulence with each correlation, and a gust, at the
