@@ -8,9 +8,12 @@ interpolated between the samples (docs/wind.md)."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 import uavform
+from documented_streams import domain_key, ziggurat_normals
 from scipy import signal
 
 DT_RECORD = 0.4  # s (record_every = 20 at dt = 0.02 s)
@@ -100,3 +103,34 @@ def test_per_uav_turbulence_has_variance_sigma_squared_within_two_percent() -> N
     v = -w[..., 0] * s + w[..., 1] * c
     var = np.array([x.var(axis=0).mean() for x in (u, v, w[..., 2])])
     np.testing.assert_allclose(var, sigma**2, rtol=0.02)
+
+
+TURBULENCE_DOMAIN = 0x5475726275  # "Turbu" (docs/montecarlo.md)
+
+
+def test_per_uav_turbulence_starts_from_its_documented_stream() -> None:
+    """The wind at t = 0 of `independent` turbulence, from docs/montecarlo.md's stream of UAV i
+    (its key mixed with the turbulence's domain, normals by the ziggurat) and docs/wind.md's
+    stationary start in closed form: u = σ_u ξ_0 along the UAV's course, and for the
+    second-order filters P = diag(π/(4a³), π/(4a)), C = K a² (1, √3/a) give
+    v = σ_v (ξ_1 + √3 ξ_2)/2 to the right of it and w = σ_w (ξ_3 + √3 ξ_4)/2 up."""
+    sigma, length = np.array([1.5, 1.2, 1.0]), np.array([200.0, 150.0, 50.0])
+    sc = uavform.Scenario.paper()
+    sc.plant = "point_mass"
+    sc.noise.position_std = 0.0
+    sc.turbulence.model = "dryden"
+    sc.turbulence.sigma = sigma
+    sc.turbulence.length = length
+    sc.turbulence.correlation = "independent"
+    sc.duration = 1.0
+    seed, root3 = 5, math.sqrt(3.0)
+    r = uavform.simulate(sc, seed=seed)
+    for i, uav in enumerate(sc.uavs):
+        xi = ziggurat_normals(domain_key(TURBULENCE_DOMAIN, seed, 0, i), 5)
+        u = sigma[0] * xi[0]
+        v = sigma[1] * (xi[1] + root3 * xi[2]) / 2.0
+        w = sigma[2] * (xi[3] + root3 * xi[4]) / 2.0
+        c, s = math.cos(uav.course), math.sin(uav.course)
+        np.testing.assert_allclose(
+            r.wind[0, i], [u * c - v * s, u * s + v * c, w], rtol=1e-12, atol=1e-12
+        )
