@@ -31,9 +31,10 @@ def across_course(speed: float) -> list[float]:
     return list(speed * w / np.linalg.norm(w))
 
 
-# The reference anti-windup of the guidance's references (docs/guidance.md): the references
-# held while a clipped throttle or elevator would be pushed further, and V_ref drawn toward
-# the airspeed the idle (or full) throttle cannot correct.
+# The reference anti-windup of the guidance's references (docs/guidance.md): V_ref and γ_ref
+# held while the throttle or the elevator is clipped the way they ask for, χ_ref while the
+# aileron or the rudder is, and V_ref drawn toward the airspeed the idle (or full) throttle
+# cannot correct.
 PROTECTED = {"guidance.reference_anti_windup": True}
 
 

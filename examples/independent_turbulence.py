@@ -80,10 +80,10 @@ def main() -> None:
                     why = re.sub(r"UAV [0-9]+", "a UAV", why)
                     ends[re.sub(r"-?[0-9]+\.[0-9]+ m", "… m", why)] += 1
             how = "; ".join(f"{n}× {why}" for why, n in ends.most_common()) or "—"
-            sse = still.steady_state_error if still.status == "ok" else float("nan")
+            sse = f"{still.steady_state_error:.2f}" if still.status == "ok" else "diverged"
             median = f"{np.median(flown):.1f}" if flown else "—"
             print(
-                f"| {plant} | {name} | {np.round(sse, 2)} | "
+                f"| {plant} | {name} | {sse} | "
                 f"{sum(ends.values())} of {args.runs} | {median} | {how} |",
                 flush=True,
             )

@@ -31,9 +31,12 @@ def arguments(figures: str) -> argparse.Namespace:
 
 
 def interval(mean: float, lo: float, hi: float, digits: int) -> str:
-    """'mean [lo, hi]', or a dash when the mean is not finite (no run settled)."""
+    """'mean [lo, hi]', a dash when the mean is not finite (no run settled), or the mean
+    alone when the interval is not (a single finite value)."""
     if not math.isfinite(mean):
         return "—"
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        return f"{mean:.{digits}f} (one run)"
     return f"{mean:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
 
 

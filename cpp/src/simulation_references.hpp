@@ -16,10 +16,11 @@ namespace uavform::loop {
 
 // Which ways the protections of the references forbid them to move (docs/guidance.md).
 // Held in their band: the flight-path reference at ±flight_path_max; with reference
-// anti-windup, both while a clipped command would be pushed further: a throttle clipped at
-// its top (bottom) holds V_ref and γ_ref against increase (decrease) — they ask for a
-// higher (lower) energy rate —, an elevator clipped at its nose-up (nose-down) limit holds
-// γ_ref against increase (decrease), an aileron or rudder clipped the way a larger course
+// anti-windup, while the actuator that has to follow them is clipped: a throttle clipped at
+// its top (bottom) holds V_ref and γ_ref against increase (decrease) — in the steady state they
+// ask for a higher (lower) energy rate, whatever the servo's immediate throttle gain —, an
+// elevator clipped at its nose-up (nose-down) limit holds γ_ref against increase
+// (decrease), an aileron or rudder clipped the way a larger course
 // reference would push it holds χ_ref against increase (and the other way against decrease);
 // and V_ref is drawn toward the aircraft's airspeed when the clipped throttle cannot bring the
 // aircraft back to it (throttle_bounded).

@@ -74,8 +74,9 @@ struct ScenarioSpec {
   double speed_max = 46.0;
   // Protections of the references (docs/guidance.md), off by default (the paper has none):
   // |γ_ref| held at or below flight_path_max [rad]; and, with reference_anti_windup, V_ref
-  // and γ_ref held while a clipped throttle or elevator would be pushed further, V_ref drawn
-  // toward the airspeed after a lasting throttle clip.
+  // and γ_ref held while the throttle or the elevator is clipped the way they ask for, χ_ref
+  // while the aileron or the rudder is, and V_ref drawn toward the airspeed after a lasting
+  // throttle clip.
   double flight_path_max = std::numeric_limits<double>::infinity();
   bool reference_anti_windup = false;
   LeaderSpec leader;

@@ -71,8 +71,10 @@ class Guidance:
     speed_max: float = SPEC_DEFAULTS.speed_max
     leader: Leader | None = None
     #: Protections of the references (docs/guidance.md), off by default as in the paper:
-    #: |γ_ref| ≤ flight_path_max [rad] (None: no limit), and V_ref, γ_ref held while a
-    #: clipped throttle or elevator would be pushed further (reference_anti_windup).
+    #: |γ_ref| ≤ flight_path_max [rad] (None: no limit); with reference_anti_windup, V_ref and
+    #: γ_ref held while the throttle or the elevator is clipped the way they ask for, χ_ref
+    #: while the aileron or the rudder is, and V_ref drawn toward the airspeed after a lasting
+    #: throttle clip.
     flight_path_max: float | None = None
     reference_anti_windup: bool = False
 
