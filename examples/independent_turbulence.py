@@ -70,17 +70,18 @@ def main() -> None:
             still = uavform.simulate(scenario(plant, over), seed=2026)
             turbulent = scenario(plant, {**over, **TURBULENCE})
             ends: collections.Counter[str] = collections.Counter()
-            flown = []
+            flown: list[float] = []
             for k in range(args.runs):
                 r = uavform.simulate(turbulent, seed=2026 + k)
-                if r.status == "ok":
+                if r.steady_state_error is not None:  # flown to the end
                     flown.append(r.steady_state_error)
                 else:
                     why = r.reason.split(": ", 1)[-1].split(" (")[0]
                     why = re.sub(r"UAV [0-9]+", "a UAV", why)
                     ends[re.sub(r"-?[0-9]+\.[0-9]+ m", "… m", why)] += 1
             how = "; ".join(f"{n}× {why}" for why, n in ends.most_common()) or "—"
-            sse = f"{still.steady_state_error:.2f}" if still.status == "ok" else "diverged"
+            e = still.steady_state_error
+            sse = "diverged" if e is None else f"{e:.2f}"
             median = f"{np.median(flown):.1f}" if flown else "—"
             print(
                 f"| {plant} | {name} | {sse} | "

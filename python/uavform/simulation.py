@@ -64,7 +64,7 @@ class SimulationResult:
     diverged_uav: int | None
     reason: str
     settling_time: float | None
-    steady_state_error: float
+    steady_state_error: float | None  # None for a diverged run (docs/metrics.md)
     seed: int
     scenario: Scenario = field(repr=False)
     # The radio and the events (docs/network.md): whether each UAV is in the formation,
@@ -141,7 +141,9 @@ class SimulationResult:
                 "diverged_uav": -1 if self.diverged_uav is None else self.diverged_uav,
                 "reason": self.reason,
                 "settling_time": -1.0 if self.settling_time is None else self.settling_time,
-                "steady_state_error": self.steady_state_error,
+                "steady_state_error": (
+                    -1.0 if self.steady_state_error is None else self.steady_state_error
+                ),
                 "plant": self.scenario.plant,
                 "sync_mode": self.scenario.sync.mode,
                 "conversion": self.scenario.guidance.conversion,
@@ -328,7 +330,7 @@ def _result(out: dict[str, Any], scenario: Scenario, seed: int) -> SimulationRes
         diverged_uav=out["diverged_uav"],
         reason=out["reason"],
         settling_time=out["settling_time"],
-        steady_state_error=float(out["steady_state_error"]),
+        steady_state_error=None if out["diverged"] else float(out["steady_state_error"]),
         seed=seed,
         scenario=scenario,
         **_network(out, (slot.shape[0], slot.shape[1])),

@@ -34,7 +34,8 @@ def _run_digest(r: uavform.SimulationResult) -> dict[str, object]:
         "status": r.status,
         "reason": r.reason,
         "settling_time": r.settling_time,
-        "steady_state_error": r.steady_state_error.hex(),
+        # A diverged run has none (None); the fingerprints recorded the core's 0.0 for it.
+        "steady_state_error": (r.steady_state_error or 0.0).hex(),
     }
 
 

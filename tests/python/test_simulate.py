@@ -71,6 +71,7 @@ def test_paper_sign_error_diverges_with_status() -> None:
     for name in ("position", "airspeed", "slot_error", "formation_error"):
         assert np.all(np.isfinite(getattr(r, name)))
     assert r.settling_time is None
+    assert r.steady_state_error is None  # not computed: no number that could be averaged
 
 
 # --- an independent NumPy implementation of the point-mass loop -------------------------

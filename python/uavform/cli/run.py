@@ -26,7 +26,8 @@ def _print_summary(r: SimulationResult) -> None:
                                                 if r.status != "ok" else ""))  # fmt: skip
     st = "not settled" if r.settling_time is None else f"{r.settling_time:.2f} s"
     print(f"settling time       {st} (formation error below {sc.settle_threshold:g} m)")
-    print(f"steady-state error  {r.steady_state_error:.4f} m (RMS over the last quarter)")
+    sse = "—" if r.steady_state_error is None else f"{r.steady_state_error:.4f} m"
+    print(f"steady-state error  {sse} (RMS over the last quarter)")
     print(f"final formation err {r.formation_error[-1]:.4f} m at t = {r.time[-1]:g} s")
     for line in network_summary(r):
         print(line)
