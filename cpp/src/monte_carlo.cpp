@@ -16,6 +16,7 @@
 #include <string>
 #include <thread>
 
+#include "network.hpp"
 #include "simulation_loop.hpp"
 #include "uavform/simulation.hpp"
 
@@ -29,7 +30,7 @@ constexpr std::uint64_t kNoLimit = std::numeric_limits<std::uint64_t>::max();
 
 }  // namespace
 
-RunMetrics reduce_run(const SimulationOutput& out) {
+RunMetrics reduce_run(const SimulationOutput& out, double t0) {
   RunMetrics m;
   const Eigen::Index N = out.records;
   m.rms_slot_error = Eigen::VectorXd::Constant(out.n, kNaN);
@@ -45,8 +46,8 @@ RunMetrics reduce_run(const SimulationOutput& out) {
   }
   m.settling_time = out.settling_time ? *out.settling_time : kNaN;
   m.steady_state_error = out.steady_state_error;
-  // The window of steady_state_error (docs/metrics.md): samples with t >= 0.75 t_end.
-  const double t_start = 0.75 * out.time[N - 1];
+  // The window of steady_state_error (docs/metrics.md): samples with t >= max(0.75 t_end, t0).
+  const double t_start = std::max(0.75 * out.time[N - 1], t0);
   Eigen::VectorXd acc = Eigen::VectorXd::Zero(out.n);
   int count = 0;
   for (Eigen::Index r = 0; r < N; ++r) {
@@ -85,6 +86,11 @@ BatchResult run_batch(const std::vector<ScenarioSpec>& specs, std::uint64_t seed
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument("specs[" + std::to_string(v) + "]: " + e.what());
     }
+  }
+  // Where each variant's steady-state window may start (after its slots' last transition).
+  std::vector<double> metrics_t0(static_cast<std::size_t>(V), 0.0);
+  for (int v = 0; v < V; ++v) {
+    if (!specs[v].events.empty()) metrics_t0[v] = loop::metrics_start(specs[v]);
   }
   const int n = static_cast<int>(specs[0].uavs.size());
   for (int v = 1; v < V; ++v) {
@@ -171,7 +177,7 @@ BatchResult run_batch(const std::vector<ScenarioSpec>& specs, std::uint64_t seed
         }
         sim->run();
         const SimulationOutput& out = sim->output();
-        const RunMetrics m = reduce_run(out);
+        const RunMetrics m = reduce_run(out, metrics_t0[v]);
         res.status[slot] = static_cast<std::int8_t>(m.status);
         res.diverged_uav[slot] = m.diverged_uav;
         res.diverged_at[slot] = m.diverged_at;

@@ -85,6 +85,11 @@ void validate_comm(const ScenarioSpec& s) {
   require_probability(c.p_good_to_bad, "comm.p_good_to_bad");
   require_probability(c.p_bad_to_good, "comm.p_bad_to_good");
   require_probability(c.loss_bad, "comm.loss_bad");
+  if (c.loss_model == LossModel::kGilbertElliott && c.loss > 0.0) {
+    bad("comm.loss",
+        "is the Bernoulli loss; with loss_model = gilbert_elliott the chain's p_good_to_bad, "
+        "p_bad_to_good and loss_bad set the losses (leave loss at 0)");
+  }
   if (c.loss_model == LossModel::kGilbertElliott && !(c.p_bad_to_good > 0.0)) {
     bad("comm.p_bad_to_good",
         "must be > 0 with loss_model = gilbert_elliott (else the chain "
@@ -106,6 +111,11 @@ void validate_comm(const ScenarioSpec& s) {
     seen.push_back(e);
     if (l.delay) require_non_negative(*l.delay, w + "delay");
     if (l.loss) require_probability(*l.loss, w + "loss");
+    if (l.loss && c.loss_model == LossModel::kGilbertElliott) {
+      bad(w + "loss",
+          "is the Bernoulli loss of the link; with loss_model = gilbert_elliott the chain's "
+          "p_good_to_bad, p_bad_to_good and loss_bad set the losses");
+    }
   }
   validate_buffers(s);
 }
@@ -136,6 +146,9 @@ void validate_events(const ScenarioSpec& s, int n) {
         }
         if (lost[e.uav]) bad(w + "uav", "UAV " + std::to_string(e.uav) + " is lost twice");
         lost[e.uav] = 1;
+        if (std::find(lost.begin(), lost.end(), 0) == lost.end()) {
+          bad(w + "uav", "loses the last UAV of the formation: a formation needs one");
+        }
         break;
       case EventKind::kSetOffsets:
         if (e.offsets.cols() != n) {
@@ -144,6 +157,10 @@ void validate_events(const ScenarioSpec& s, int n) {
         }
         require_rows(e.offsets, w + "offsets");
         require_non_negative(e.transition, w + "transition");
+        if (e.transition > 0.0 && e.transition < s.dt) {
+          bad(w + "transition", num(e.transition) + " s is shorter than a step (dt = " + num(s.dt) +
+                                    " s): 0 for a jump, or at least dt");
+        }
         break;
       case EventKind::kSetGamma:
         require_finite(e.gamma, w + "gamma");

@@ -2,6 +2,7 @@
 // record after the last one with the formation error at or above the threshold) and the
 // steady-state error (the RMS of the formation error over the last quarter of the run).
 #include <cmath>
+#include <limits>
 
 #include "simulation_loop.hpp"
 
@@ -29,7 +30,10 @@ void metrics(const ScenarioSpec& s, SimulationOutput& out) {
       ++count;
     }
   }
-  out.steady_state_error = count ? std::sqrt(acc / count) : 0.0;
+  // No sample in the window (a transition of the slots that ends after the run): no steady
+  // state to measure.
+  out.steady_state_error =
+      count ? std::sqrt(acc / count) : std::numeric_limits<double>::quiet_NaN();
 }
 
 }  // namespace uavform::loop

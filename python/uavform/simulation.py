@@ -9,6 +9,7 @@ scenario; the steps happen in C++ with the GIL released. ``simulate`` is a
 from __future__ import annotations
 
 import importlib
+import math
 import os
 from dataclasses import dataclass, field
 from typing import Any
@@ -330,11 +331,18 @@ def _result(out: dict[str, Any], scenario: Scenario, seed: int) -> SimulationRes
         diverged_uav=out["diverged_uav"],
         reason=out["reason"],
         settling_time=out["settling_time"],
-        steady_state_error=None if out["diverged"] else float(out["steady_state_error"]),
+        steady_state_error=_steady_state_error(out),
         seed=seed,
         scenario=scenario,
         **_network(out, (slot.shape[0], slot.shape[1])),
     )
+
+
+def _steady_state_error(out: dict[str, Any]) -> float | None:
+    """None for a diverged run and for a run whose window holds no sample (a transition of the
+    slots that ends after the run): there is no steady state to measure (docs/metrics.md)."""
+    value = float(out["steady_state_error"])
+    return None if out["diverged"] or not math.isfinite(value) else value
 
 
 __all__ = [

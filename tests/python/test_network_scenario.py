@@ -147,6 +147,10 @@ _COMM_BAD = [
     ({"p_bad_to_good": 1.01}, "comm.p_bad_to_good"),
     ({"loss_bad": 2.0}, "comm.loss_bad"),
     ({"loss_model": "gilbert_elliott", "p_bad_to_good": 0.0}, "comm.p_bad_to_good"),
+    # The chain sets the losses: a Bernoulli loss beside it would be silently ignored.
+    ({"loss_model": "gilbert_elliott", "loss": 0.2}, "comm.loss"),
+    ({"loss_model": "gilbert_elliott", "links": [{"edge": [0, 1], "loss": 0.5}]},
+     "comm.links[0].loss"),
     ({"range": 0.0}, "comm.range"),
     ({"range": -math.inf}, "comm.range"),
     ({"range": math.nan}, "comm.range"),
@@ -197,6 +201,11 @@ _EVENTS_BAD = [
        "offsets": [[0.0, 0.0, 0.0]] * 4 + [[0.0, math.nan, 0]]}], "events[0].offsets[4][1]"),
     ([{"time": 1.0, "kind": "set_offsets", "offsets": [[0.0, 0.0, 0.0]] * 5, "transition": -2.0}],
      "events[0].transition"),
+    # Shorter than a step: 0 (a jump) or at least dt.
+    ([{"time": 1.0, "kind": "set_offsets", "offsets": [[0.0, 0.0, 0.0]] * 5, "transition": 1e-3}],
+     "events[0].transition"),
+    # Losing the last UAV leaves no formation to measure.
+    ([{"time": 1.0 + k, "kind": "uav_lost", "uav": k} for k in range(5)], "events[4].uav"),
     ([{"time": 1.0, "kind": "set_gamma", "gamma": math.inf}], "events[0].gamma"),
     ([{"time": 1.0, "kind": "explode"}], "events[0].kind"),
     ([{"time": 1.0, "kind": "uav_lost", "uav": 1, "edges": [[0, 1]]}], "events[0].edges"),

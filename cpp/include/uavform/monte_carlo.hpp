@@ -48,7 +48,9 @@ struct RunMetrics {
   Eigen::VectorXd rms_slot_error;      // (n) RMS slot error of each UAV over the window
 };
 
-RunMetrics reduce_run(const SimulationOutput& out);
+// The metrics of one run; the RMS slot errors over the steady-state window, which starts at
+// max(0.75 t_end, t0) (t0: when the last transition of the slots ends, docs/metrics.md).
+RunMetrics reduce_run(const SimulationOutput& out, double t0 = 0.0);
 
 struct BatchResult {
   using Rows = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;

@@ -39,7 +39,7 @@ struct SimulationOutput {
   int diverged_uav = -1;
   std::string reason;
   std::optional<double> settling_time;
-  double steady_state_error = 0.0;
+  double steady_state_error = 0.0;  // 0 when diverged; NaN when its window is empty
 };
 
 // One run. The noise of UAV i is drawn from NormalStream(stream_key(seed, run, i)). Throws
