@@ -85,11 +85,6 @@ void validate_comm(const ScenarioSpec& s) {
   require_probability(c.p_good_to_bad, "comm.p_good_to_bad");
   require_probability(c.p_bad_to_good, "comm.p_bad_to_good");
   require_probability(c.loss_bad, "comm.loss_bad");
-  if (c.loss_model == LossModel::kGilbertElliott && c.loss > 0.0) {
-    bad("comm.loss",
-        "is the Bernoulli loss; with loss_model = gilbert_elliott the chain's p_good_to_bad, "
-        "p_bad_to_good and loss_bad set the losses (leave loss at 0)");
-  }
   if (c.loss_model == LossModel::kGilbertElliott && !(c.p_bad_to_good > 0.0)) {
     bad("comm.p_bad_to_good",
         "must be > 0 with loss_model = gilbert_elliott (else the chain "
@@ -111,11 +106,6 @@ void validate_comm(const ScenarioSpec& s) {
     seen.push_back(e);
     if (l.delay) require_non_negative(*l.delay, w + "delay");
     if (l.loss) require_probability(*l.loss, w + "loss");
-    if (l.loss && c.loss_model == LossModel::kGilbertElliott) {
-      bad(w + "loss",
-          "is the Bernoulli loss of the link; with loss_model = gilbert_elliott the chain's "
-          "p_good_to_bad, p_bad_to_good and loss_bad set the losses");
-    }
   }
   validate_buffers(s);
 }

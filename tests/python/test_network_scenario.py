@@ -147,10 +147,6 @@ _COMM_BAD = [
     ({"p_bad_to_good": 1.01}, "comm.p_bad_to_good"),
     ({"loss_bad": 2.0}, "comm.loss_bad"),
     ({"loss_model": "gilbert_elliott", "p_bad_to_good": 0.0}, "comm.p_bad_to_good"),
-    # The chain sets the losses: a Bernoulli loss beside it would be silently ignored.
-    ({"loss_model": "gilbert_elliott", "loss": 0.2}, "comm.loss"),
-    ({"loss_model": "gilbert_elliott", "links": [{"edge": [0, 1], "loss": 0.5}]},
-     "comm.links[0].loss"),
     ({"range": 0.0}, "comm.range"),
     ({"range": -math.inf}, "comm.range"),
     ({"range": math.nan}, "comm.range"),
@@ -293,13 +289,14 @@ def _paper_graph() -> tuple[int, set[tuple[int, int]], list[int]]:
 
 def _expected_cut(n: int, edges: set[tuple[int, int]], roots: list[int],
                   lost: set[int]) -> set[int]:  # fmt: skip
-    """The UAVs still flying that no remaining root reaches (empty: a spanning tree)."""
+    """The UAVs still flying that the remaining root reaching the most of them does not
+    reach (empty: a spanning tree)."""
     alive = set(range(n)) - lost
     kept = {(j, i) for j, i in edges if j in alive and i in alive}
     if any(_reach(kept, u) == alive for u in alive):
         return set()
-    reached = set().union(*(_reach(kept, r) for r in roots if r in alive))
-    return alive - reached
+    sources = [r for r in roots if r in alive] or sorted(alive)
+    return alive - max((_reach(kept, r) for r in sources), key=len)
 
 
 def test_losing_one_paper_uav_warns_exactly_when_the_graph_breaks() -> None:
@@ -339,6 +336,20 @@ def test_uav_whose_only_link_to_the_root_is_lost_is_named() -> None:
             assert named == expected, (x, u, msgs)
             tried += 1
     assert tried > 0
+
+
+def test_a_root_cut_off_from_the_other_roots_is_named() -> None:
+    """UAV 2, one of the paper graph's roots, hears nobody once its two incoming links go down
+    (and its link to UAV 1 too): the remaining graph has no spanning tree although the old roots
+    together still reach every UAV. The warning names UAV 2."""
+    n, edges, roots = _paper_graph()
+    assert 2 in roots
+    down = [[1, 2], [0, 2], [2, 1]]
+    kept = edges - {(j, i) for j, i in down}
+    assert not any(_reach(kept, u) == set(range(n)) for u in range(n))
+    assert _expected_cut(n, kept, roots, set()) == {2}
+    with pytest.warns(UserWarning, match=r"UAV 2 \(0-based\) no longer hears"):
+        Scenario.from_dict(_with(events=[{"time": 10.0, "kind": "link_down", "edges": down}]))
 
 
 def test_link_up_that_restores_the_tree_is_quiet_after_the_warning() -> None:

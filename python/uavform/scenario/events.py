@@ -158,9 +158,11 @@ def cut_off_after_events(
     topology: Topology, events: Sequence[Event]
 ) -> list[tuple[int, list[int]]]:
     """Per event after which the UAVs still in the formation have no directed spanning
-    tree: (index of the event, the UAVs cut off from the root). The root is the original
-    topology's spanning-tree roots still in the formation (or, when all are lost, the
-    largest set the remaining UAVs can reach from one UAV). Reported once per change."""
+    tree: (index of the event, the UAVs cut off from the root). The root is the one of the
+    original topology's spanning-tree roots still in the formation that reaches the most
+    UAVs (when all are lost: the remaining UAV that does), so that a graph without a spanning
+    tree always has UAVs cut off, even when its surviving roots no longer hear each other and
+    reach everyone only together. Reported once per change."""
     n = topology.n
     all_edges = {(j, i) for j, i, _ in topology.edges}
     live, active = set(all_edges), set(range(n))
@@ -183,11 +185,8 @@ def cut_off_after_events(
         sub = Topology.from_edges(len(order), [(index[j], index[i]) for j, i in sorted(edges)])
         cut: list[int] = []
         if not sub.has_spanning_tree():
-            src = [r for r in roots if r in active]
-            if src:
-                reach = _reached(n, edges, src)
-            else:
-                reach = max((_reached(n, edges, [u]) for u in order), key=len)
+            src = [r for r in roots if r in active] or order
+            reach = max((_reached(n, edges, [u]) for u in src), key=len)
             cut = sorted(active - reach)
         if cut and cut != previous:
             out.append((k, cut))
