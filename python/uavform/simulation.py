@@ -65,7 +65,7 @@ class SimulationResult:
     diverged_uav: int | None
     reason: str
     settling_time: float | None
-    steady_state_error: float | None  # None for a diverged run (docs/metrics.md)
+    steady_state_error: float | None  # None: diverged, or no sample in its window (docs/metrics.md)
     seed: int
     scenario: Scenario = field(repr=False)
     # The radio and the events (docs/network.md): whether each UAV is in the formation,

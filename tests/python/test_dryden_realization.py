@@ -29,6 +29,30 @@ CASES = {
 }
 
 
+def _turbulent(
+    sigma: np.ndarray, length: np.ndarray, correlation: str, duration: float
+) -> uavform.Scenario:
+    """The paper scenario on the point mass (its ground motion ignores the air: a straight,
+    steady course), without noise, in Dryden turbulence of explicit σ and L."""
+    sc = uavform.Scenario.paper()
+    sc.plant = "point_mass"
+    sc.noise.position_std = 0.0
+    sc.turbulence.model = "dryden"
+    sc.turbulence.sigma = sigma
+    sc.turbulence.length = length
+    sc.turbulence.correlation = correlation
+    sc.duration = duration
+    return sc
+
+
+def _along_right_up(r: uavform.SimulationResult, keep: np.ndarray) -> list[np.ndarray]:
+    """The recorded wind of the rows `keep` resolved along each UAV's course, to its right and
+    up (the course through the air: there is no steady wind), each (rows, UAVs)."""
+    w, chi = r.wind[keep], r.course[keep]
+    c, s = np.cos(chi), np.sin(chi)
+    return [w[..., 0] * c + w[..., 1] * s, -w[..., 0] * s + w[..., 1] * c, w[..., 2]]
+
+
 @pytest.fixture(scope="module", params=sorted(CASES))
 def case(request: pytest.FixtureRequest) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
     """σ, L, the speed that turns the spatial spectra into temporal ones, and (3, UAVs,
@@ -36,25 +60,14 @@ def case(request: pytest.FixtureRequest) -> tuple[np.ndarray, np.ndarray, float,
     the trim airspeed for `independent`; a UAV crosses the frozen field at its own speed
     through the air (here its ground speed: there is no steady wind), about 40 m/s."""
     sigma, length, duration = CASES[request.param]
-    sc = uavform.Scenario.paper()
-    sc.plant = "point_mass"  # its ground motion ignores the air: a straight, steady course
-    sc.noise.position_std = 0.0
-    sc.turbulence.model = "dryden"
-    sc.turbulence.sigma = sigma
-    sc.turbulence.length = length
-    sc.turbulence.correlation = request.param
-    sc.duration = duration
+    sc = _turbulent(sigma, length, request.param, duration)
     sc.record_every = 20
     r = uavform.simulate(sc, seed=11)
     assert r.status == "ok"
     keep = r.time >= 100.0  # after the formation has settled onto its course
-    w = r.wind[keep]  # (N, n, 3), G
-    chi = r.course[keep]  # the axes follow the course through the air (no steady wind)
-    c, s = np.cos(chi), np.sin(chi)
-    u = w[..., 0] * c + w[..., 1] * s
-    v = -w[..., 0] * s + w[..., 1] * c
+    u, v, w_up = _along_right_up(r, keep)
     speed = sc.trim_airspeed if request.param == "independent" else r.ground_speed[keep].mean()
-    return sigma, length, speed, np.stack([u, v, w[..., 2]]).transpose(0, 2, 1)
+    return sigma, length, speed, np.stack([u, v, w_up]).transpose(0, 2, 1)
 
 
 def test_each_component_has_variance_sigma_squared(case: tuple) -> None:
@@ -85,23 +98,11 @@ def test_per_uav_turbulence_has_variance_sigma_squared_within_two_percent() -> N
     to about 0.3 %: each component's variance is σ² within 2 %. (The frozen field above is one
     realization of long scale lengths, whose sampling error is about 1.3 %.)"""
     sigma, length = np.array([1.5, 1.2, 1.0]), np.array([20.0, 15.0, 10.0])
-    sc = uavform.Scenario.paper()
-    sc.plant = "point_mass"
-    sc.noise.position_std = 0.0
-    sc.turbulence.model = "dryden"
-    sc.turbulence.sigma = sigma
-    sc.turbulence.length = length
-    sc.turbulence.correlation = "independent"
-    sc.duration = 20_000.0
+    sc = _turbulent(sigma, length, "independent", 20_000.0)
     sc.record_every = 5
     r = uavform.simulate(sc, seed=12)
     assert r.status == "ok"
-    keep = r.time >= 100.0
-    w, chi = r.wind[keep], r.course[keep]
-    c, s = np.cos(chi), np.sin(chi)
-    u = w[..., 0] * c + w[..., 1] * s
-    v = -w[..., 0] * s + w[..., 1] * c
-    var = np.array([x.var(axis=0).mean() for x in (u, v, w[..., 2])])
+    var = np.array([x.var(axis=0).mean() for x in _along_right_up(r, r.time >= 100.0)])
     np.testing.assert_allclose(var, sigma**2, rtol=0.02)
 
 
@@ -115,14 +116,7 @@ def test_per_uav_turbulence_starts_from_its_documented_stream() -> None:
     second-order filters P = diag(π/(4a³), π/(4a)), C = K a² (1, √3/a) give
     v = σ_v (ξ_1 + √3 ξ_2)/2 to the right of it and w = σ_w (ξ_3 + √3 ξ_4)/2 up."""
     sigma, length = np.array([1.5, 1.2, 1.0]), np.array([200.0, 150.0, 50.0])
-    sc = uavform.Scenario.paper()
-    sc.plant = "point_mass"
-    sc.noise.position_std = 0.0
-    sc.turbulence.model = "dryden"
-    sc.turbulence.sigma = sigma
-    sc.turbulence.length = length
-    sc.turbulence.correlation = "independent"
-    sc.duration = 1.0
+    sc = _turbulent(sigma, length, "independent", 1.0)
     seed, root3 = 5, math.sqrt(3.0)
     r = uavform.simulate(sc, seed=seed)
     for i, uav in enumerate(sc.uavs):
