@@ -31,11 +31,11 @@ def across_course(speed: float) -> list[float]:
     return list(speed * w / np.linalg.norm(w))
 
 
-# The reference anti-windup of the guidance's references (docs/guidance.md): V_ref and γ_ref
-# held while the throttle or the elevator is clipped the way they ask for, χ_ref while the
-# aileron or the rudder is, and V_ref drawn toward the airspeed the idle (or full) throttle
-# cannot correct.
-PROTECTED = {"guidance.reference_anti_windup": True}
+# The paper's law as written: without the reference anti-windup (docs/guidance.md), which
+# turbulence turns on when a scenario leaves it unset (V_ref and γ_ref held while the throttle
+# or the elevator is clipped the way they ask for, χ_ref while the aileron or the rudder is,
+# and V_ref drawn toward the airspeed the idle (or full) throttle cannot correct).
+PAPER_LAW = {"guidance.reference_anti_windup": False}
 
 
 def conditions() -> dict[str, dict[str, Any]]:
@@ -49,10 +49,10 @@ def conditions() -> dict[str, dict[str, Any]]:
                 "turbulence.intensity": intensity,
                 "turbulence.correlation": corr,
             }
-    # The case the paper's law loses, with the reference anti-windup.
-    out["moderate turbulence, independent, protected"] = {
+    # The case the paper's law loses, without the anti-windup.
+    out["moderate turbulence, independent, paper's law"] = {
         **out["moderate turbulence, independent"],
-        **PROTECTED,
+        **PAPER_LAW,
     }
     # A 5 m/s gust across the course inside the steady-state window (150-200 s).
     gust = {"start": 160.0, "length": 100.0, "amplitude": across_course(5.0)}
@@ -108,7 +108,7 @@ def series_figure(plant: str, path: Path) -> None:
         "still air, white GPS",
         "crosswind 10 m/s",
         "moderate turbulence, independent",
-        "moderate turbulence, independent, protected",
+        "moderate turbulence, independent, paper's law",
         "moderate turbulence, frozen",
         "1 - cos gust 5 m/s",
         "Gauss-Markov GPS 60 s, c = 0.0",
@@ -128,7 +128,8 @@ def main() -> None:
         results[plant] = mc
         parts.append(
             f"**{plant} plant** ({args.runs} runs per condition, seed 2026, {secs:.0f} s on "
-            f"{args.workers} workers):\n\n{metrics_table(mc, mc.variant_names, 'condition')}\n"
+            f"{args.workers} worker{'s' if args.workers != 1 else ''}):\n\n"
+            f"{metrics_table(mc, mc.variant_names, 'condition')}\n"
         )
         print(parts[-1])
         series_figure(plant, args.out / f"series_{plant}.png")

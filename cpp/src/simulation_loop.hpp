@@ -133,7 +133,9 @@ struct SimulationModel {
   bool linear = false, nonlinear = false, point_mass = false;
   bool sync_on = false, estimator = false, acceleration_sync = false;
   bool kinematic = false, velocity_frame = false, has_bias = false;
-  bool protect_references = false;  // a flight-path limit or the reference anti-windup
+  bool protect_references = false;     // a flight-path limit or the reference anti-windup
+  bool reference_anti_windup = false;  // as set, or on in turbulence when unset
+  bool flight_path_limited = false;    // a finite flight_path_max
   // The receivers read the senders' broadcasts in place (ideal network, ground frame).
   bool messages_shared = false;
   // Some real-world condition is on (air, radio or events, a shaped position error): the

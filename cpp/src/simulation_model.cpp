@@ -98,8 +98,10 @@ std::shared_ptr<const SimulationModel> make_simulation_model(const ScenarioSpec&
   m.estimator = s.sync.mode == SyncMode::kEstimator;
   m.acceleration_sync = s.sync.mode == SyncMode::kAcceleration;
   m.kinematic = s.conversion == Conversion::kKinematic;
-  m.protect_references =
-      s.reference_anti_windup || s.flight_path_max < std::numeric_limits<double>::infinity();
+  m.reference_anti_windup =
+      s.reference_anti_windup.value_or(s.turbulence.model == TurbulenceModel::kDryden);
+  m.flight_path_limited = s.flight_path_max < std::numeric_limits<double>::infinity();
+  m.protect_references = m.reference_anti_windup || m.flight_path_limited;
   m.velocity_frame = s.frame == FormationFrame::kVelocity;
   m.has_bias = s.noise.bias.size() != 0;
   m.position_error = loop::PositionErrorModel::make(s.noise, s.dt);

@@ -58,7 +58,7 @@ inline unsigned course_hold(const ServoGain& K_lat, const ServoCommand& cmd) {
   ReferenceHold h;
   if (gamma_ref >= s.flight_path_max) h.flight_path |= kNoIncrease;
   if (gamma_ref <= -s.flight_path_max) h.flight_path |= kNoDecrease;
-  if (s.reference_anti_windup && cmd.saturated) {
+  if (m.reference_anti_windup && cmd.saturated) {
     const unsigned thr = hold_of(cmd.clipped[kCmdThrottle]);
     h.airspeed |= thr;
     h.flight_path |= thr;
@@ -93,7 +93,7 @@ template <bool C>
                                                       const ServoCommand& cmd, const UavWork& u,
                                                       double next) {
   const ScenarioSpec& s = m.spec;
-  if (!(s.reference_anti_windup && cmd.saturated)) return next;
+  if (!(m.reference_anti_windup && cmd.saturated)) return next;
   const int thr = cmd.clipped[kCmdThrottle];
   if (thr == 0) return next;
   const double V = std::clamp(airspeed_now<C>(m, u), s.speed_min, s.speed_max);
@@ -123,16 +123,19 @@ template <bool C>
                                               UavWork& u) {
   const ScenarioSpec& s = m.spec;
   const double dt = m.dt;
-  if (m.kinematic && !m.protect_references) {  // the paper's references
+  // The paper's references; also those of the anti-windup while no command is clipped and
+  // no flight-path limit is set, where it holds nothing (the same bits, at less work).
+  if (m.kinematic && (!m.protect_references || (!cmd.saturated && !m.flight_path_limited))) {
     double vdot = rc.airspeed_rate;
     const double next = u.V_ref + dt * vdot;
     if ((next > s.speed_max && vdot > 0.0) || (next < s.speed_min && vdot < 0.0)) vdot = 0.0;
     u.V_ref += dt * vdot;
     u.gamma_ref += dt * rc.flight_path_rate;
     u.chi_ref += dt * rc.course_rate;
+    u.throttle_clipped_for = 0.0;  // read only by the anti-windup: the throttle is free
     return;
   }
-  if (s.reference_anti_windup) {  // how long the throttle has been clipped the same way
+  if (m.reference_anti_windup) {  // how long the throttle has been clipped the same way
     const int thr = cmd.clipped[kCmdThrottle];
     const double was = u.throttle_clipped_for;
     u.throttle_clipped_for =
@@ -170,7 +173,7 @@ template <bool C>
   u.v_desired += dt * da;
   Eigen::Vector3d vc = u.v_desired;  // in wind: the air-relative v_d − ŵ (docs/wind.md)
   if ((C && m.air.on)) vc -= u.air.estimate;
-  if (s.reference_anti_windup && cmd.saturated) {
+  if (m.reference_anti_windup && cmd.saturated) {
     // The air-relative v_d rescaled to the speed throttle_bounded keeps.
     const double speed = vc.norm();
     const double banded = std::clamp(speed, s.speed_min, s.speed_max);

@@ -277,8 +277,10 @@ TEST(AirCorrelation, IndependentStreamsAreUncorrelated) {
 // Moderate turbulence drawn independently per UAV is the exception: it breaks the paper's law
 // in a share of the runs (docs/conditions.md), so there the run must only end cleanly, flown
 // or stopped with its reason and finite series up to the stop.
+// `law`: 0 the paper's (reference anti-windup off), 1 the default (unset: on in turbulence),
+// 2 both protections of the references (docs/guidance.md).
 TEST(AirConditions, EveryPlantFliesEveryCondition) {
-  for (bool protect : {false, true})
+  for (int law : {0, 1, 2})
     for (SimPlant plant : {SimPlant::kLinear, SimPlant::kNonlinear, SimPlant::kPointMass}) {
       for (auto intensity : {TurbulenceIntensity::kLight, TurbulenceIntensity::kModerate}) {
         for (auto corr : {TurbulenceCorrelation::kIndependent, TurbulenceCorrelation::kCommon,
@@ -295,7 +297,8 @@ TEST(AirConditions, EveryPlantFliesEveryCondition) {
           g.length = 100.0;
           g.amplitude = Eigen::Vector3d(2.0, 3.0, 1.5);
           s.wind.gusts = {g};
-          if (protect) {  // the references' protections (docs/guidance.md)
+          if (law == 0) s.reference_anti_windup = false;
+          if (law == 2) {
             s.flight_path_max = 5.0 * test::kDeg;
             s.reference_anti_windup = true;
           }
@@ -303,13 +306,13 @@ TEST(AirConditions, EveryPlantFliesEveryCondition) {
           const std::string which = std::to_string(static_cast<int>(plant)) + " " +
                                     std::to_string(static_cast<int>(intensity)) + " " +
                                     std::to_string(static_cast<int>(corr)) + " " +
-                                    std::to_string(protect);
+                                    std::to_string(law);
           const Eigen::Index rows = out.records;
           EXPECT_TRUE(out.wind.topRows(rows).allFinite()) << which;
           EXPECT_TRUE(out.position.topRows(rows).allFinite()) << which;
-          // Unprotected, the paper's law may lose a UAV in independent moderate turbulence
+          // The paper's law may lose a UAV in independent moderate turbulence
           // (docs/conditions.md); it must then say so.
-          const bool breaks_the_law = !protect && intensity == TurbulenceIntensity::kModerate &&
+          const bool breaks_the_law = law == 0 && intensity == TurbulenceIntensity::kModerate &&
                                       corr == TurbulenceCorrelation::kIndependent &&
                                       plant != SimPlant::kPointMass;
           if (breaks_the_law) {

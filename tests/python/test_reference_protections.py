@@ -1,8 +1,9 @@
 """The protections of the guidance's references (docs/guidance.md): the flight-path limit
-and the reference anti-windup. Off by default (a scenario without them keeps its hash and
-its results); their keys, with their errors; and what they are for: with both, the paper
-formation flies moderate turbulence drawn independently per UAV on the linear and the
-6-DOF plants, where the paper's law alone loses aircraft (docs/conditions.md)."""
+and the reference anti-windup. Unset by default (a scenario without them keeps its hash and
+its results), the anti-windup then on in turbulence only; their keys, with their errors; and
+what they are for: with the anti-windup, the paper formation flies moderate turbulence drawn
+independently per UAV on the linear and the 6-DOF plants, where the paper's law alone loses
+aircraft (docs/conditions.md)."""
 
 from __future__ import annotations
 
@@ -16,6 +17,7 @@ import pytest
 import uavform
 from uavform._toml import read_toml
 from uavform.montecarlo import apply_overrides
+from uavform.scenario import Leader
 
 REPO = Path(__file__).resolve().parents[2]
 PAPER = read_toml(REPO / "python/uavform/data/paper.toml")
@@ -28,14 +30,55 @@ INDEPENDENT_MODERATE = {
 BOTH = {"guidance.flight_path_max": math.radians(5.0), "guidance.reference_anti_windup": True}
 
 
-def test_off_by_default_and_left_out_of_the_file() -> None:
+def test_unset_by_default_and_left_out_of_the_file() -> None:
     s = uavform.Scenario.paper()
     assert s.guidance.flight_path_max is None
-    assert s.guidance.reference_anti_windup is False
+    assert s.guidance.reference_anti_windup is None
     d = s.to_dict()["guidance"]
     assert "flight_path_max" not in d and "reference_anti_windup" not in d
     spec = s.to_spec()
-    assert spec.flight_path_max == math.inf and spec.reference_anti_windup is False
+    assert spec.flight_path_max == math.inf and spec.reference_anti_windup is None
+    off = apply_overrides(s, {"guidance.reference_anti_windup": False})
+    assert off.to_dict()["guidance"]["reference_anti_windup"] is False
+    assert off.to_spec().reference_anti_windup is False and off.hash() != s.hash()
+
+
+def _leader_bias() -> uavform.Scenario:
+    """A Part I run whose references the anti-windup changes (its `leader_bias` fingerprint,
+    tests/python/part1_fingerprint.py): a virtual leader the formation turns to meet, and a
+    position bias of 0.5 m on UAV 0."""
+    s = apply_overrides(
+        uavform.Scenario.paper(),
+        {"noise.bias": [[0.5, 0.0, 0.0]] + [[0.0, 0.0, 0.0]] * 4, "duration": 60.0},
+    )
+    s.guidance.leader = Leader(
+        position=np.array([20.0, 5.0, 500.0]),
+        velocity=np.array([21.63, 31.24, 0.0]),
+        weights=np.array([0.3, 0.0, 0.0, 0.0, 0.0]),
+    )
+    return s
+
+
+def _positions(s: uavform.Scenario, over: dict[str, Any], seed: int) -> Any:
+    return uavform.simulate(apply_overrides(s, over), seed=seed).position
+
+
+def test_unset_it_is_off_in_still_and_steady_air_and_on_in_turbulence() -> None:
+    """Unset, the anti-windup is the explicit `false` in still air and in a steady wind
+    (where it would change this run) and the explicit `true` in turbulence (where the paper's
+    law alone loses an aircraft of this run)."""
+    bias = _leader_bias()
+    on, off = {"guidance.reference_anti_windup": True}, {"guidance.reference_anti_windup": False}
+    for air in ({}, {"wind.steady": [6.0, -8.0, 0.0]}):
+        unset = _positions(bias, air, 7)
+        assert np.array_equal(unset, _positions(bias, {**air, **off}, 7))
+        assert not np.array_equal(unset, _positions(bias, {**air, **on}, 7))
+    turbulent = apply_overrides(uavform.Scenario.paper(), INDEPENDENT_MODERATE)
+    seed = 2026  # lost by the paper's law (examples/independent_turbulence.py)
+    assert uavform.simulate(apply_overrides(turbulent, off), seed=seed).status == "diverged"
+    unset = uavform.simulate(turbulent, seed=seed)
+    assert unset.status == "ok"
+    assert np.array_equal(unset.position, _positions(turbulent, on, seed))
 
 
 def test_keys_in_degrees_or_radians_round_trip(tmp_path: Path) -> None:
@@ -111,7 +154,8 @@ def test_with_them_the_formation_flies_independent_moderate_turbulence(
     guarded = apply_overrides(turbulent, protect)
     seeds = range(2026, 2032)
     if conversion == "kinematic" and limit is None:
-        plain = [uavform.simulate(turbulent, seed=k).status for k in seeds]
+        paper_law = apply_overrides(turbulent, {"guidance.reference_anti_windup": False})
+        plain = [uavform.simulate(paper_law, seed=k).status for k in seeds]
         assert "diverged" in plain
     for k in seeds:
         r = uavform.simulate(guarded, seed=k)
@@ -143,7 +187,9 @@ def test_the_anti_windup_keeps_the_formations_speed_where_it_flies(plant: str) -
         uavform.Scenario.from_dict(d),
         {**INDEPENDENT_MODERATE, "turbulence.correlation": "frozen"},
     )
-    plain = uavform.simulate(frozen, seed=1)
+    plain = uavform.simulate(
+        apply_overrides(frozen, {"guidance.reference_anti_windup": False}), seed=1
+    )
     guarded = uavform.simulate(
         apply_overrides(frozen, {"guidance.reference_anti_windup": True}), seed=1
     )

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -72,13 +73,15 @@ struct ScenarioSpec {
   Conversion conversion = Conversion::kKinematic;
   double speed_min = 32.0;
   double speed_max = 46.0;
-  // Protections of the references (docs/guidance.md), off by default (the paper has none):
-  // |γ_ref| held at or below flight_path_max [rad]; and, with reference_anti_windup, V_ref
+  // Protections of the references (docs/guidance.md; the paper has none): |γ_ref| held at or
+  // below flight_path_max [rad] (no limit by default); and, with reference_anti_windup, V_ref
   // and γ_ref held while the throttle or the elevator is clipped the way they ask for, χ_ref
   // while the aileron or the rudder is, and V_ref drawn toward the airspeed after a lasting
-  // throttle clip.
+  // throttle clip. Unset (the default), the anti-windup is on in turbulence and off otherwise:
+  // the paper's references in still air and in a steady wind, protected ones where the air
+  // pushes the aircraft into its actuators' limits.
   double flight_path_max = std::numeric_limits<double>::infinity();
-  bool reference_anti_windup = false;
+  std::optional<bool> reference_anti_windup;
   LeaderSpec leader;
   NoiseSpec noise;
   SyncSpec sync;
