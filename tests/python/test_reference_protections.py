@@ -197,3 +197,45 @@ def test_the_anti_windup_keeps_the_formations_speed_where_it_flies(plant: str) -
     late = slice(-2500, None)  # the last 50 s
     assert abs(guarded.airspeed[late].mean() - plain.airspeed[late].mean()) < 0.5
     assert guarded.steady_state_error < 1.2 * plain.steady_state_error
+
+
+def _conditions() -> dict[str, dict[str, Any]]:
+    """The conditions of docs/conditions.md (examples/conditions.py), as overrides of the
+    paper scenario."""
+    fwd = math.radians(55.3)  # the formation's course; the wind blows across it, to its right
+    across = np.array([-math.sin(fwd), math.cos(fwd), 0.0])
+    out: dict[str, dict[str, Any]] = {
+        "still air": {},
+        "crosswind": {"wind.steady": list(10 * across)},
+    }
+    for intensity in ("light", "moderate"):
+        for corr in ("independent", "common", "frozen"):
+            out[f"{intensity} {corr}"] = {
+                "turbulence.model": "dryden",
+                "turbulence.intensity": intensity,
+                "turbulence.correlation": corr,
+            }
+    gust = {"start": 160.0, "length": 100.0, "amplitude": list(5 * across)}
+    out["gust"] = {"wind.gusts": [gust]}
+    for c in (0.5, 0.9):
+        out[f"white c={c}"] = {"noise.common_fraction": c}
+    for c in (0.0, 0.5, 0.9):
+        out[f"gauss-markov c={c}"] = {
+            "noise.model": "gauss_markov",
+            "noise.correlation_time": 60.0,
+            "noise.common_fraction": c,
+        }
+    return out
+
+
+@pytest.mark.parametrize("plant", ["linear", "nonlinear", "point_mass"])
+def test_every_plant_flies_every_condition_at_the_paper_settings(plant: str) -> None:
+    """The paper formation, its gains, coupling and conversion, with the defaults: no run of
+    any condition diverges, on any plant, for seeds the paper's law loses in moderate
+    independent turbulence (2026, 2030)."""
+    base = apply_overrides(uavform.Scenario.paper(), {"plant": plant})
+    for name, over in _conditions().items():
+        for seed in (2026, 2030):
+            r = uavform.simulate(apply_overrides(base, over), seed=seed)
+            assert r.status == "ok", (name, seed, r.reason)
+            assert r.steady_state_error is not None and r.steady_state_error < 100.0, name
