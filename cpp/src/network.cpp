@@ -223,6 +223,12 @@ void apply_events(const SimulationModel& m, SimulationWorkspace& w) {
         net.active[e.uav] = 0;
         break;
       case EventKind::kSetOffsets:
+        // From where a transition under way is now, not at the step before (net.offsets is
+        // that step's until the blend below).
+        if (net.moving) {
+          const double tau = std::min((t - net.t_from) / net.t_len, 1.0);
+          net.offsets = net.from + quintic(tau).s * (net.to - net.from);
+        }
         net.from = net.offsets;
         net.to = e.offsets;
         net.t_from = t;
@@ -424,6 +430,7 @@ void radio_links(const SimulationModel& m, SimulationWorkspace& w) {
         h.v = then[j].v;
         if constexpr (All) net.own_held[l] = then[i];
       }
+      if (events && !active[i]) continue;  // a lost UAV uses nothing: no age, no use
       const std::int64_t age_steps = k - h.stamp;
       if (h.stamp < 0 || (drop && h.fresh != k) || age_steps > max_age) {
         leave_out();
@@ -506,7 +513,7 @@ void link_stats(const SimulationModel& m, const SimulationWorkspace& w,
     st.sent[l] = m.net.events ? t.sent : w.net.sends;
     st.delivered[l] = t.delivered;
     st.lost[l] = t.lost;
-    st.max_age[l] = t.max_age;
+    st.max_age[l] = t.uses ? t.max_age : std::numeric_limits<double>::quiet_NaN();
     st.mean_age[l] =
         t.uses ? t.age_sum / static_cast<double>(t.uses) : std::numeric_limits<double>::quiet_NaN();
   }

@@ -2,6 +2,8 @@
 // bit; the data a UAV uses is checked through the step API against the consensus law written
 // out by hand on the point-mass plant (ρ̈ = a exactly, so a = Δv / dt); loss statistics
 // against their closed forms; events in the paper scenario against the noise-free paper run.
+#include "../../cpp/src/network.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,6 +12,7 @@
 #include <numbers>
 #include <vector>
 
+#include "../../cpp/src/simulation_loop.hpp"
 #include "formation_test_support.hpp"
 #include "uavform/simulation.hpp"
 #include "uavform/simulator.hpp"
@@ -290,6 +293,36 @@ TEST(Network, LostUavLeavesTheFormationAndTheOthersKeepIt) {
   EXPECT_FALSE(std::isnan(o.slot_error(o.records - 1, 4)));
   // The lost UAV flies on with its last commands: its course stays where it was.
   EXPECT_NEAR(o.course(o.records - 1, 3), o.course(r100, 3), 0.01);
+  // It uses nothing from then on: no age of its own; its neighbours still hear each other.
+  EXPECT_FALSE(std::isnan(o.message_age(r100 - 1, 3)));
+  for (Eigen::Index r = r100; r < o.records; ++r) EXPECT_TRUE(std::isnan(o.message_age(r, 3)));
+  EXPECT_FALSE(std::isnan(o.message_age(o.records - 1, 0)));
+}
+
+// A link down from the start is never used: its ages are NaN, not 0; the others' are 0 (an
+// ideal radio's data is of the step itself).
+TEST(Network, NeverUsedLinkHasNoAge) {
+  ScenarioSpec s = noisy_four(SyncMode::kOff);
+  EventSpec down;
+  down.kind = EventKind::kLinkDown;
+  down.time = 0.0;
+  down.edges = {{0, 1}};
+  s.events = {down};
+  s.duration = 5.0;
+  const SimulationOutput o = simulate(s, 1);
+  ASSERT_FALSE(o.diverged) << o.reason;
+  int seen = 0;
+  for (std::size_t l = 0; l < o.links.sent.size(); ++l) {
+    if (o.links.sender[l] == 0 && o.links.receiver[l] == 1) {
+      ++seen;
+      EXPECT_TRUE(std::isnan(o.links.max_age[l]));
+      EXPECT_TRUE(std::isnan(o.links.mean_age[l]));
+    } else {
+      EXPECT_EQ(o.links.max_age[l], 0.0);
+      EXPECT_EQ(o.links.mean_age[l], 0.0);
+    }
+  }
+  EXPECT_EQ(seen, 1);
 }
 
 TEST(Network, SetOffsetsTransitionIsFedForward) {
@@ -317,6 +350,45 @@ TEST(Network, SetOffsetsTransitionIsFedForward) {
   EXPECT_LT(error_at(smooth, 200.0), 0.05);  // the new shape is reached
   ASSERT_TRUE(smooth.settling_time.has_value());
   EXPECT_GE(*smooth.settling_time, 120.0);  // the metrics start after the transition
+}
+
+// A second set_offsets during a transition starts from where the first is at that step, by
+// the quintic of docs/network.md written here, and blends from there to its own offsets.
+TEST(Network, SecondSetOffsetsStartsFromTheFirstsBlendAtItsStep) {
+  ScenarioSpec s = test::paper_formation();
+  const Eigen::Matrix3Xd s0 = s.offsets;
+  Eigen::Matrix3Xd s1 = s0, s2 = s0;
+  s1.row(1) *= 2.0;  // wider
+  s2.row(0) *= 3.0;  // then longer
+  EventSpec a, b;
+  a.kind = b.kind = EventKind::kSetOffsets;
+  a.time = 10.0, a.transition = 20.0, a.offsets = s1;
+  b.time = 20.0, b.transition = 8.0, b.offsets = s2;
+  s.events = {a, b};
+  const auto model = make_simulation_model(s);
+  SimulationWorkspace w;
+  loop::allocate(*model, w);
+  loop::start_run(*model, 1, 0, w);
+  const auto sigma = [](double tau) {
+    return tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
+  };
+  const double dt = s.dt;
+  const auto kb = static_cast<Eigen::Index>(std::llround(b.time / dt));
+  const Eigen::Matrix3Xd at_b = s0 + sigma((b.time - a.time) / a.transition) * (s1 - s0);
+  double worst = 0.0;
+  for (Eigen::Index k = 1; k <= kb + 500; ++k) {
+    w.k = k;
+    loop::apply_events(*model, w);
+    const double t = static_cast<double>(k) * dt;
+    const Eigen::Matrix3Xd expect =
+        t < a.time   ? s0
+        : t < b.time ? Eigen::Matrix3Xd(s0 + sigma((t - a.time) / a.transition) * (s1 - s0))
+                     : Eigen::Matrix3Xd(at_b + sigma(std::min((t - b.time) / b.transition, 1.0)) *
+                                                   (s2 - at_b));
+    worst = std::max(worst, (w.net.offsets - expect).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_EQ((w.net.offsets - s2).cwiseAbs().maxCoeff(), 0.0);  // the second's end
 }
 
 TEST(Network, DelayedFormationSettlesWithExtrapolation) {
