@@ -1563,7 +1563,7 @@ class ScenarioSpec:
     linear: LinearModelData
     noise: NoiseSpec
     plant: SimPlant
-    reference_anti_windup: bool
+    reference_anti_windup: bool | None
     servo: ServoConfig
     topology: TopologyData
     turbulence: TurbulenceSpec

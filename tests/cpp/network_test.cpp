@@ -242,6 +242,41 @@ TEST(Network, NothingIsDeliveredBeyondTheRange) {
   for (std::size_t l = 0; l < far.links.sent.size(); ++l) EXPECT_EQ(far.links.lost[l], 0);
 }
 
+// The range is that of the send time: with a delay of 15 steps, a link delivers exactly the
+// messages sent while its two UAVs were within range (the true positions recorded at every
+// step are the ones the radio measures), whatever their distance when they arrive. UAV 1
+// has one in-link: its data is 15 steps old exactly at the steps a message arrives.
+TEST(Network, RangeIsTheDistanceAtTheSendTime) {
+  ScenarioSpec s = noisy_four(SyncMode::kOff);
+  s.duration = 40.0;
+  s.comm.delay = 15 * s.dt;
+  const auto dist = [](const SimulationOutput& o, Eigen::Index r, int j, int i) {
+    return (o.position.block<1, 3>(r, 3 * j) - o.position.block<1, 3>(r, 3 * i)).norm();
+  };
+  // A range the pair 0 → 1 crosses: the median of its distances over the run.
+  const SimulationOutput free = simulate(s, 4);
+  std::vector<double> d;
+  for (Eigen::Index r = 0; r < free.records; ++r) d.push_back(dist(free, r, 0, 1));
+  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+  s.comm.range = d[d.size() / 2];
+  const SimulationOutput o = simulate(s, 4);
+  ASSERT_EQ(o.records, static_cast<Eigen::Index>(std::llround(s.duration / s.dt)) + 1);
+  for (std::size_t l = 0; l < o.links.sent.size(); ++l) {
+    const int j = o.links.sender[l], i = o.links.receiver[l];
+    std::int64_t at_send = 0;
+    for (Eigen::Index r = 0; r + 15 < o.records; ++r) at_send += dist(o, r, j, i) <= s.comm.range;
+    EXPECT_EQ(o.links.delivered[l], at_send) << j << " -> " << i;
+  }
+  int disagree = 0;  // steps where the distance at arrival would decide otherwise
+  for (Eigen::Index r = 15; r < o.records; ++r) {
+    const bool sent_in_range = dist(o, r - 15, 0, 1) <= s.comm.range;
+    const bool arrived = std::abs(o.message_age(r, 1) - 15 * s.dt) < 1e-9;
+    EXPECT_EQ(arrived, sent_in_range) << "step " << r;
+    disagree += sent_in_range != (dist(o, r, 0, 1) <= s.comm.range);
+  }
+  EXPECT_GT(disagree, 0);
+}
+
 TEST(Network, MaxAgeForgetsASilentNeighbour) {
   // UAV 0 is lost at 1 s: UAV 1 (hearing only UAV 0) holds its last message until it is
   // older than max_age, then the term is absent (as without the edge).
@@ -425,7 +460,9 @@ TEST(Network, LinkDownAndUp) {
 TEST(Network, JitterKeepsTheNewestStamp) {
   // A message every step, delay 0.1 s plus up to 0.1 s of jitter: arrivals overtake each
   // other, yet the data used never goes back in time and is at most 0.2 s old; every message
-  // sent is delivered or still in flight.
+  // sent is delivered or still in flight. A message is used at the first step at or after
+  // its arrival, never before: with a jitter drawn (> 0 but for a null set), at least 6
+  // steps of 0.02 s after it was sent, not the delay's 5.
   ScenarioSpec s = noisy_four(SyncMode::kOff);
   s.comm.delay = 0.1;
   s.comm.jitter = 0.1;
@@ -437,9 +474,11 @@ TEST(Network, JitterKeepsTheNewestStamp) {
     for (Eigen::Index r = 0; r < o.records; ++r) {
       const double age = o.message_age(r, i);
       if (std::isnan(age)) {
-        EXPECT_LT(r, 11);  // nothing yet: the first message arrives after 5 to 10 steps
+        EXPECT_LT(r, 11);  // nothing yet: the first message arrives after 6 to 10 steps
         continue;
       }
+      EXPECT_GE(r, 6);
+      EXPECT_GE(age, 0.12 - 1e-9);
       EXPECT_LE(age, 0.2 + 1e-9);
       aged = aged || age > 0.1 + 1e-9;
       const double stamp = static_cast<double>(r) - std::round(age / dt);
