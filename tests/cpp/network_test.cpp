@@ -192,6 +192,24 @@ TEST(Network, BernoulliLossRate) {
   EXPECT_NEAR(lost / n, 0.3, 4.0 * std::sqrt(0.3 * 0.7 / n));
 }
 
+// A link's own loss overrides the common one; the other links keep the common one.
+TEST(Network, PerLinkLossOverridesTheCommonOne) {
+  ScenarioSpec s = noisy_four(SyncMode::kOff);
+  s.duration = 200.0;
+  s.comm.loss = 0.1;
+  s.comm.links = {LinkOverride{0, 2, std::nullopt, 0.6}};
+  const SimulationOutput o = simulate(s, 8);
+  int overridden = 0;
+  for (std::size_t l = 0; l < o.links.sent.size(); ++l) {
+    const double n = static_cast<double>(o.links.sent[l]);
+    const bool own = o.links.sender[l] == 0 && o.links.receiver[l] == 2;
+    const double p = own ? 0.6 : 0.1;
+    overridden += own;
+    EXPECT_NEAR(o.links.lost[l] / n, p, 4.5 * std::sqrt(p * (1 - p) / n)) << l;
+  }
+  EXPECT_EQ(overridden, 1);
+}
+
 TEST(Network, GilbertElliottStationaryLossAndBurstLength) {
   ScenarioSpec s = noisy_four(SyncMode::kOff);
   s.duration = 400.0;
