@@ -113,13 +113,22 @@ def test_off_by_default_leaves_the_scenario_and_its_hash_alone() -> None:
 
 
 def test_ideal_radio_written_out_gives_bit_identical_runs() -> None:
+    """Written out, the ideal radio is the ideal network; and a radio that loses nothing
+    (a finite range no pair reaches) takes the radio's own path, yet flies the same bits."""
     base = Scenario.paper()
     base.duration = 10.0
     ideal = base.copy()
     ideal.comm = Comm(period=base.dt, delay=0.0, loss=0.0)
-    a, b = uavform.simulate(base, seed=5), uavform.simulate(ideal, seed=5)
-    for k in ("position", "airspeed", "course", "slot_error", "formation_error"):
-        assert np.array_equal(getattr(a, k), getattr(b, k)), k
+    radio = base.copy()
+    radio.comm = Comm(period=base.dt, range=1e9)
+    a = uavform.simulate(base, seed=5)
+    for other in (ideal, radio):
+        b = uavform.simulate(other, seed=5)
+        for k in ("position", "airspeed", "course", "slot_error", "formation_error"):
+            assert np.array_equal(getattr(a, k), getattr(b, k)), k
+    assert len(uavform.simulate(ideal, seed=5).link_stats["sent"]) == 0  # the ideal path
+    stats = uavform.simulate(radio, seed=5).link_stats
+    assert len(stats["sent"]) == len(base.topology.edges) and not np.any(stats["lost"])
 
 
 def test_shipped_example_scenarios() -> None:
