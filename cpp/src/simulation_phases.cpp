@@ -295,7 +295,11 @@ template <bool C>
     theta_r[i] = f.pitch;
     psi_r[i] = f.heading;
     phi_r[i] = f.bank;
-    for (int c = 0; c < 3; ++c) estar_r[3 * i + c] = w.uav[i].estar[c];
+    // A lost UAV has no neighbours' data, hence no e*: NaN, as its slot error.
+    const bool lost = act != nullptr && !act[i];
+    for (int c = 0; c < 3; ++c) {
+      estar_r[3 * i + c] = lost ? std::numeric_limits<double>::quiet_NaN() : w.uav[i].estar[c];
+    }
   }
   if ((C && m.air.on)) air::record(m, w, r);
   if ((C && m.net.on)) record_network(m, w, r);

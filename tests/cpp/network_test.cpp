@@ -350,6 +350,9 @@ TEST(Network, LostUavLeavesTheFormationAndTheOthersKeepIt) {
   EXPECT_FALSE(std::isnan(o.message_age(r100 - 1, 3)));
   for (Eigen::Index r = r100; r < o.records; ++r) EXPECT_TRUE(std::isnan(o.message_age(r, 3)));
   EXPECT_FALSE(std::isnan(o.message_age(o.records - 1, 0)));
+  EXPECT_TRUE(o.cross_coupled.block(r100, 9, o.records - r100, 3).array().isNaN().all());
+  EXPECT_TRUE(o.cross_coupled.block(0, 9, r100, 3).allFinite());
+  EXPECT_TRUE(o.cross_coupled.col(12).allFinite());
 }
 
 // A link down from the start is never used: its ages are NaN, not 0; the others' are 0 (an
@@ -479,8 +482,8 @@ TEST(Network, JitterKeepsTheNewestStamp) {
   // A message every step, delay 0.1 s plus up to 0.1 s of jitter: arrivals overtake each
   // other, yet the data used never goes back in time and is at most 0.2 s old; every message
   // sent is delivered or still in flight. A message is used at the first step at or after
-  // its arrival, never before: with a jitter drawn (> 0 but for a null set), at least 6
-  // steps of 0.02 s after it was sent, not the delay's 5.
+  // its arrival, never before: with a jitter drawn (above 1e-9 steps but for a chance of
+  // order 1e-9 per message), at least 6 steps of 0.02 s after it was sent, not the delay's 5.
   ScenarioSpec s = noisy_four(SyncMode::kOff);
   s.comm.delay = 0.1;
   s.comm.jitter = 0.1;

@@ -114,7 +114,7 @@ def test_off_by_default_leaves_the_scenario_and_its_hash_alone() -> None:
 
 def test_ideal_radio_written_out_gives_bit_identical_runs() -> None:
     """Written out, the ideal radio is the ideal network; and a radio that loses nothing
-    (a finite range no pair reaches) takes the radio's own path, yet flies the same bits."""
+    (a finite range no pair exceeds) takes the radio's own path, yet flies the same bits."""
     base = Scenario.paper()
     base.duration = 10.0
     ideal = base.copy()
@@ -400,6 +400,14 @@ def test_cli_run_with_radio_options(tmp_path: Path, capsys: pytest.CaptureFixtur
     out = capsys.readouterr().out
     assert "status              ok" in out
     assert "radio               period 0.04 s, delay 0.2 s, jitter 0 s, loss 0, range 5000 m" in out
+    # Out of range everywhere but for the closest pairs: links never used have no age, and
+    # the largest age is of those used.
+    assert main(["run", str(f), "--delay", "0.2", "--range", "12"]) == 0
+    out = capsys.readouterr().out
+    assert "largest age " in out and "nan" not in out
+    assert main(["run", str(f), "--range", "0.5"]) == 0  # nothing delivered
+    out = capsys.readouterr().out
+    assert "0 delivered (0.0 %)" in out and "largest age" not in out and "nan" not in out
     assert main(["run", str(f)]) == 0
     assert "radio" not in capsys.readouterr().out  # the ideal radio is not mentioned
     assert main(["run", str(f), "--loss", "1.5"]) == 2

@@ -172,6 +172,8 @@ def test_monte_carlo_variants_reach_them() -> None:
     assert s.guidance.flight_path_max == 0.1
     s = apply_overrides(s, {"guidance.reference_anti_windup": True})
     assert s.guidance.reference_anti_windup is True
+    with pytest.raises(ValueError, match="guidance.reference_anti_windup"):
+        apply_overrides(s, {"guidance.reference_anti_windup": "false"})  # not a bool
 
 
 @pytest.mark.parametrize("plant", ["linear", "nonlinear"])
@@ -231,8 +233,9 @@ def _conditions() -> dict[str, dict[str, Any]]:
 @pytest.mark.parametrize("plant", ["linear", "nonlinear", "point_mass"])
 def test_every_plant_flies_every_condition_at_the_paper_settings(plant: str) -> None:
     """The paper formation, its gains, coupling and conversion, with the defaults: no run of
-    any condition diverges, on any plant, for seeds the paper's law loses in moderate
-    independent turbulence (2026, 2030)."""
+    any condition diverges, on any plant, for two seeds in which the paper's law loses an
+    aircraft of the linear plant in moderate independent turbulence (2026, 2030; the point
+    mass loses none either way)."""
     base = apply_overrides(uavform.Scenario.paper(), {"plant": plant})
     for name, over in _conditions().items():
         for seed in (2026, 2030):

@@ -54,10 +54,11 @@ def network_summary(r: Any) -> list[str]:
         sent = int(np.asarray(ls["sent"]).sum())
         if sent:
             got = int(np.asarray(ls["delivered"]).sum())
-            age = np.asarray(ls["max_age"])
+            age = np.asarray(ls["max_age"], dtype=float)  # NaN for a link never used
+            oldest = f", largest age {np.nanmax(age):.3f} s" if np.isfinite(age).any() else ""
             lines.append(
-                f"messages            {sent} sent, {got} delivered ({100.0 * got / sent:.1f} %), "
-                f"largest age {age.max():.3f} s"
+                f"messages            {sent} sent, {got} delivered ({100.0 * got / sent:.1f} %)"
+                + oldest
             )
     if sc.events:
         last = sc.events[-1]

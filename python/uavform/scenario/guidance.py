@@ -113,7 +113,9 @@ class Guidance:
         if self.flight_path_max is not None:
             d["flight_path_max"] = float(self.flight_path_max)
         if self.reference_anti_windup is not None:
-            d["reference_anti_windup"] = bool(self.reference_anti_windup)
+            d["reference_anti_windup"] = boolean(
+                self.reference_anti_windup, "guidance.reference_anti_windup"
+            )
         if self.leader is not None:
             d["leader"] = self.leader.to_dict()
         return d
