@@ -204,8 +204,9 @@ def test_the_anti_windup_keeps_the_formations_speed_where_it_flies(plant: str) -
 def _conditions() -> dict[str, dict[str, Any]]:
     """The conditions of docs/conditions.md (examples/conditions.py), as overrides of the
     paper scenario."""
-    fwd = math.radians(55.3)  # the formation's course; the wind blows across it, to its right
-    across = np.array([-math.sin(fwd), math.cos(fwd), 0.0])
+    # Across the formation's course, to its right: the built-in crosswind's direction.
+    wind = np.asarray(uavform.Scenario.builtin("paper_crosswind").wind.steady, dtype=float)
+    across = wind / np.linalg.norm(wind)
     out: dict[str, dict[str, Any]] = {
         "still air": {},
         "crosswind": {"wind.steady": list(10 * across)},
