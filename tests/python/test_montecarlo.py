@@ -392,3 +392,31 @@ def test_cli_montecarlo_and_plot(tmp_path, capsys) -> None:
     assert main(["plot", str(nc), "--out", str(tmp_path / "fig")]) == 0
     assert (tmp_path / "fig" / "monte_carlo_summary.png").stat().st_size > 0
     assert (tmp_path / "fig" / "monte_carlo_formation_error.png").stat().st_size > 0
+
+
+def test_checkpoint_whose_runs_this_code_does_not_make_is_refused(tmp_path) -> None:
+    """The manifest pins the study, not the code: a checkpoint written by code that gives
+    other results (here: one stored metric altered, as another version would have computed
+    it) is refused on resume, naming the variant, the run and the metric, instead of being
+    mixed into the study. An untouched checkpoint resumes to the fresh study's bits."""
+    ckpt = tmp_path / "c"
+    sc = short()
+    first = monte_carlo(sc, 4, seed=3, variants=SYNC, checkpoint=ckpt, progress=False)
+    resumed = monte_carlo(sc, 6, seed=3, variants=SYNC, checkpoint=ckpt, progress=False)
+    assert resumed.resumed == 8
+    fresh = monte_carlo(sc, 6, seed=3, variants=SYNC, workers=2, progress=False)
+    pd.testing.assert_frame_equal(resumed.runs, fresh.runs)
+    assert first.finished == 8
+    # Alter the stored steady-state error of the lowest run of variant "estimator".
+    for q in sorted(ckpt.glob("chunk-*.npz")):
+        with np.load(q) as z:
+            p = {k: np.array(z[k]) for k in z.files}
+        hit = (p["variant"] == 1) & (p["run"] == 0)
+        if hit.any():
+            p["steady_state_error"][hit] *= 1.0 + 1e-12
+            np.savez(q, **p)
+            break
+    else:
+        raise AssertionError("no chunk holds run 0 of the second variant")
+    with pytest.raises(ValueError, match=r"'estimator', run 0: steady_state_error"):
+        monte_carlo(sc, 6, seed=3, variants=SYNC, checkpoint=ckpt, progress=False)

@@ -17,7 +17,15 @@ from .. import _core
 from ..scenario import Scenario
 from ..spec import build_spec
 from .checkpoint import FORMAT, Checkpoint
-from .execution import Interrupt, Progress, Study, executor_slots, is_dask_client, plan
+from .execution import (
+    Interrupt,
+    Progress,
+    Study,
+    executor_slots,
+    is_dask_client,
+    payload_of_batch,
+    plan,
+)
 from .overrides import apply_overrides, jsonable
 from .result import MonteCarloResult, assemble
 
@@ -49,6 +57,42 @@ def _check_int(value: Any, name: str, lo: int, hi: int | None = None) -> int:
         rng = f">= {lo}" if hi is None else f"in [{lo}, {hi}]"
         raise ValueError(f"{name} = {value} must be {rng}")
     return int(value)
+
+
+def _check_reproduced(
+    loaded: list[dict[str, np.ndarray]],
+    specs: list[Any],
+    names: list[str],
+    seed: int,
+    stride: int,
+    ckpt: Checkpoint,
+) -> None:
+    """Refuse a checkpoint whose runs this code does not make. The manifest pins the study
+    (scenario, variants, seed), not the code that flew it: a version that computes other
+    results would otherwise be mixed in silently. One stored run of each variant (its lowest
+    index) is flown again and must match bit for bit, every metric and series (runs are
+    bit-identical for a seed whatever the workers or chunks, so any difference is the code)."""
+    first: dict[int, tuple[int, dict[str, np.ndarray], int]] = {}
+    for p in loaded:
+        for k in range(p["run"].size):
+            v, r = int(p["variant"][k]), int(p["run"][k])
+            if v not in first or r < first[v][0]:
+                first[v] = (r, p, k)
+    for v, (r, p, k) in sorted(first.items()):
+        out = _core.run_batch([specs[v]], seed, r, 1, 1, stride)
+        now = payload_of_batch(out, [v])
+        for key, stored in p.items():
+            if key in ("variant", "run", "series_time"):
+                continue
+            a = np.asarray(stored[k])
+            b = np.asarray(now[key][0]) if key in now else None
+            if b is None or not np.array_equal(a, b, equal_nan=a.dtype.kind == "f"):
+                raise ValueError(
+                    f"checkpoint {ckpt.path}: its runs are not the ones this code makes "
+                    f"(written by uavform {ckpt.written_by}, this is {_core.__version__}): "
+                    f"variant {names[v]!r}, run {r}: {key} was {a!r}, is now "
+                    f"{b!r}; use another checkpoint path, or delete it to start over"
+                )
 
 
 def _default_workers() -> int:
@@ -153,6 +197,7 @@ def monte_carlo(
     try:
         if ckpt is not None:
             loaded = ckpt.load(n, len(names), 0 if series_time is None else series_time.size)
+            _check_reproduced(loaded, specs, names, seed, stride, ckpt)
         index, data, _, _ = assemble(loaded, len(names), runs, n, None)
         done_mask = np.zeros((len(names), runs), dtype=bool)
         done_mask[:, index] = data["status"] >= 0

@@ -5,7 +5,8 @@
                                    name, fsync'ed, then renamed: never partial)
 
 Rerunning the same study with the same checkpoint loads the finished runs; a checkpoint of
-another study is refused.
+another study is refused, and so is one whose runs this code does not reproduce (checked by
+the caller, which can fly a run again).
 """
 
 from __future__ import annotations
@@ -32,6 +33,8 @@ class Checkpoint:
     def __init__(self, path: str | os.PathLike[str], manifest: dict[str, Any]) -> None:
         self.path = Path(path)
         self._lock_fh: Any = None
+        #: The uavform version that wrote the checkpoint (None for a new one).
+        self.written_by: str | None = None
         p = self.path
         if p.exists() and not p.is_dir():
             raise ValueError(f"checkpoint {p}: exists and is not a directory")
@@ -52,6 +55,7 @@ class Checkpoint:
             except (OSError, ValueError) as exc:
                 raise ValueError(f"checkpoint {p}: unreadable manifest.json ({exc})") from None
             self._check(old, manifest)
+            self.written_by = str(old.get("uavform_version", "unknown"))
             if old.get("runs", 0) < manifest["runs"]:
                 self._write_json(mpath, {**old, "runs": manifest["runs"]})
         else:

@@ -48,7 +48,7 @@ def plan(
     return chunks
 
 
-def _payload(out: Mapping[str, Any], variants: Sequence[int]) -> dict[str, np.ndarray]:
+def payload_of_batch(out: Mapping[str, Any], variants: Sequence[int]) -> dict[str, np.ndarray]:
     """The finished runs of a batch as flat arrays (one entry per run)."""
     st = np.asarray(out["status"])
     vv, kk = np.nonzero(st >= 0)
@@ -81,7 +81,7 @@ def _run_chunk(task: Mapping[str, Any]) -> dict[str, np.ndarray]:
         int(task.get("threads", 1)),
         int(task["series_stride"]),
     )
-    return _payload(out, task["variants"])
+    return payload_of_batch(out, task["variants"])
 
 
 # --------------------------------------------------------------------------- execution
@@ -190,7 +190,7 @@ class Study:
                 raise
             if "error" in box:
                 raise box["error"]
-            self.finish(chunk, _payload(box["out"], chunk.variants))
+            self.finish(chunk, payload_of_batch(box["out"], chunk.variants))
             if stop.requested or control.cancelled:
                 return True
         return False
