@@ -299,6 +299,8 @@ def test_turbulence_off_does_not_need_its_sigma_and_length() -> None:
         (lambda sc: setattr(sc.wind.gusts[1], "length", 0.0), "wind.gusts[1].length"),
         (lambda sc: setattr(sc.wind, "steady", [0.0, "east", 0.0]), "wind.steady[1]"),
         (lambda sc: sc.wind.gusts.append(3.0), "wind.gusts[2]"),
+        # A table intensity would drop the explicit sigma without a word: refused.
+        (lambda sc: setattr(sc.turbulence, "intensity", "light"), "turbulence.sigma"),
     ],
 )  # fmt: skip
 def test_python_edits_are_checked_by_simulate_and_validate(edit: Any, path: str) -> None:
@@ -398,6 +400,28 @@ def test_cli_condition_options_set_the_scenario(command: str) -> None:
     assert plain == uavform.Scenario.builtin("paper_crosswind")
 
 
+def test_a_variants_intensity_replaces_explicit_sigma_and_length() -> None:
+    d = _windy_dict()
+    d["turbulence"] = {"model": "dryden", "sigma": [1.0, 1.0, 1.0], "length": [9.0, 9.0, 9.0]}
+    base = uavform.Scenario.from_dict(d)
+    light = apply_overrides(base, {"turbulence.intensity": "light"}, name="v")
+    assert light.turbulence.intensity == "light" and not light.turbulence.sigma.any()
+    both = {"turbulence.intensity": "light", "turbulence.sigma": [2.0, 2.0, 2.0]}
+    with pytest.raises(ValueError, match=r"turbulence\.sigma: \[2\.0, 2\.0, 2\.0\] is given"):
+        apply_overrides(base, both, name="v")
+
+
+def test_cli_turbulence_replaces_a_files_explicit_sigma_and_length(tmp_path: Path) -> None:
+    d = _windy_dict()
+    d["turbulence"] = {"model": "dryden", "sigma": [1.0, 1.0, 1.0], "length": [9.0, 9.0, 9.0]}
+    path = tmp_path / "explicit.toml"
+    uavform.Scenario.from_dict(d).to_toml(path)
+    sc = scenario_from(build_parser().parse_args(["run", str(path), "--turbulence", "light"]))
+    assert sc.turbulence.intensity == "light"
+    assert not sc.turbulence.sigma.any() and not sc.turbulence.length.any()
+    sc.validate()
+
+
 @pytest.mark.parametrize(
     "argv",
     [
@@ -474,6 +498,9 @@ def test_monte_carlo_variants_reach_every_new_field() -> None:
         ({"turbulence.intensity": "severe"}, "turbulence.intensity"),
         ({"wind.gusts[0].length": -1.0}, "wind.gusts[0].length"),
         ({"wind.gusts[5].length": 1.0}, "out of range"),
+        # The base reads the moderate tables: its sigma and length cannot be set alone.
+        ({"turbulence.sigma": [5.0, 5.0, 5.0]}, "turbulence.sigma: [5.0, 5.0, 5.0] is given"),
+        ({"turbulence.length": [9.0, 9.0, 9.0]}, "set intensity = 'explicit' to use them"),
         (
             {"turbulence": {"intensity": "explicit", "sigma": [1, -1, 1], "length": [1, 1, 1]}},
             "turbulence.sigma[1]",

@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 
-from ..scenario import Scenario
+from ..scenario import Scenario, Turbulence
 
 TURBULENCE_INTENSITIES = ("light", "moderate")
 
@@ -50,6 +50,9 @@ def apply_air_options(args: argparse.Namespace, sc: Scenario) -> None:
     if getattr(args, "turbulence", None) is not None:
         sc.turbulence.model = "dryden"
         sc.turbulence.intensity = args.turbulence
+        # The tables replace a scenario's explicit sigma and length.
+        sc.turbulence.sigma = Turbulence().sigma
+        sc.turbulence.length = Turbulence().length
     if getattr(args, "gps_correlation_time", None) is not None:
         sc.noise.model = "gauss_markov"
         sc.noise.correlation_time = args.gps_correlation_time

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..airframe import FIELDS as _AIRFRAME_FIELDS
 from ..airframe import Airframe
-from ..scenario import Comm, Event, Link, Scenario
+from ..scenario import Comm, Event, Link, Scenario, Turbulence
 
 _PART = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[-?\d+\])*)$")
 _AIRFRAME_NAMES = {name for name, _, _ in _AIRFRAME_FIELDS}
@@ -133,6 +133,13 @@ def apply_overrides(scenario: Scenario, overrides: Mapping[str, Any], name: str 
             raise ValueError(f"{label}: unknown override key {key!r}: {msg}") from None
         except (ValueError, TypeError) as exc:
             raise ValueError(f"{label}: override {key!r} = {value!r}: {exc}") from None
+    # A table intensity set on a scenario with explicit values replaces them (sigma or
+    # length set alone with a table intensity stays an error, named by to_dict).
+    if "turbulence.intensity" in overrides and not {"turbulence.sigma", "turbulence.length"} & set(
+        overrides
+    ):
+        if sc.turbulence.intensity != "explicit":
+            sc.turbulence.sigma, sc.turbulence.length = Turbulence().sigma, Turbulence().length
     keys = ", ".join(map(repr, overrides)) or "(none)"
     try:
         out = Scenario.from_dict(sc.to_dict())

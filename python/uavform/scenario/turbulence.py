@@ -91,8 +91,24 @@ class Turbulence:
         except (TypeError, ValueError):
             return False  # not numbers: to_dict and to_spec name the field
 
+    def check_one_source(self, where: str = "turbulence") -> None:
+        """A table intensity reads σ and L from the tables: ``sigma`` or ``length`` given
+        with it would be dropped without a word, so it is refused, as in a scenario file."""
+        if choice(self.intensity, f"{where}.intensity", TURBULENCE_INTENSITIES) == "explicit":
+            return
+        for key, default in (("sigma", _sigma_default()), ("length", _length_default())):
+            value = vector(getattr(self, key), f"{where}.{key}")
+            if not np.array_equal(value, default):
+                fail(
+                    f"{where}.{key}",
+                    f"{value.tolist()} is given with intensity = {self.intensity!r}, which "
+                    "reads sigma and length from the tables: set intensity = 'explicit' to "
+                    f"use them, or leave sigma and length at {default.tolist()}",
+                )
+
     def to_dict(self) -> dict[str, Any]:
         """``sigma`` and ``length`` only with the explicit intensity."""
+        self.check_one_source()
         d = self._fields()
         if self.intensity != "explicit":
             del d["sigma"], d["length"]
@@ -104,6 +120,7 @@ class Turbulence:
         """Fill ``spec.turbulence``; ``altitude`` is where the intensity tables are read and
         ``airspeed`` the speed the forming filters are made for (the scenario's trim altitude
         and trim airspeed, which the point mass, without a trim, needs too)."""
+        self.check_one_source(where)
         tu = spec.turbulence
         tu.model = TURBULENCE_MODEL[choice(self.model, f"{where}.model", TURBULENCE_MODELS)]
         tu.intensity = TURBULENCE_INTENSITY[
