@@ -61,6 +61,21 @@ void second_order(double sigma, double length, double V, double dt, Eigen::Matri
   const double K = sigma * std::sqrt(length / (std::numbers::pi * V));
   Eigen::Matrix2d A;
   A << 0.0, 1.0, -a * a, -2.0 * a;
+  p.setZero();
+  p(0, 0) = std::sqrt(std::numbers::pi / (4.0 * a * a * a));
+  p(1, 1) = std::sqrt(std::numbers::pi / (4.0 * a));
+  c << K * a * a, K * a * a * std::sqrt(3.0) * T;
+  if (a * dt > 8.0) {
+    // A step of many time constants (L far below V dt): Φ is below e⁻⁸ and Q_d = P − Φ P Φᵀ
+    // has no cancellation, while the Van Loan exponential below would hold e^(a dt) (it
+    // loses precision, then overflows, as a dt grows).
+    phi = (A * dt).exp();
+    const Eigen::Matrix2d P = (p * p).eval();
+    Eigen::Matrix2d Qd = P - phi * P * phi.transpose();
+    Qd = 0.5 * (Qd + Qd.transpose());
+    q = Qd.llt().matrixL();
+    return;
+  }
   // Van Loan: exp([[−A, π B Bᵀ], [0, Aᵀ]] dt) = [[·, G], [0, Φᵀ]], Q_d = Φ G. Q_d equals
   // P − Φ P Φᵀ; the integral avoids that difference's cancellation at small dt/T.
   Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
@@ -72,10 +87,6 @@ void second_order(double sigma, double length, double V, double dt, Eigen::Matri
   Eigen::Matrix2d Qd = phi * E.topRightCorner<2, 2>();
   Qd = 0.5 * (Qd + Qd.transpose());
   q = Qd.llt().matrixL();
-  p.setZero();
-  p(0, 0) = std::sqrt(std::numbers::pi / (4.0 * a * a * a));
-  p(1, 1) = std::sqrt(std::numbers::pi / (4.0 * a));
-  c << K * a * a, K * a * a * std::sqrt(3.0) * T;
 }
 
 }  // namespace

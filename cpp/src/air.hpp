@@ -24,8 +24,9 @@ struct UavWork;
 
 namespace air {
 
-// atan(x) and asin(x) by their series through x^15, for |x| <= 1/8 (truncation below 3e-17
-// and 5e-17 of |x|): the angles the wind changes per step, the crab and the flight-path angle
+// atan(x) and asin(x) by their series through x^15, for |x| <= 1/8 (truncation below
+// 2.1e-16 of |x|, about one ulp, for atan, whose first omitted term is x^17/17, and below
+// 5e-17 for asin): the angles the wind changes per step, the crab and the flight-path angle
 // are mostly that small. Branch-free, so that a loop over the UAVs vectorizes, and evaluated
 // by Estrin's scheme (powers of x² in parallel) for a short dependency chain.
 // a0 + a1 z + … + a7 z⁷ by Estrin's scheme (also the moving-air plant step's sine and cosine,

@@ -12,6 +12,7 @@
 #include <unsupported/Eigen/KroneckerProduct>
 
 #include "position_error.hpp"
+#include "spec_checks.hpp"
 #include "uavform/stability.hpp"
 
 namespace uavform {
@@ -191,6 +192,23 @@ Eigen::Vector3d consensus_state(const ScenarioSpec& s) {
 NoiseCovariance noise_covariance(const ScenarioSpec& s, const NoiseCovarianceOptions& opt) {
   if (!std::isfinite(opt.course)) throw std::invalid_argument("course must be finite");
   if (opt.max_iterations < 1) throw std::invalid_argument("max_iterations must be >= 1");
+  // The covariance propagates the measurement noise only (docs/synchronization.md, "Noise
+  // propagation"). A steady wind moves the formation without changing its errors (kinematic
+  // conversion) and a gust passes; turbulence and the wind estimate's low-pass of the
+  // velocity noise (the integrated conversion in moving air) are other inputs.
+  if (s.turbulence.model == TurbulenceModel::kDryden) {
+    spec_checks::bad("turbulence.model",
+                     "'dryden' is not supported by the noise covariance, which propagates the "
+                     "measurement noise only: the turbulence's share of the error needs a "
+                     "Monte Carlo study");
+  }
+  const bool moving_air = !s.wind.steady.isZero(0.0) || !s.wind.gusts.empty();
+  if (moving_air && s.conversion == Conversion::kIntegrated && s.noise.velocity_std > 0.0) {
+    spec_checks::bad("guidance.conversion",
+                     "'integrated' with velocity noise in moving air is not supported by the "
+                     "noise covariance: the wind estimate's low-pass of the velocity noise is "
+                     "not in the analysed loop; use guidance.conversion = 'kinematic'");
+  }
   // The verdict of the loop the simulator runs (validates the scenario and names the
   // field of an unsupported one).
   StabilityOptions so;

@@ -120,3 +120,25 @@ def test_a_vanishing_wind_changes_a_run_with_velocity_noise_by_rounding_only(pla
     breeze = uavform.simulate(sc, seed=1)
     assert still.status == breeze.status == "ok"
     np.testing.assert_allclose(breeze.formation_error, still.formation_error, rtol=0.0, atol=1e-6)
+
+
+def test_the_integrated_conversions_wind_estimate_runs_only_in_moving_air() -> None:
+    """docs/wind.md: in still air ŵ = 0 exactly (the paper's model); in moving air the
+    estimate low-passes the measured ground velocity minus the air-relative one, velocity
+    noise included, so with the integrated conversion and velocity noise a vanishing wind
+    changes the run by the noise the estimate lets through (the documented 0.63 → 0.87 m),
+    while without velocity noise it changes it by rounding only."""
+    sc = uavform.Scenario.paper()
+    sc.guidance.conversion = "integrated"
+    sc.noise.velocity_std = 0.5
+    still = uavform.simulate(sc, seed=2)
+    sc.wind.steady = np.array([1e-9, 0.0, 0.0])
+    breeze = uavform.simulate(sc, seed=2)
+    assert still.status == breeze.status == "ok"
+    assert round(still.steady_state_error, 2) == 0.63
+    assert round(breeze.steady_state_error, 2) == 0.87
+    sc.noise.velocity_std = 0.0
+    quiet = uavform.simulate(sc, seed=2)
+    sc.wind.steady = np.zeros(3)
+    quiet_still = uavform.simulate(sc, seed=2)
+    np.testing.assert_allclose(quiet.formation_error, quiet_still.formation_error, atol=1e-6)

@@ -279,6 +279,16 @@ def test_the_intensity_tables_need_an_altitude_above_ground() -> None:
     spec.validate()  # explicit sigma and length do not read the tables
 
 
+def test_a_scenario_below_ground_names_its_trim_altitude_for_the_tables() -> None:
+    """The tables are read at the scenario's trim altitude: its error names that key, the
+    one the user set (the C++ field above is internal to the spec)."""
+    sc = uavform.Scenario.from_dict(_windy_dict())
+    sc.trim_altitude = -5.0
+    with pytest.raises(uavform.ConfigError) as exc:
+        uavform.simulate(sc)
+    assert exc.value.path == "trim_altitude" and "intensity tables" in str(exc.value)
+
+
 def test_turbulence_off_does_not_need_its_sigma_and_length() -> None:
     d = _windy_dict()
     d["turbulence"] = {"model": "none", "sigma": [-1.0, 0, 0], "length": [0, 0, 0]}

@@ -106,6 +106,24 @@ def test_per_uav_turbulence_has_variance_sigma_squared_within_two_percent() -> N
     np.testing.assert_allclose(var, sigma**2, rtol=0.02)
 
 
+@pytest.mark.parametrize("length_w", [0.005, 0.001, 1e-4])
+def test_scale_lengths_far_below_the_step_keep_variance_sigma_squared(length_w: float) -> None:
+    """A second-order filter whose time constant L/V is hundreds to tens of thousands of
+    times shorter than the step (V dt / L of 150 to 7,600) is white at the step, and its
+    samples still have variance σ². (The exponential of the Van Loan block held e^(V dt / L):
+    it lost precision past V dt / L ≈ 400 and overflowed past 709, NaN winds in a run that
+    reported ok.)"""
+    sigma, length = np.array([1.0, 2.0, 3.0]), np.array([50.0, 50.0, length_w])
+    sc = _turbulent(sigma, length, "independent", 2_000.0)
+    r = uavform.simulate(sc, seed=13)
+    assert r.status == "ok" and np.isfinite(r.wind).all()
+    w_up = r.wind[r.time >= 100.0, :, 2]
+    np.testing.assert_allclose(w_up.var(axis=0).mean(), sigma[2] ** 2, rtol=0.03)
+    # White: no correlation from one step to the next.
+    lag1 = np.mean([np.corrcoef(x[:-1], x[1:])[0, 1] for x in w_up.T])
+    assert abs(lag1) < 0.02
+
+
 TURBULENCE_DOMAIN = 0x5475726275  # "Turbu" (docs/montecarlo.md)
 
 

@@ -168,3 +168,25 @@ def test_monte_carlo_variance_within_its_confidence_interval(plant: str, mode: s
     for i in range(sc.n):
         lo, hi = mean_interval(ms[:, i], 1 - 0.05 / sc.n)
         assert lo <= expected[i] <= hi, (i, lo, expected[i], hi)
+
+
+def test_moving_air_it_cannot_carry_is_refused_naming_the_field() -> None:
+    """The covariance propagates the measurement noise only: turbulence, and the wind
+    estimate's low-pass of the velocity noise (integrated conversion in moving air), are
+    refused with the field named; a steady wind under the kinematic conversion moves the
+    formation without changing its errors, so its covariance is the still air's."""
+    still = uavform.Scenario.paper()
+    windy = still.copy()
+    windy.wind.steady = np.array([0.0, 10.0, 0.0])
+    np.testing.assert_array_equal(uavform.noise_covariance(windy), uavform.noise_covariance(still))
+    turbulent = still.copy()
+    turbulent.turbulence.model, turbulent.turbulence.intensity = "dryden", "light"
+    with pytest.raises(uavform.ConfigError) as exc:
+        uavform.noise_covariance(turbulent)
+    assert exc.value.path == "turbulence.model"
+    windy.guidance.conversion = "integrated"
+    uavform.noise_covariance(windy)  # without velocity noise the estimate is the wind
+    windy.noise.velocity_std = 0.5
+    with pytest.raises(uavform.ConfigError) as exc:
+        uavform.noise_covariance(windy)
+    assert exc.value.path == "guidance.conversion"

@@ -133,3 +133,10 @@ class Turbulence:
         ]
         tu.altitude = float(altitude)
         tu.airspeed = float(airspeed)
+        if self.model == "dryden" and self.intensity != "explicit" and not tu.altitude >= 0.0:
+            # The C++ check would name turbulence.altitude, a field no scenario file has.
+            fail(
+                "trim_altitude",
+                f"{tu.altitude:g} m must be >= 0 to read the turbulence intensity tables "
+                f"(turbulence.intensity = {self.intensity!r})",
+            )
