@@ -18,7 +18,11 @@ namespace {
 // Steps from a duration: the first step at or after it (a duration that is a multiple of dt
 // up to rounding counts as that multiple).
 std::int64_t steps_at_or_after(double seconds, double dt) {
-  return std::max<std::int64_t>(0, static_cast<std::int64_t>(std::ceil(seconds / dt - 1e-9)));
+  const double steps = std::ceil(seconds / dt - 1e-9);
+  // Beyond any countable run (2^62 steps): never reached. (The cast of a larger double is
+  // undefined; x86 made it INT64_MIN, an event at 1e18 s applied at the start.)
+  if (!(steps < 0x1p62)) return std::int64_t{1} << 62;
+  return std::max<std::int64_t>(0, static_cast<std::int64_t>(steps));
 }
 
 int link_of(const SimulationModel& m, int sender, int receiver) {
@@ -70,7 +74,11 @@ NetworkModel make_network_model(const ScenarioSpec& s, const std::vector<int>& l
   const CommSpec& c = s.comm;
   NetworkModel net;
   const double dt = s.dt;
-  net.period_steps = c.period > 0.0 ? std::max<std::int64_t>(1, std::llround(c.period / dt)) : 1;
+  // A period beyond any countable run broadcasts at t = 0 only (llround would overflow).
+  const double period = c.period / dt;
+  net.period_steps = !(c.period > 0.0)    ? 1
+                     : !(period < 0x1p62) ? std::int64_t{1} << 62
+                                          : std::max<std::int64_t>(1, std::llround(period));
   net.gilbert_elliott = c.loss_model == LossModel::kGilbertElliott;
   net.radio = net.period_steps > 1 || c.delay > 0.0 || c.jitter > 0.0 || c.loss > 0.0 ||
               net.gilbert_elliott || std::isfinite(c.range) || std::isfinite(c.max_age) ||
@@ -119,10 +127,16 @@ NetworkModel make_network_model(const ScenarioSpec& s, const std::vector<int>& l
 }
 
 double metrics_start(const ScenarioSpec& s) {
+  // The end of the transition in force at the run's end: that of the last set_offsets the
+  // run reaches (the events are in time order, and a later one restarts the blend from where
+  // it is, so an earlier one's end no longer counts; one after the run's end never applies).
+  const std::int64_t last = std::llround(s.duration / s.dt);
   double t0 = 0.0;
   for (const EventSpec& e : s.events) {
     if (e.kind != EventKind::kSetOffsets) continue;
-    t0 = std::max(t0, static_cast<double>(steps_at_or_after(e.time, s.dt)) * s.dt + e.transition);
+    const std::int64_t k = steps_at_or_after(e.time, s.dt);
+    if (k > last) break;
+    t0 = static_cast<double>(k) * s.dt + e.transition;
   }
   return t0;
 }

@@ -220,8 +220,12 @@ void slot_positions(const SimulationModel& m, SimulationWorkspace& w) {
     for (int i = 0; i < m.n; ++i) w.slot.col(i) = w.uav[i].pos - offsets.col(i);
     return;
   }
+  // Over the UAVs still in the formation (docs/metrics.md): a lost one leaves its axes.
+  const std::uint8_t* act = (C && m.net.events) ? w.net.active.data() : nullptr;
   Eigen::Vector2d mv = Eigen::Vector2d::Zero();
-  for (int i = 0; i < m.n; ++i) mv += w.uav[i].vel.head<2>();
+  for (int i = 0; i < m.n; ++i) {
+    if (act == nullptr || act[i]) mv += w.uav[i].vel.head<2>();
+  }
   const double nm = mv.norm();
   const double cf = nm > 0 ? mv.x() / nm : 1.0, sf = nm > 0 ? mv.y() / nm : 0.0;
   for (int i = 0; i < m.n; ++i) {

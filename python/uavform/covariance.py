@@ -77,7 +77,8 @@ def noise_covariance(
     ``estimator``, ground-frame offsets, no leader; ``ValueError`` naming the field
     otherwise). It propagates the measurement noise only: turbulence, and the integrated
     conversion with velocity noise in moving air, are refused (``ConfigError`` naming the
-    field); a steady wind leaves it as in still air. :class:`NotStableError` when the sampled loop has no steady state.
+    field), and so are a radio that is not ideal and events; a steady wind leaves it as in
+    still air. :class:`NotStableError` when the sampled loop has no steady state.
 
     ``method``: ``"dense"`` solves the whole formation's equation, O((n·nx)³) with nx = 22
     (linear plant) or 6 (point mass), +6 with the estimator — any graph, a few seconds at

@@ -518,10 +518,9 @@ def test_lost_uav_leaves_the_formation_in_active() -> None:
     sc = _load(read_toml(DATA / "paper_uav_lost.toml"))
     sc.events[0].time = 1.0
     sc.duration = 2.0
-    out = uavform._core.simulate(build_spec(sc), 0)
-    if out["active"] is None:
-        pytest.skip("the network phase does not record active yet")
+    assert uavform._core.simulate(build_spec(sc), 0)["active"] is not None
     r = uavform.simulate(sc, seed=0)
-    before, after = r.time < 1.0 - 1e-9, r.time >= 1.0 + sc.dt
+    # Out from the event's own step (t = 1.0) on.
+    before, after = r.time < 1.0 - 1e-9, r.time >= 1.0 - 1e-9
     assert r.active[before].all()
     assert not r.active[after, 1].any() and r.active[after][:, [0, 2, 3, 4]].all()
