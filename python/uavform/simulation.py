@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import _core
+from ._files import write_atomically
 from .scenario import Scenario
 from .spec import InnerLoop, build_spec, inner_loop
 
@@ -153,11 +154,10 @@ class SimulationResult:
         return ds
 
     def to_netcdf(self, path: str | os.PathLike[str]) -> None:
-        """Write atomically (a partial file never replaces a good one)."""
-        p = os.fspath(path)
-        tmp = p + ".tmp"
-        self.to_xarray().to_netcdf(tmp)
-        os.replace(tmp, p)
+        """Write atomically: a temporary file renamed over ``path``, removed if the write
+        fails, so a partial file never replaces a good one nor stays behind."""
+        ds = self.to_xarray()
+        write_atomically(path, ds.to_netcdf)
 
 
 def _toml_text(sc: Scenario) -> str:

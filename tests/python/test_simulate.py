@@ -160,3 +160,32 @@ def test_nonlinear_plant_flies_the_paper_scenario() -> None:
 def test_bad_seed() -> None:
     with pytest.raises(ValueError, match="seed"):
         uavform.simulate(uavform.Scenario.paper(), seed=-1)
+
+
+def test_a_failed_netcdf_write_leaves_the_old_file_and_no_debris(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    sc = uavform.Scenario.paper()
+    sc.duration = 2.0
+    r = uavform.simulate(sc)
+    good = tmp_path / "run.nc"
+    r.to_netcdf(good)
+    before = good.read_bytes()
+
+    def fail_midway(self: object, path: object, *args: object, **kwargs: object) -> None:
+        Path(str(path)).write_bytes(b"CDF partial")
+        raise OSError("disk full")
+
+    import xarray as xr
+
+    with monkeypatch.context() as mp:
+        mp.setattr(xr.Dataset, "to_netcdf", fail_midway)
+        with pytest.raises(OSError, match="disk full"):
+            r.to_netcdf(good)
+    assert good.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.nc"]
+    # A directory in the way: refused, nothing left behind either.
+    (tmp_path / "d.nc").mkdir()
+    with pytest.raises(OSError):
+        r.to_netcdf(tmp_path / "d.nc")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["d.nc", "run.nc"]

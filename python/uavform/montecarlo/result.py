@@ -3,13 +3,10 @@
 
 from __future__ import annotations
 
-import contextlib
 import json
 import os
-import uuid
 import warnings
 from collections.abc import Mapping, Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -17,6 +14,7 @@ from numpy.typing import NDArray
 
 from .. import _core
 from .._extras import require
+from .._files import write_atomically
 from ..scenario import Scenario
 from .overrides import jsonable
 from .schema import METRICS, STATUS_NAMES, UNITS
@@ -276,16 +274,7 @@ class MonteCarloResult:
 
     def to_netcdf(self, path: str | os.PathLike[str]) -> None:
         """Write :attr:`dataset` atomically (a temporary file renamed over ``path``)."""
-        p = Path(path)
-        p.parent.mkdir(parents=True, exist_ok=True)
-        tmp = p.with_name(f".{p.name}.{uuid.uuid4().hex}.tmp")
-        try:
-            self.dataset.to_netcdf(tmp)
-            os.replace(tmp, p)
-        except BaseException:
-            with contextlib.suppress(OSError):
-                os.unlink(tmp)
-            raise
+        write_atomically(path, self.dataset.to_netcdf)
 
     @classmethod
     def from_netcdf(cls, path: str | os.PathLike[str]) -> MonteCarloResult:
