@@ -6,9 +6,13 @@ beyond any run broadcasts at t = 0 only (the ideal radio it became before)."""
 
 from __future__ import annotations
 
+import importlib.resources
+from pathlib import Path
+
 import numpy as np
 import pytest
 import uavform
+from uavform._toml import read_toml
 
 
 def _paper(duration: float = 120.0) -> uavform.Scenario:
@@ -99,3 +103,21 @@ def test_a_period_beyond_any_run_broadcasts_at_the_start_only() -> None:
     r = uavform.simulate(sc)
     stats = r.link_stats
     assert len(stats) == 9 and (stats["sent"] == 1).all()
+
+
+def test_a_files_set_offsets_is_read_in_the_formations_axes() -> None:
+    """The paper file gives its offsets in formation axes (`axes_heading_deg = 55.3`); a
+    `set_offsets` in the same file is read in the same axes, so copying the formation's rows
+    into it changes nothing (the run is the plain one bit for bit), and the scenario's
+    dictionary (offsets in G) reads back to the same event."""
+    d = read_toml(Path(str(importlib.resources.files("uavform"))) / "data" / "paper.toml")
+    assert "axes_heading_deg" in d["formation"]
+    rows = d["formation"]["offsets"]
+    d["events"] = [{"kind": "set_offsets", "time": 50.0, "offsets": rows, "transition": 5.0}]
+    sc = uavform.Scenario.from_dict(d)
+    np.testing.assert_array_equal(sc.events[0].offsets, sc.formation.offsets)
+    plain = uavform.Scenario.builtin("paper")
+    a, b = uavform.simulate(plain, seed=1), uavform.simulate(sc, seed=1)
+    np.testing.assert_array_equal(a.formation_error, b.formation_error)
+    again = uavform.Scenario.from_dict(sc.to_dict())
+    np.testing.assert_array_equal(again.events[0].offsets, sc.events[0].offsets)

@@ -43,11 +43,20 @@ class Formation:
         check_keys(t, {"frame", "offsets", "axes_heading", "axes_heading_deg"}, {"offsets"}, where)
         frame = choice(t.get("frame", cls.frame), f"{where}.frame", FRAMES)
         offsets = rows(t["offsets"], f"{where}.offsets")
-        if "axes_heading" in t or "axes_heading_deg" in t:
+        heading = cls.axes_heading_of(t, where)
+        if heading is not None:
             if frame != "ground":
                 fail(f"{where}.axes_heading", "only with frame = 'ground'")
-            offsets = cls.axes_to_ground(offsets, angle(t, "axes_heading", where, None))
+            offsets = cls.axes_to_ground(offsets, heading)
         return cls(offsets, frame)
+
+    @staticmethod
+    def axes_heading_of(table: Mapping[str, Any], where: str) -> float | None:
+        """The table's ``axes_heading`` [rad] (or ``axes_heading_deg``), None without one.
+        A file's ``set_offsets`` events are read in the same axes (docs/scenarios.md)."""
+        if "axes_heading" in table or "axes_heading_deg" in table:
+            return angle(table, "axes_heading", where, None)
+        return None
 
     def to_dict(self) -> dict[str, Any]:
         return {"frame": self.frame, "offsets": np.asarray(self.offsets, dtype=float).tolist()}

@@ -20,6 +20,8 @@ from dataclasses import dataclass, field
 from importlib import resources
 from typing import Any
 
+import numpy as np
+
 from .. import _core
 from .._toml import read_toml, write_toml
 from ..airframe import Airframe
@@ -233,6 +235,13 @@ class Scenario:
             **sections,
             **run_from_dict(t, where),
         )
+        # The events' offsets are written in the axes of the formation's (stored in G).
+        heading = Formation.axes_heading_of(t["formation"], f"{where}.formation")
+        if heading is not None:
+            for e in sc.events:  # a wrong shape is left to validate(), which names it
+                shape = np.shape(e.offsets) if e.offsets is not None else ()
+                if e.kind == "set_offsets" and len(shape) == 2 and shape[1] == 3:
+                    e.offsets = Formation.axes_to_ground(e.offsets, heading)
         sc.validate(where)
         warn_cut_off(sc.topology, sc.events, f"{where}.events")
         return sc
