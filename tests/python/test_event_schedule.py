@@ -105,12 +105,14 @@ def test_a_period_beyond_any_run_broadcasts_at_the_start_only() -> None:
     assert len(stats) == 9 and (stats["sent"] == 1).all()
 
 
-def test_a_files_set_offsets_is_read_in_the_formations_axes() -> None:
+def test_a_files_set_offsets_is_read_in_the_formations_axes(tmp_path: Path) -> None:
     """The paper file gives its offsets in formation axes (`axes_heading_deg = 55.3`); a
     `set_offsets` in the same file is read in the same axes, so copying the formation's rows
     into it changes nothing (the run is the plain one bit for bit), and the scenario's
     dictionary (offsets in G) reads back to the same event."""
-    d = read_toml(Path(str(importlib.resources.files("uavform"))) / "data" / "paper.toml")
+    text = importlib.resources.files("uavform").joinpath("data/paper.toml").read_text()
+    (tmp_path / "paper.toml").write_text(text)
+    d = read_toml(tmp_path / "paper.toml")
     assert "axes_heading_deg" in d["formation"]
     rows = d["formation"]["offsets"]
     d["events"] = [{"kind": "set_offsets", "time": 50.0, "offsets": rows, "transition": 5.0}]
