@@ -12,6 +12,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -116,6 +117,24 @@ BatchResult run_batch(const std::vector<ScenarioSpec>& specs, std::uint64_t seed
     const Eigen::Index nrec = models[0]->records;
     T = (nrec - 1) / stride + 1;
   }
+  const Eigen::Index total_runs = static_cast<Eigen::Index>(V) * count;
+  // The batch's own tables (per run: six metrics, n RMS slot errors, status and UAV; with
+  // series, T formation errors and T n slot errors), checked before any is allocated and
+  // left out of what the workers' runs may use (long double: no overflow).
+  const long double table_bytes =
+      static_cast<long double>(total_runs) *
+      (8.0L * (6 + n) + 5.0L + (stride > 0 ? 8.0L * static_cast<long double>(T) * (n + 1) : 0.0L));
+  const std::uint64_t available = available_memory_bytes();
+  if (table_bytes > static_cast<long double>(available)) {
+    std::ostringstream os;
+    os.precision(4);
+    os << total_runs << " runs need " << table_bytes / 1e9L << " GB for their results"
+       << (stride > 0 ? " and kept series" : "") << ", more than the "
+       << static_cast<long double>(available) / 1e9L
+       << " GB available: " << (stride > 0 ? "keep fewer samples (a larger series stride) or " : "")
+       << "run fewer runs per call";
+    throw SpecError(stride > 0 ? "keep_series" : "runs", os.str());
+  }
 
   BatchResult res;
   res.variants = V;
@@ -123,7 +142,7 @@ BatchResult run_batch(const std::vector<ScenarioSpec>& specs, std::uint64_t seed
   res.n = n;
   res.seed = seed;
   res.first_run = first_run;
-  const Eigen::Index total = static_cast<Eigen::Index>(V) * count;
+  const Eigen::Index total = total_runs;
   res.status.assign(static_cast<std::size_t>(total), static_cast<std::int8_t>(RunStatus::kNotRun));
   res.diverged_uav.assign(static_cast<std::size_t>(total), -1);
   for (auto* vec : {&res.diverged_at, &res.settling_time, &res.steady_state_error,
@@ -147,7 +166,7 @@ BatchResult run_batch(const std::vector<ScenarioSpec>& specs, std::uint64_t seed
                                          : std::max(1u, std::thread::hardware_concurrency());
   workers = static_cast<unsigned>(std::min<std::int64_t>(workers, total));
   // Every worker holds the output buffers of one run.
-  const std::uint64_t per_worker = available_memory_bytes() / workers;
+  const std::uint64_t per_worker = (available - static_cast<std::uint64_t>(table_bytes)) / workers;
   for (int v = 0; v < V; ++v) loop::check_output_budget(*models[v], per_worker);
 
   BatchControl* control = options.control;

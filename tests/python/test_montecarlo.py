@@ -420,3 +420,18 @@ def test_checkpoint_whose_runs_this_code_does_not_make_is_refused(tmp_path) -> N
         raise AssertionError("no chunk holds run 0 of the second variant")
     with pytest.raises(ValueError, match=r"'estimator', run 0: steady_state_error"):
         monte_carlo(sc, 6, seed=3, variants=SYNC, checkpoint=ckpt, progress=False)
+
+
+def test_a_batch_whose_tables_cannot_fit_is_refused_before_it_starts() -> None:
+    """The batch's result tables and kept series are checked before anything is allocated
+    or run: a billion runs keeping every recorded sample (151 samples × 6 values each, 7 TB)
+    are refused at once, naming keep_series, not a MemoryError."""
+    spec = build_spec(short())
+    t0 = time.monotonic()
+    with pytest.raises(uavform.ConfigError) as exc:
+        _core.run_batch([spec], 0, 0, 10**9, 1, 1)
+    assert exc.value.path == "keep_series" and "GB available" in str(exc.value)
+    with pytest.raises(uavform.ConfigError) as exc:
+        _core.run_batch([spec], 0, 0, 2**62, 1, 0)
+    assert exc.value.path == "runs"
+    assert time.monotonic() - t0 < 5.0
