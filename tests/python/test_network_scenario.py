@@ -88,7 +88,10 @@ def test_toml_round_trip_of_every_key(tmp_path: Path) -> None:
     assert kinds == [e["kind"] for e in _all_events(5)]
     assert spec.events[0].edges == [(4, 3), (3, 4)] and spec.events[5].uav == 1
     assert spec.events[2].gamma == 4.0 and spec.events[3].transition == 20.0
-    np.testing.assert_array_equal(spec.events[3].offsets, np.array(_all_events(5)[3]["offsets"]).T)
+    # The paper file gives its offsets in formation axes (axes_heading_deg): so do its events.
+    heading = math.radians(PAPER["formation"]["axes_heading_deg"])
+    rows = uavform.scenario.Formation.axes_to_ground(_all_events(5)[3]["offsets"], heading)
+    np.testing.assert_array_equal(spec.events[3].offsets, rows.T)
 
 
 def test_unlimited_range_and_age_are_written_as_inf(tmp_path: Path) -> None:
