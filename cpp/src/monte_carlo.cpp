@@ -117,20 +117,21 @@ BatchResult run_batch(const std::vector<ScenarioSpec>& specs, std::uint64_t seed
     const Eigen::Index nrec = models[0]->records;
     T = (nrec - 1) / stride + 1;
   }
-  const Eigen::Index total_runs = static_cast<Eigen::Index>(V) * count;
-  // The batch's own tables (per run: six metrics, n RMS slot errors, status and UAV; with
-  // series, T formation errors and T n slot errors), checked before any is allocated and
-  // left out of what the workers' runs may use (long double: no overflow).
+  // The batch's own tables (per run: five metrics and n RMS slot errors in doubles, the
+  // status byte and the diverging UAV's int32; with series, T formation errors and T n slot
+  // errors), checked before any is allocated and left out of what the workers' runs may
+  // use. In long double from V and count: no overflow. (One call's tables: a study in
+  // chunks, and the copies Python makes of them, are not counted here.)
   const long double table_bytes =
-      static_cast<long double>(total_runs) *
-      (8.0L * (6 + n) + 5.0L + (stride > 0 ? 8.0L * static_cast<long double>(T) * (n + 1) : 0.0L));
+      static_cast<long double>(V) * static_cast<long double>(count) *
+      (8.0L * (5 + n) + 5.0L + (stride > 0 ? 8.0L * static_cast<long double>(T) * (n + 1) : 0.0L));
   const std::uint64_t available = available_memory_bytes();
   if (table_bytes > static_cast<long double>(available)) {
     std::ostringstream os;
     os.precision(4);
-    os << total_runs << " runs need " << table_bytes / 1e9L << " GB for their results"
-       << (stride > 0 ? " and kept series" : "") << ", more than the "
-       << static_cast<long double>(available) / 1e9L
+    os << static_cast<long double>(V) * static_cast<long double>(count) << " runs need "
+       << table_bytes / 1e9L << " GB for their results" << (stride > 0 ? " and kept series" : "")
+       << ", more than the " << static_cast<long double>(available) / 1e9L
        << " GB available: " << (stride > 0 ? "keep fewer samples (a larger series stride) or " : "")
        << "run fewer runs per call";
     throw SpecError(stride > 0 ? "keep_series" : "runs", os.str());
@@ -142,7 +143,7 @@ BatchResult run_batch(const std::vector<ScenarioSpec>& specs, std::uint64_t seed
   res.n = n;
   res.seed = seed;
   res.first_run = first_run;
-  const Eigen::Index total = total_runs;
+  const Eigen::Index total = static_cast<Eigen::Index>(V) * count;
   res.status.assign(static_cast<std::size_t>(total), static_cast<std::int8_t>(RunStatus::kNotRun));
   res.diverged_uav.assign(static_cast<std::size_t>(total), -1);
   for (auto* vec : {&res.diverged_at, &res.settling_time, &res.steady_state_error,

@@ -416,6 +416,8 @@ def test_a_variants_intensity_replaces_explicit_sigma_and_length() -> None:
     base = uavform.Scenario.from_dict(d)
     light = apply_overrides(base, {"turbulence.intensity": "light"}, name="v")
     assert light.turbulence.intensity == "light" and not light.turbulence.sigma.any()
+    nested = apply_overrides(base, {"turbulence": {"intensity": "light"}}, name="v")
+    assert nested == light
     both = {"turbulence.intensity": "light", "turbulence.sigma": [2.0, 2.0, 2.0]}
     with pytest.raises(ValueError, match=r"turbulence\.sigma: \[2\.0, 2\.0, 2\.0\] is given"):
         apply_overrides(base, both, name="v")

@@ -173,8 +173,9 @@ def test_monte_carlo_variance_within_its_confidence_interval(plant: str, mode: s
 def test_moving_air_it_cannot_carry_is_refused_naming_the_field() -> None:
     """The covariance propagates the measurement noise only: turbulence, and the wind
     estimate's low-pass of the velocity noise (integrated conversion in moving air), are
-    refused with the field named; a steady wind under the kinematic conversion moves the
-    formation without changing its errors, so its covariance is the still air's."""
+    refused with the field named. A steady wind is accepted: under the kinematic conversion
+    it moves the formation without changing its errors (test_air_kinematics shows it on the
+    simulator), so the covariance, which takes no wind, is the still air's."""
     still = uavform.Scenario.paper()
     windy = still.copy()
     windy.wind.steady = np.array([0.0, 10.0, 0.0])

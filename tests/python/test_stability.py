@@ -418,22 +418,25 @@ def test_bad_inputs_name_the_field(paper: Scenario) -> None:
     # A radio that is not ideal, and events, change the loop: refused (by the covariance
     # too), never analysed as if the network were ideal (a 3 s delay was called stable).
     radios: list[tuple[str, Any]] = [
-        ("comm.period = 0.1", lambda c: setattr(c, "period", 0.1)),
-        ("comm.delay = 3", lambda c: setattr(c, "delay", 3.0)),
-        ("comm.jitter = 0.01", lambda c: setattr(c, "jitter", 0.01)),
-        ("comm.loss = 0.7", lambda c: setattr(c, "loss", 0.7)),
-        ("comm.range = 500", lambda c: setattr(c, "range", 500.0)),
-        ("comm.max_age = 1", lambda c: setattr(c, "max_age", 1.0)),
+        ("comm.period: 0.1 s", lambda c: setattr(c, "period", 0.1)),
+        ("comm.delay: 3 s", lambda c: setattr(c, "delay", 3.0)),
+        ("comm.jitter: 0.01 s", lambda c: setattr(c, "jitter", 0.01)),
+        ("comm.loss: 0.7", lambda c: setattr(c, "loss", 0.7)),
+        ("comm.range: 500 m", lambda c: setattr(c, "range", 500.0)),
+        ("comm.max_age: 1 s", lambda c: setattr(c, "max_age", 1.0)),
     ]
     for needle, edit in radios:
         sr = paper.copy()
         edit(sr.comm)
         cases.append((needle, lambda sr=sr: analyze_stability(sr)))
         cases.append((needle, lambda sr=sr: uavform.noise_covariance(sr)))
+        with pytest.raises(uavform.ConfigError) as refused:
+            analyze_stability(sr)
+        assert refused.value.path == needle.split(":")[0]
     se = Scenario.from_dict(
         {**paper.to_dict(), "events": [{"kind": "set_gamma", "time": 50.0, "gamma": 1.0}]}
     )
-    cases.append(("events is not supported", lambda: analyze_stability(se)))
+    cases.append(("events: an event list is not supported", lambda: analyze_stability(se)))
     ideal = paper.copy()
     ideal.comm.period = 0.02  # every step: the ideal network
     assert analyze_stability(ideal).stable

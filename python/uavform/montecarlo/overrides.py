@@ -116,6 +116,18 @@ def jsonable(v: Any) -> Any:
     return repr(v)
 
 
+def _flat_keys(overrides: Mapping[str, Any], prefix: str = "") -> set[str]:
+    """The dotted paths an override mapping sets, nested mappings flattened
+    (``{"turbulence": {"intensity": "light"}}`` sets ``turbulence.intensity``)."""
+    keys: set[str] = set()
+    for key, value in overrides.items():
+        path = f"{prefix}{key}"
+        keys.add(path)
+        if isinstance(value, Mapping):
+            keys |= _flat_keys(value, f"{path}.")
+    return keys
+
+
 def apply_overrides(scenario: Scenario, overrides: Mapping[str, Any], name: str = "") -> Scenario:
     """A validated copy of ``scenario`` with the dotted-path ``overrides`` applied.
     ValueError names the variant and the key for unknown keys and invalid results."""
@@ -133,15 +145,15 @@ def apply_overrides(scenario: Scenario, overrides: Mapping[str, Any], name: str 
             raise ValueError(f"{label}: unknown override key {key!r}: {msg}") from None
         except (ValueError, TypeError) as exc:
             raise ValueError(f"{label}: override {key!r} = {value!r}: {exc}") from None
-    # A table intensity set on a scenario with explicit values replaces them (sigma or
-    # length set alone with a table intensity stays an error, named by to_dict).
-    if "turbulence.intensity" in overrides and not {"turbulence.sigma", "turbulence.length"} & set(
-        overrides
-    ):
+    # A table intensity set on a scenario with explicit values replaces them; sigma or
+    # length set with a table intensity is refused (they would be dropped).
+    flat = _flat_keys(overrides)
+    if "turbulence.intensity" in flat and not {"turbulence.sigma", "turbulence.length"} & flat:
         if sc.turbulence.intensity != "explicit":
             sc.turbulence.sigma, sc.turbulence.length = Turbulence().sigma, Turbulence().length
     keys = ", ".join(map(repr, overrides)) or "(none)"
     try:
+        sc.turbulence.check_one_source()
         out = Scenario.from_dict(sc.to_dict())
     except (ValueError, TypeError, AttributeError) as exc:
         raise ValueError(f"{label} (overrides {keys}) makes the scenario invalid: {exc}") from None

@@ -107,8 +107,8 @@ class Turbulence:
                 )
 
     def to_dict(self) -> dict[str, Any]:
-        """``sigma`` and ``length`` only with the explicit intensity."""
-        self.check_one_source()
+        """``sigma`` and ``length`` only with the explicit intensity (``validate`` and
+        ``to_spec`` refuse them with a table intensity: :meth:`check_one_source`)."""
         d = self._fields()
         if self.intensity != "explicit":
             del d["sigma"], d["length"]
