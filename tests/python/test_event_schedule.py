@@ -1,8 +1,9 @@
 """When events apply and where the metrics start (docs/network.md, docs/metrics.md): an event
 beyond any countable run never applies, a set_offsets after the run's end leaves the metrics
 as they are, the window starts after the transition in force at the end (a later set_offsets
-restarts the blend), a lost UAV leaves the velocity frame's axes, and a message period
-beyond any run broadcasts at t = 0 only (the ideal radio it became before)."""
+restarts the blend), a lost UAV leaves the velocity frame's axes, a message period beyond
+any run broadcasts at t = 0 only (the ideal radio it became before), a file's set_offsets is
+read in its formation's axes, and a transition's slot rates are fed forward."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ import numpy as np
 import pytest
 import uavform
 from uavform._toml import read_toml
+from uavform.scenario import Event
 
 
 def _paper(duration: float = 120.0) -> uavform.Scenario:
@@ -123,3 +125,32 @@ def test_a_files_set_offsets_is_read_in_the_formations_axes(tmp_path: Path) -> N
     np.testing.assert_array_equal(a.formation_error, b.formation_error)
     again = uavform.Scenario.from_dict(sc.to_dict())
     np.testing.assert_array_equal(again.events[0].offsets, sc.events[0].offsets)
+
+
+def test_a_transitions_slot_rates_are_fed_forward() -> None:
+    """A 20 s set_offsets (the slots widened threefold, halved in length) against the same
+    quintic path of offsets taken as 100 jumps of 0.2 s, which feed no slot velocity or
+    acceleration forward: the fed-forward transition peaks at under a third of the
+    staircase's slot error (measured 1.05 m against 5.54 m, noise-free)."""
+    sc = _paper(160.0)
+    s0 = np.asarray(sc.formation.offsets, dtype=float)
+    s1 = s0 * np.array([0.5, 3.0, 1.0])
+    t0, T = 100.0, 20.0
+    smooth = sc.copy()
+    smooth.events = [Event(time=t0, kind="set_offsets", offsets=s1, transition=T)]
+    stair = sc.copy()
+    taus = np.arange(1, 101) / 100.0
+    blend = taus**3 * (10.0 - 15.0 * taus + 6.0 * taus**2)
+    stair.events = [
+        Event(time=t0 + T * tau, kind="set_offsets", offsets=s0 + b * (s1 - s0), transition=0.0)
+        for tau, b in zip(taus, blend, strict=True)
+    ]
+
+    def peak(s: uavform.Scenario) -> float:
+        r = uavform.simulate(s)
+        assert r.status == "ok"
+        return float(np.nanmax(r.slot_error[(r.time >= t0) & (r.time <= t0 + 40.0)]))
+
+    fed, jumps = peak(smooth), peak(stair)
+    assert jumps > 3.0
+    assert fed < jumps / 3.0
