@@ -129,10 +129,15 @@ void DrydenState::advance(const DrydenStep& d) {
 
 // ---- Model and workspace -------------------------------------------------------------------
 
+bool moving(const ScenarioSpec& s) {
+  return !s.wind.steady.isZero(0.0) || !s.wind.gusts.empty() ||
+         s.turbulence.model == TurbulenceModel::kDryden;
+}
+
 AirModel make_model(const ScenarioSpec& s, double dt) {
   AirModel a;
   const bool dryden = s.turbulence.model == TurbulenceModel::kDryden;
-  a.on = !s.wind.steady.isZero(0.0) || !s.wind.gusts.empty() || dryden;
+  a.on = moving(s);
   a.turbulence = dryden;
   a.correlation = s.turbulence.correlation;
   a.estimate_gain = -std::expm1(-dt / 2.0);  // τ = 2 s

@@ -169,6 +169,9 @@ struct AirField {
   } map;
 };
 
+// Whether the scenario's air moves (a steady wind, a gust or turbulence): the plants then
+// fly air-relative and the integrated conversion estimates the wind.
+bool moving(const ScenarioSpec& s);
 AirModel make_model(const ScenarioSpec& s, double dt);
 void allocate(const SimulationModel& m, SimulationWorkspace& w);
 // The wind at t = 0 at every UAV; the plants' air-relative start becomes ground velocity

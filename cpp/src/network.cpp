@@ -80,9 +80,7 @@ NetworkModel make_network_model(const ScenarioSpec& s, const std::vector<int>& l
                      : !(period < 0x1p62) ? std::int64_t{1} << 62
                                           : std::max<std::int64_t>(1, std::llround(period));
   net.gilbert_elliott = c.loss_model == LossModel::kGilbertElliott;
-  net.radio = net.period_steps > 1 || c.delay > 0.0 || c.jitter > 0.0 || c.loss > 0.0 ||
-              net.gilbert_elliott || std::isfinite(c.range) || std::isfinite(c.max_age) ||
-              !c.links.empty();
+  net.radio = non_ideal_radio(c, dt).has_value();
   net.events = !s.events.empty();
   net.on = net.radio || net.events;
   net.jitter = c.jitter > 0.0;

@@ -6,6 +6,8 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "uavform/guidance.hpp"
@@ -53,6 +55,14 @@ struct NetworkModel {
 
 NetworkModel make_network_model(const ScenarioSpec& s, const std::vector<int>& link_begin,
                                 const std::vector<int>& link_sender);
+
+// The first setting that makes the radio other than the ideal network (every message at
+// once, never lost): its key path and value, as a scenario file writes them, or nullopt.
+// The simulator takes the radio's path exactly when there is one.
+struct RadioSetting {
+  std::string path, value;
+};
+std::optional<RadioSetting> non_ideal_radio(const CommSpec& c, double dt);
 
 // The time from which the metrics are taken: the end of the last set_offsets transition
 // (0 without one).

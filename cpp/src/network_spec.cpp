@@ -1,11 +1,13 @@
 // Validation of the [comm] and [[events]] sections (docs/network.md). Each failure names
 // the key path as a scenario TOML file spells it: "comm.links[2].delay", "events[3].uav".
+// Also what makes a radio other than the ideal network (network.hpp), in the same paths.
 #include <algorithm>
 #include <cmath>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "network.hpp"
 #include "spec_checks.hpp"
 
 namespace uavform::spec_checks {
@@ -167,3 +169,25 @@ void validate_network(const ScenarioSpec& s, int n) {
 }
 
 }  // namespace uavform::spec_checks
+
+namespace uavform::loop {
+
+std::optional<RadioSetting> non_ideal_radio(const CommSpec& c, double dt) {
+  using spec_checks::num;
+  // A period rounds to whole steps: one of 1.5 dt or more sends less often than every step.
+  if (c.period > 0.0 && !(c.period / dt < 1.5)) {
+    return RadioSetting{"comm.period", num(c.period) + " s"};
+  }
+  if (c.delay > 0.0) return RadioSetting{"comm.delay", num(c.delay) + " s"};
+  if (c.jitter > 0.0) return RadioSetting{"comm.jitter", num(c.jitter) + " s"};
+  if (c.loss > 0.0) return RadioSetting{"comm.loss", num(c.loss)};
+  if (c.loss_model == LossModel::kGilbertElliott) {
+    return RadioSetting{"comm.loss_model", "'gilbert_elliott'"};
+  }
+  if (std::isfinite(c.range)) return RadioSetting{"comm.range", num(c.range) + " m"};
+  if (std::isfinite(c.max_age)) return RadioSetting{"comm.max_age", num(c.max_age) + " s"};
+  if (!c.links.empty()) return RadioSetting{"comm.links", "a per-link override"};
+  return std::nullopt;
+}
+
+}  // namespace uavform::loop

@@ -11,6 +11,7 @@
 #include <string>
 #include <unsupported/Eigen/KroneckerProduct>
 
+#include "air.hpp"
 #include "position_error.hpp"
 #include "spec_checks.hpp"
 #include "uavform/stability.hpp"
@@ -202,8 +203,7 @@ NoiseCovariance noise_covariance(const ScenarioSpec& s, const NoiseCovarianceOpt
                      "measurement noise only: the turbulence's share of the error needs a "
                      "Monte Carlo study");
   }
-  const bool moving_air = !s.wind.steady.isZero(0.0) || !s.wind.gusts.empty();
-  if (moving_air && s.conversion == Conversion::kIntegrated && s.noise.velocity_std > 0.0) {
+  if (air::moving(s) && s.conversion == Conversion::kIntegrated && s.noise.velocity_std > 0.0) {
     spec_checks::bad("guidance.conversion",
                      "'integrated' with velocity noise in moving air is not supported by the "
                      "noise covariance: the wind estimate's low-pass of the velocity noise is "

@@ -8,6 +8,7 @@
 #include <unsupported/Eigen/KroneckerProduct>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "network.hpp"
 #include "spec_checks.hpp"
 #include "stability_internal.hpp"
 #include "uavform/stability.hpp"
@@ -38,25 +39,16 @@ void check_supported(const ScenarioSpec& s) {
     bad("guidance.leader is not supported: the analysis covers leaderless consensus");
   }
   // The loop analysed is the simulator's on the ideal network (every message at once, never
-  // lost) with no event: the radio (the same test as the simulator's) and the events change
-  // it, in time or at random.
-  const CommSpec& c = s.comm;
-  const auto radio = [](const std::string& path, const std::string& value) {
+  // lost) with no event: the radio and the events change it, in time or at random.
+  const auto refuse = [](const std::string& path, const std::string& value) {
     spec_checks::bad(path, value +
                                " is not supported by the analysis, which covers the ideal "
                                "network (every message at once, never lost) and one fixed "
                                "loop; the radio's and the events' effect needs a simulation "
                                "(docs/network.md)");
   };
-  if (c.period > 0.0 && !(c.period / s.dt < 1.5)) radio("comm.period", num(c.period) + " s");
-  if (c.delay > 0.0) radio("comm.delay", num(c.delay) + " s");
-  if (c.jitter > 0.0) radio("comm.jitter", num(c.jitter) + " s");
-  if (c.loss > 0.0) radio("comm.loss", num(c.loss));
-  if (c.loss_model == LossModel::kGilbertElliott) radio("comm.loss_model", "'gilbert_elliott'");
-  if (std::isfinite(c.range)) radio("comm.range", num(c.range) + " m");
-  if (std::isfinite(c.max_age)) radio("comm.max_age", num(c.max_age) + " s");
-  if (!c.links.empty()) radio("comm.links", "a per-link override");
-  if (!s.events.empty()) radio("events", "an event list");
+  if (const auto r = loop::non_ideal_radio(s.comm, s.dt)) refuse(r->path, r->value);
+  if (!s.events.empty()) refuse("events", "an event list");
   if (s.plant == SimPlant::kLinear) {
     const double V = s.servo.trim.airspeed;
     if (!(V > s.speed_min && V < s.speed_max)) {

@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 
-from ..scenario import Scenario, Turbulence
+from ..scenario import Scenario
 
 TURBULENCE_INTENSITIES = ("light", "moderate")
 
@@ -49,10 +49,7 @@ def apply_air_options(args: argparse.Namespace, sc: Scenario) -> None:
         sc.wind.steady = np.array(args.wind, dtype=np.float64)
     if getattr(args, "turbulence", None) is not None:
         sc.turbulence.model = "dryden"
-        sc.turbulence.intensity = args.turbulence
-        # The tables replace a scenario's explicit sigma and length.
-        sc.turbulence.sigma = Turbulence().sigma
-        sc.turbulence.length = Turbulence().length
+        sc.turbulence.read_tables(args.turbulence)  # replaces a file's explicit sigma, length
     if getattr(args, "gps_correlation_time", None) is not None:
         sc.noise.model = "gauss_markov"
         sc.noise.correlation_time = args.gps_correlation_time

@@ -74,10 +74,11 @@ def _check_reproduced(
     bit-identical for a seed whatever the workers or chunks, so any difference is the code)."""
     first: dict[int, tuple[int, dict[str, np.ndarray], int]] = {}
     for p in loaded:
-        for k in range(p["run"].size):
-            v, r = int(p["variant"][k]), int(p["run"][k])
-            if v not in first or r < first[v][0]:
-                first[v] = (r, p, k)
+        for v in np.unique(p["variant"]).tolist():
+            rows = np.flatnonzero(p["variant"] == v)
+            k = int(rows[np.argmin(p["run"][rows])])
+            if v not in first or int(p["run"][k]) < first[v][0]:
+                first[v] = (int(p["run"][k]), p, k)
     for v, (r, p, k) in sorted(first.items()):
         out = _core.run_batch([specs[v]], seed, r, 1, 1, stride)
         now = payload_of_batch(out, [v])

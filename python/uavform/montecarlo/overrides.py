@@ -13,7 +13,7 @@ import numpy as np
 
 from ..airframe import FIELDS as _AIRFRAME_FIELDS
 from ..airframe import Airframe
-from ..scenario import Comm, Event, Link, Scenario, Turbulence
+from ..scenario import Comm, Event, Link, Scenario
 
 _PART = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[-?\d+\])*)$")
 _AIRFRAME_NAMES = {name for name, _, _ in _AIRFRAME_FIELDS}
@@ -150,7 +150,7 @@ def apply_overrides(scenario: Scenario, overrides: Mapping[str, Any], name: str 
     flat = _flat_keys(overrides)
     if "turbulence.intensity" in flat and not {"turbulence.sigma", "turbulence.length"} & flat:
         if sc.turbulence.intensity != "explicit":
-            sc.turbulence.sigma, sc.turbulence.length = Turbulence().sigma, Turbulence().length
+            sc.turbulence.read_tables(sc.turbulence.intensity)
     keys = ", ".join(map(repr, overrides)) or "(none)"
     try:
         sc.turbulence.check_one_source()

@@ -91,6 +91,12 @@ class Turbulence:
         except (TypeError, ValueError):
             return False  # not numbers: to_dict and to_spec name the field
 
+    def read_tables(self, intensity: str) -> None:
+        """Read σ and L from the tables of ``intensity`` (``"light"`` or ``"moderate"``),
+        dropping explicit ``sigma`` and ``length``."""
+        self.intensity = intensity
+        self.sigma, self.length = _sigma_default(), _length_default()
+
     def check_one_source(self, where: str = "turbulence") -> None:
         """A table intensity reads σ and L from the tables: ``sigma`` or ``length`` given
         with it would be dropped without a word, so it is refused, as in a scenario file."""
