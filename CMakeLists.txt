@@ -50,6 +50,20 @@ set(UAVFORM_WARNINGS -Wall -Wextra -Wpedantic)
 if(UAVFORM_SANITIZE)
   add_compile_options(-fsanitize=${UAVFORM_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${UAVFORM_SANITIZE})
+  # The dense linear algebra (pole placement, LQR, the stability analysis and the covariance,
+  # and the tests that check them against decompositions of their own) is built with
+  # AddressSanitizer but without UndefinedBehaviorSanitizer, whose checks inside Eigen's
+  # decompositions took most of this build's compile time; Eigen's own index and size
+  # assertions stay on (no NDEBUG). AddressSanitizer itself stays on everywhere: code built
+  # with and without it shares Eigen's inline functions, which gives false reports.
+  set(_uavform_dense_sources
+    cpp/src/controllability.cpp cpp/src/laplacian_spectrum.cpp cpp/src/lqr.cpp
+    cpp/src/noise_covariance.cpp cpp/src/place.cpp cpp/src/servo.cpp cpp/src/stability.cpp
+    cpp/src/stability_linearization.cpp tests/cpp/controllability_test.cpp
+    tests/cpp/lqr_test.cpp tests/cpp/place_test.cpp tests/cpp/stability_model_test.cpp
+    tests/cpp/stability_test.cpp)
+  list(TRANSFORM _uavform_dense_sources PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/")
+  set_source_files_properties(${_uavform_dense_sources} PROPERTIES COMPILE_OPTIONS -fno-sanitize=undefined)
 endif()
 
 file(GLOB UAVFORM_CORE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/*.cpp")
@@ -93,7 +107,9 @@ if(UAVFORM_BUILD_TESTS)
   file(GLOB UAVFORM_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/tests/cpp/*_test.cpp")
   add_executable(uavform_tests ${UAVFORM_TEST_SOURCES})
   target_link_libraries(uavform_tests PRIVATE uavform::core GTest::gtest GTest::gtest_main)
-  target_compile_options(uavform_tests PRIVATE ${UAVFORM_WARNINGS})
+  # The tests' own code at -O1 (the library they test keeps its build type's flags): it
+  # compiles in about half the time of -O3 and runs the suite as fast.
+  target_compile_options(uavform_tests PRIVATE ${UAVFORM_WARNINGS} -O1)
   gtest_discover_tests(uavform_tests DISCOVERY_TIMEOUT 60)
 endif()
 

@@ -6,7 +6,12 @@ PY := $(VENV)/bin/python
 PIP := $(PY) -m pip
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_COMMON := -DPython_EXECUTABLE=$(abspath $(PY)) -DCMAKE_EXPORT_COMPILE_COMMANDS=ON
-APT_TEST_PKGS := libgtest-dev
+APT_TEST_PKGS := libgtest-dev ccache
+# Every build of `make test` compiles through ccache with one compiler name (g++, the one the
+# Python build takes from sysconfig), so the Python module's build reuses the C++ library's
+# objects that the C++ tests' build compiled with the same flags (about a quarter of CI's time).
+export CXX ?= g++
+export CMAKE_CXX_COMPILER_LAUNCHER ?= $(shell command -v ccache 2>/dev/null)
 APT_DEV_PKGS := libbenchmark-dev clang-format clang-tidy
 CPP_SOURCES = $(shell find cpp tests/cpp bench examples -name '*.cpp' -o -name '*.hpp' 2>/dev/null)
 PY_SOURCES := $(wildcard python tests examples bench)
@@ -20,8 +25,13 @@ $(PY):
 install: $(PY)
 	$(PIP) install -q .
 
+# The package with what the tests need, built in the venv (its build requirements installed
+# there first, read from pyproject.toml), so that it compiles against the same Eigen as the
+# C++ tests' build and shares its objects through ccache.
 install-test: $(PY)
-	$(PIP) install -q ".[test,dev]"
+	$(PY) -c "import subprocess, sys, tomllib; subprocess.check_call([sys.executable, '-m', 'pip', \
+	  'install', '-q', *tomllib.load(open('pyproject.toml', 'rb'))['build-system']['requires']])"
+	$(PIP) install -q --no-build-isolation ".[test,dev]"
 
 demo: $(PY)
 	$(PIP) install -q ".[all]"
@@ -57,8 +67,10 @@ cpp-asan: apt-test $(PY)
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  ctest --test-dir build/asan --output-on-failure -j $(JOBS)
 
+# One worker per core; a file's tests stay on one worker, so a module's shared fixtures (a
+# Monte Carlo study, a long run) are computed once.
 pytest: install-test
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n $(JOBS) --dist loadfile
 
 # The C++ library installed to a fresh prefix and used from its own CMake project
 # (examples/cpp, docs/cpp.md), which finds nothing of this tree but that prefix and Eigen
