@@ -9,7 +9,7 @@ CMAKE_COMMON := -DPython_EXECUTABLE=$(abspath $(PY)) -DCMAKE_EXPORT_COMPILE_COMM
 APT_TEST_PKGS := libgtest-dev ccache
 # Every build of `make test` compiles through ccache with one compiler name (g++, the one the
 # Python build takes from sysconfig), so the Python module's build reuses the C++ library's
-# objects that the C++ tests' build compiled with the same flags (about a quarter of CI's time).
+# objects that the C++ tests' build compiled with the same flags (docs/performance.md, "CI").
 export CXX ?= g++
 export CMAKE_CXX_COMPILER_LAUNCHER ?= $(shell command -v ccache 2>/dev/null)
 APT_DEV_PKGS := libbenchmark-dev clang-format clang-tidy
