@@ -29,8 +29,10 @@ install: $(PY)
 # there first, read from pyproject.toml), so that it compiles against the same Eigen as the
 # C++ tests' build and shares its objects through ccache.
 install-test: $(PY)
-	$(PY) -c "import subprocess, sys, tomllib; subprocess.check_call([sys.executable, '-m', 'pip', \
-	  'install', '-q', *tomllib.load(open('pyproject.toml', 'rb'))['build-system']['requires']])"
+	$(PY) -c "import sys; sys.exit(sys.version_info < (3, 11))" || $(PIP) install -q tomli
+	$(PY) -c "import subprocess, sys; toml = __import__('tomllib' if sys.version_info >= (3, 11) \
+	  else 'tomli'); subprocess.check_call([sys.executable, '-m', 'pip', 'install', '-q', \
+	  *toml.load(open('pyproject.toml', 'rb'))['build-system']['requires']])"
 	$(PIP) install -q --no-build-isolation ".[test,dev]"
 
 demo: $(PY)
