@@ -53,7 +53,7 @@ if(UAVFORM_SANITIZE)
   # The dense linear algebra (pole placement, LQR, the stability analysis and the covariance,
   # and the tests that check them against decompositions of their own) is built with
   # AddressSanitizer but without UndefinedBehaviorSanitizer, whose checks inside Eigen's
-  # decompositions took most of this build's compile time; Eigen's own index and size
+  # decompositions took about half of these files' compile time; Eigen's own index and size
   # assertions stay on (no NDEBUG). AddressSanitizer itself stays on everywhere: code built
   # with and without it shares Eigen's inline functions, which gives false reports.
   set(_uavform_dense_sources
@@ -107,8 +107,9 @@ if(UAVFORM_BUILD_TESTS)
   file(GLOB UAVFORM_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/tests/cpp/*_test.cpp")
   add_executable(uavform_tests ${UAVFORM_TEST_SOURCES})
   target_link_libraries(uavform_tests PRIVATE uavform::core GTest::gtest GTest::gtest_main)
-  # The tests' own code at -O1 (the library they test keeps its build type's flags): it
-  # compiles in about half the time of -O3 and runs the suite as fast.
+  # The tests' own code at -O1 (the library they test keeps its build type's flags): 369 s
+  # of compiler time instead of 450 s at -O3, the suite 5.6 s instead of 4.7 s
+  # (docs/performance.md, "CI").
   target_compile_options(uavform_tests PRIVATE ${UAVFORM_WARNINGS} -O1)
   gtest_discover_tests(uavform_tests DISCOVERY_TIMEOUT 60)
 endif()
