@@ -48,7 +48,7 @@ inline void require_rows(const Eigen::Matrix3Xd& m, const std::string& path) {
   }
 }
 
-// The sections of Part II, each validated in its own file: [wind] and [turbulence]
+// The extensions beyond the paper, each validated in its own file: [wind] and [turbulence]
 // (air_spec.cpp), [comm] and [[events]] (network_spec.cpp). n is the number of UAVs.
 void validate_air(const ScenarioSpec& s, int n);
 void validate_network(const ScenarioSpec& s, int n);

@@ -1,4 +1,4 @@
-"""Fingerprints of Part I results: the paper run's arrays under every loop option, a Monte
+"""Fingerprints of the paper system's results: the paper run's arrays under every loop option, a Monte
 Carlo summary and a stability report. ``python tests/python/part1_fingerprint.py --write``
 records them (done once, on the code before the loop was split into phases);
 tests/python/test_part1_hashes.py recomputes them and requires bit-identical values."""

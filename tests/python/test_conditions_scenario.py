@@ -50,13 +50,13 @@ def test_the_paper_scenario_has_still_air_and_white_noise() -> None:
     assert spec.turbulence.model == _core.TurbulenceModel.none
     assert spec.noise.model == _core.NoiseModel.white
     # A scenario that sets none of the new keys writes none of them: its file and its
-    # hash (checkpoints, result files) are those of Part I.
+    # hash (checkpoints, result files) are those of the paper system.
     d = sc.to_dict()
     assert "wind" not in d and "turbulence" not in d
     assert set(d["noise"]) == {"position_std", "velocity_std"}
     assert set(d) == set(PAPER)
     # The paper scenario's hash as the code before these sections wrote it (checkpoints and
-    # result files of Part I studies stay valid).
+    # result files of studies of the paper system stay valid).
     assert sc.hash() == "0eaecf6224cd332009b7cc79134325df582ca67642afb5638e4621a15e3410f3"
 
 

@@ -1,4 +1,4 @@
-"""Part I results stay bit-identical: the fingerprints recorded before the simulator loop
+"""The paper system's results stay bit-identical: the fingerprints recorded before the simulator loop
 was split into phases (tests/python/data/part1_hashes.json, written by
 part1_fingerprint.py) must be reproduced exactly by today's code."""
 

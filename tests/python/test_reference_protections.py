@@ -44,7 +44,7 @@ def test_unset_by_default_and_left_out_of_the_file() -> None:
 
 
 def _leader_bias() -> uavform.Scenario:
-    """A Part I run whose references the anti-windup changes (its `leader_bias` fingerprint,
+    """A run of the paper system whose references the anti-windup changes (its `leader_bias` fingerprint,
     tests/python/part1_fingerprint.py): a virtual leader the formation turns to meet, and a
     position bias of 0.5 m on UAV 0."""
     s = apply_overrides(
