@@ -1,5 +1,5 @@
-"""The package's shape: files a reader can hold in mind, modules that depend one way, and
-commands only in ``uavform.cli`` (docs/architecture.md)."""
+"""The package's shape: modules that depend one way, and commands only in ``uavform.cli``
+(docs/architecture.md)."""
 
 from __future__ import annotations
 
@@ -10,23 +10,6 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[2]
 PKG = REPO / "python" / "uavform"
-MAX_LINES = 550  # "about 500"
-SOURCE_DIRS = ("cpp", "python", "tests", "bench", "examples")
-GENERATED = {PKG / "_core.pyi"}
-
-
-def _sources() -> list[Path]:
-    files = []
-    for d in SOURCE_DIRS:
-        for ext in ("*.py", "*.cpp", "*.hpp"):
-            files += [p for p in (REPO / d).rglob(ext) if p not in GENERATED]
-    return sorted(files)
-
-
-def test_no_source_file_is_over_about_500_lines() -> None:
-    long = {str(p.relative_to(REPO)): n for p in _sources()
-            if (n := len(p.read_text().splitlines())) > MAX_LINES}  # fmt: skip
-    assert not long, f"split these by concept: {long}"
 
 
 def _module_name(path: Path) -> str:

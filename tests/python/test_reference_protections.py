@@ -44,9 +44,9 @@ def test_unset_by_default_and_left_out_of_the_file() -> None:
 
 
 def _leader_bias() -> uavform.Scenario:
-    """A run of the paper system whose references the anti-windup changes (its `leader_bias` fingerprint,
-    tests/python/part1_fingerprint.py): a virtual leader the formation turns to meet, and a
-    position bias of 0.5 m on UAV 0."""
+    """A run of the paper system whose references the anti-windup changes (its
+    `leader_bias` reference case, tests/python/reference_series.py): a virtual leader the
+    formation turns to meet, and a position bias of 0.5 m on UAV 0."""
     s = apply_overrides(
         uavform.Scenario.paper(),
         {"noise.bias": [[0.5, 0.0, 0.0]] + [[0.0, 0.0, 0.0]] * 4, "duration": 60.0},
