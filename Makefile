@@ -12,11 +12,12 @@ APT_TEST_PKGS := libgtest-dev ccache
 # objects that the C++ tests' build compiled with the same flags (docs/performance.md, "CI").
 export CXX ?= g++
 export CMAKE_CXX_COMPILER_LAUNCHER ?= $(shell command -v ccache 2>/dev/null)
-APT_DEV_PKGS := libbenchmark-dev clang-format clang-tidy
+APT_LINT_PKGS := clang-format
+APT_DEV_PKGS := libbenchmark-dev clang-tidy
 CPP_SOURCES = $(shell find cpp tests/cpp bench examples -name '*.cpp' -o -name '*.hpp' 2>/dev/null)
 PY_SOURCES := $(wildcard python tests examples bench)
 
-.PHONY: format-check demo test install install-test cpp-test cpp-asan cpp-consumer pytest format lint bench clean apt-test apt-dev stubs
+.PHONY: format-check static-checks apt-lint demo test install install-test cpp-test cpp-asan cpp-consumer pytest format lint bench clean apt-test apt-dev stubs
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -46,8 +47,13 @@ apt-test:
 	if [ -n "$$missing" ]; then echo "installing$$missing"; \
 	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing) >/dev/null; fi
 
+apt-lint:
+	@missing=""; for p in $(APT_LINT_PKGS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then echo "installing$$missing"; \
+	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing) >/dev/null; fi
+
 apt-dev:
-	@missing=""; for p in $(APT_TEST_PKGS) $(APT_DEV_PKGS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	@missing=""; for p in $(APT_TEST_PKGS) $(APT_LINT_PKGS) $(APT_DEV_PKGS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
 	if [ -n "$$missing" ]; then echo "installing$$missing"; \
 	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing) >/dev/null; fi
 
@@ -93,7 +99,8 @@ cpp-consumer: apt-test install-test
 	cmake --build build/consumer -j $(JOBS)
 	$(PY) examples/cpp/check_against_python.py build/consumer/paper_formation 0
 
-test: cpp-test cpp-asan pytest cpp-consumer
+# The format, lint and type checks first (a minute), then the suites.
+test: static-checks cpp-test cpp-asan pytest cpp-consumer
 
 # Regenerate the committed type stubs of the extension module.
 stubs: install-test
@@ -101,18 +108,22 @@ stubs: install-test
 	$(VENV)/bin/pybind11-stubgen uavform._core -o build/stubs
 	cp build/stubs/uavform/_core.pyi python/uavform/_core.pyi
 
-format: apt-dev install-test
+format: apt-lint install-test
 	clang-format -i $(CPP_SOURCES)
 	$(VENV)/bin/ruff format $(PY_SOURCES)
 	$(VENV)/bin/ruff check --fix $(PY_SOURCES)
 
-format-check: apt-dev install-test
+format-check: apt-lint install-test
 	clang-format --dry-run -Werror $(CPP_SOURCES)
 	$(VENV)/bin/ruff format --check $(PY_SOURCES)
 
-lint: format-check
+# What CI checks of the sources besides the tests: the format, ruff's lint and mypy.
+static-checks: format-check
 	$(VENV)/bin/ruff check $(PY_SOURCES)
 	$(VENV)/bin/mypy
+
+# The static checks and clang-tidy's (slower, not in CI).
+lint: static-checks apt-dev
 	cmake -S . -B build/cpp -G Ninja -DUAVFORM_BUILD_TESTS=ON $(CMAKE_COMMON) >/dev/null
 	clang-tidy -p build/cpp --quiet $(shell find cpp/src -name '*.cpp') 2>/dev/null
 
