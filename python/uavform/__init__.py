@@ -7,6 +7,7 @@ Python front end. See the README and ``docs/`` for the model and the API.
 from __future__ import annotations
 
 from . import _core
+from ._files import load_result
 from .airframe import Airframe
 from .control import ControllabilityError, controllability_report, is_controllable, lqr, place
 from .covariance import NotStableError, consensus_state, noise_covariance
@@ -43,6 +44,7 @@ __all__ = [
     "design_servo",
     "dryden_psd",
     "is_controllable",
+    "load_result",
     "lqr",
     "monte_carlo",
     "noise_covariance",

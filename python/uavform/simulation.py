@@ -18,7 +18,16 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import _core
-from ._files import write_atomically
+from ._files import (
+    SIMULATION,
+    format_attrs,
+    open_dataset,
+    require_attrs,
+    require_variables,
+    result_kind,
+    stored_scenario,
+    write_atomically,
+)
 from .scenario import Scenario
 from .spec import InnerLoop, build_spec, inner_loop
 
@@ -134,6 +143,7 @@ class SimulationResult:
         ds["wind"].attrs["frame"] = "G: x north, y east, z up"
         ds.attrs.update(
             {
+                **format_attrs(SIMULATION),
                 "uavform_version": __version__,
                 "seed": self.seed,
                 "scenario_hash": self.scenario.hash(),
@@ -155,15 +165,74 @@ class SimulationResult:
 
     def to_netcdf(self, path: str | os.PathLike[str]) -> None:
         """Write atomically: a temporary file renamed over ``path``, removed if the write
-        fails, so a partial file never replaces a good one nor stays behind."""
+        fails, so a partial file never replaces a good one nor stays behind. Read it back with
+        :meth:`from_netcdf` or :func:`uavform.load_result`."""
         ds = self.to_xarray()
         write_atomically(path, ds.to_netcdf)
+
+    @classmethod
+    def from_netcdf(cls, path: str | os.PathLike[str]) -> SimulationResult:
+        """The run saved by :meth:`to_netcdf` at ``path``, equal to it (every array bit for
+        bit, the scenario ``==``). A file of another kind or a newer format raises a
+        ValueError naming it (docs/api.md)."""
+        return cls._from_dataset(open_dataset(path), str(path))
+
+    @classmethod
+    def _from_dataset(cls, ds: Any, name: str) -> SimulationResult:
+        """The inverse of :meth:`to_xarray` for a dataset read from the file ``name``."""
+        result_kind(ds, name, expect=SIMULATION)
+        require_variables(ds, name, _FILE_DIMS)
+        if ds.sizes["axis"] != 3:
+            raise ValueError(f"{name}: dimension 'axis' has {ds.sizes['axis']} entries, not 3")
+        links = None
+        if "link_sender" in ds.variables:
+            require_variables(ds, name, {f"link_{k}": ("link",) for k in LINK_STATS_COLUMNS})
+            links = {k: ds[f"link_{k}"].values for k in LINK_STATS_COLUMNS}
+        require_attrs(ds, name, _SCALAR_ATTRS)
+        a = ds.attrs
+        if a["status"] not in ("ok", "diverged"):
+            raise ValueError(f"{name}: status = {a['status']!r} must be 'ok' or 'diverged'")
+        floats = (k for k in _FILE_DIMS if k not in ("time", "active"))
+        arrays = {k: np.asarray(ds[k].values, dtype=np.float64) for k in floats}
+        return cls(
+            time=np.asarray(ds["time"].values, dtype=np.float64),
+            **arrays,
+            active=np.asarray(ds["active"].values, dtype=bool),
+            status=str(a["status"]),
+            diverged_at=_optional(a["diverged_at"], float),
+            diverged_uav=_optional(a["diverged_uav"], int),
+            reason=str(a["reason"]),
+            settling_time=_optional(a["settling_time"], float),
+            steady_state_error=_optional(a["steady_state_error"], float),
+            seed=int(a["seed"]),
+            scenario=stored_scenario(a["scenario_toml"], name),
+            link_stats=link_stats_table(links),
+        )
 
 
 def _toml_text(sc: Scenario) -> str:
     import tomli_w
 
     return tomli_w.dumps(sc.to_dict())
+
+
+#: The variables of a run's file and their dimensions.
+_FILE_DIMS = {
+    "time": ("time",),
+    "position": ("time", "uav", "axis"),
+    "cross_coupled_error": ("time", "uav", "axis"),
+    "wind": ("time", "uav", "axis"),
+    "formation_error": ("time",),
+    **{k: ("time", "uav") for k in (*_SERIES_2D, "ground_speed", "active", "message_age")},
+}
+#: The attributes of a run's file that hold its scalars; a None is stored as -1.
+_SCALAR_ATTRS = ("status", "diverged_at", "diverged_uav", "reason", "settling_time",
+                 "steady_state_error", "seed", "scenario_toml")  # fmt: skip
+
+
+def _optional(value: Any, kind: type[float] | type[int]) -> Any:
+    """A stored scalar: -1 (times, errors and UAV indices are never negative) is None."""
+    return None if value == -1 else kind(value)
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,17 @@ from numpy.typing import NDArray
 
 from .. import _core
 from .._extras import require
-from .._files import write_atomically
+from .._files import (
+    MONTE_CARLO,
+    MONTE_CARLO_TITLE,
+    format_attrs,
+    open_dataset,
+    require_attrs,
+    require_variables,
+    result_kind,
+    stored_scenario,
+    write_atomically,
+)
 from ..scenario import Scenario
 from .overrides import jsonable
 from .schema import METRICS, STATUS_NAMES, UNITS
@@ -257,7 +267,8 @@ class MonteCarloResult:
         )
         ds.attrs.update(
             {
-                "title": "uavform Monte Carlo study",
+                "title": MONTE_CARLO_TITLE,
+                **format_attrs(MONTE_CARLO),
                 "uavform_version": self.version,
                 "seed": self.seed,
                 "runs_requested": self.requested_runs,
@@ -273,32 +284,42 @@ class MonteCarloResult:
         return ds
 
     def to_netcdf(self, path: str | os.PathLike[str]) -> None:
-        """Write :attr:`dataset` atomically (a temporary file renamed over ``path``)."""
+        """Write :attr:`dataset` atomically (a temporary file renamed over ``path``); read it
+        back with :meth:`from_netcdf` or :func:`uavform.load_result`."""
         write_atomically(path, self.dataset.to_netcdf)
 
     @classmethod
     def from_netcdf(cls, path: str | os.PathLike[str]) -> MonteCarloResult:
-        """Read a file written by :meth:`to_netcdf`."""
-        import tomllib
+        """The study saved by :meth:`to_netcdf` at ``path``, equal to it (every array bit for
+        bit, the scenario ``==``). A file of another kind or a newer format raises a
+        ValueError naming it (docs/api.md)."""
+        return cls._from_dataset(open_dataset(path), str(path))
 
-        xr = require("xarray", "io", "reading netCDF needs xarray")
-
-        with xr.open_dataset(path) as ds0:
-            ds = ds0.load()
-        if ds.attrs.get("title") != "uavform Monte Carlo study":
-            raise ValueError(f"{path}: not a uavform Monte Carlo netCDF file")
-        scenario = Scenario.from_dict(tomllib.loads(ds.attrs["scenario_toml"]))
+    @classmethod
+    def _from_dataset(cls, ds: Any, name: str) -> MonteCarloResult:
+        """The inverse of :attr:`dataset` for a dataset read from the file ``name``."""
+        result_kind(ds, name, expect=MONTE_CARLO)
+        metrics = [m for m in METRICS if m != "diverged_uav"]
+        vr = ("variant", "run")
+        dims: dict[str, tuple[str, ...]] = {m: vr for m in ("status", "diverged_uav", *metrics)}
+        dims.update(variant=("variant",), run=("run",), rms_slot_error=(*vr, "uav"))
+        require_variables(ds, name, dims)
+        require_attrs(ds, name, ("scenario_toml", "variants_json", "variant_hashes", "seed",
+                                 "runs_requested"))  # fmt: skip
+        scenario = stored_scenario(ds.attrs["scenario_toml"], name)
         variants = json.loads(ds.attrs["variants_json"])
         names = [str(v) for v in ds["variant"].values]
         data: dict[str, np.ndarray] = {
             "status": ds["status"].values.astype(np.int8),
             "diverged_uav": ds["diverged_uav"].values.astype(np.int32),
-            "rms_slot_error": ds["rms_slot_error"].values.astype(float),
+            "rms_slot_error": ds["rms_slot_error"].values.astype(np.float64),
         }
-        for m in METRICS:
-            if m != "diverged_uav":
-                data[m] = ds[m].values.astype(float)
+        for m in metrics:
+            data[m] = ds[m].values.astype(np.float64)
         series = "time" in ds.coords
+        if series:
+            require_variables(ds, name, {"formation_error": (*vr, "time"),
+                                         "slot_error": (*vr, "time", "uav")})  # fmt: skip
         return cls(
             scenario=scenario,
             variants={n: variants.get(n, {}) for n in names},
@@ -307,9 +328,11 @@ class MonteCarloResult:
             requested_runs=int(ds.attrs["runs_requested"]),
             run=ds["run"].values.astype(np.int64),
             data=data,
-            series_time=ds["time"].values.astype(float) if series else None,
-            formation_error_series=ds["formation_error"].values if series else None,
-            slot_error_series=ds["slot_error"].values if series else None,
+            series_time=ds["time"].values.astype(np.float64) if series else None,
+            formation_error_series=(
+                ds["formation_error"].values.astype(np.float64) if series else None
+            ),
+            slot_error_series=ds["slot_error"].values.astype(np.float64) if series else None,
             resumed=int(ds.attrs.get("resumed_runs", 0)),
             interrupted=bool(ds.attrs.get("interrupted", 0)),
             version=str(ds.attrs.get("uavform_version", "")),
