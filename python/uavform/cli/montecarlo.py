@@ -1,5 +1,6 @@
 """``uavform montecarlo`` (a noise study, prints the summary table) and ``uavform plot``
-(figures of a study's netCDF file) — docs/montecarlo.md."""
+(the figures of a saved run or study: a netCDF file of ``uavform run --out`` or ``uavform
+montecarlo --out``) — docs/montecarlo.md, docs/api.md."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ import sys
 from typing import Any
 
 from .._extras import require
+from .._files import load_result
 from ..montecarlo import MonteCarloResult, monte_carlo
 from .air import add_air_options, describe_air
 from .common import EXIT_FAILED, EXIT_OK, add_scenario, scenario_from, use_file_backend
@@ -93,11 +95,17 @@ def cmd_montecarlo(args: argparse.Namespace) -> int:
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
+    """A single run's figures (every kind of ``plot_simulation``) or a study's (summary, and
+    the formation error's band when the series were kept), as PNG files in ``--out``."""
+    result = load_result(args.file)  # a file that is neither: ValueError, exit 2
     use_file_backend()
-    from ..plots import save_monte_carlo_figures
+    from ..plots import save_monte_carlo_figures, save_simulation_figures
 
-    mc = MonteCarloResult.from_netcdf(args.file)
-    for p in save_monte_carlo_figures(mc, args.out):
+    if isinstance(result, MonteCarloResult):
+        paths = save_monte_carlo_figures(result, args.out)
+    else:
+        paths = save_simulation_figures(result, args.out)
+    for p in paths:
         print(f"wrote {p}")
     return EXIT_OK
 
@@ -123,7 +131,9 @@ def register(sub: Any) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_montecarlo)
 
-    p = sub.add_parser("plot", help="figures of a Monte Carlo netCDF file")
-    p.add_argument("file", metavar="FILE.nc", help="written by uavform montecarlo --out")
+    p = sub.add_parser("plot", help="figures of a saved run or Monte Carlo study (netCDF)")
+    p.add_argument(
+        "file", metavar="FILE.nc", help="written by uavform run --out or uavform montecarlo --out"
+    )
     p.add_argument("--out", metavar="DIR", required=True, help="directory for the figures")
     p.set_defaults(func=cmd_plot)

@@ -21,6 +21,7 @@ from .simulation import (
     open_loop_response,
     paper_figures,
     plot_simulation,
+    save_simulation_figures,
     trajectory_3d,
 )
 from .stability import stability_eigenvalues, stability_map
@@ -35,6 +36,7 @@ __all__ = [
     "plot_monte_carlo",
     "plot_simulation",
     "save_monte_carlo_figures",
+    "save_simulation_figures",
     "stability_eigenvalues",
     "stability_map",
     "trajectory_3d",

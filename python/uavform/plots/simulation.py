@@ -3,7 +3,9 @@ axes and returns the figure; no computation lives here beyond unit conversion.""
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -237,11 +239,30 @@ def plot_simulation(result: Any, kind: str = "formation_error", ax: Any = None) 
     return fig
 
 
+def save_simulation_figures(
+    result: Any, directory: str | os.PathLike[str], dpi: int = 120
+) -> list[Path]:
+    """Write every :func:`plot_simulation` kind of ``result`` as a PNG into ``directory``
+    (``<kind>.png``; the trajectory as ``trajectory_3d.png``, as ``uavform run --plots``
+    names it); returns the paths."""
+    plt = _pyplot()
+    d = Path(directory)
+    d.mkdir(parents=True, exist_ok=True)
+    out = []
+    for kind in SIMULATION_KINDS:
+        fig = plot_simulation(result, kind)
+        out.append(d / f"{'trajectory_3d' if kind == 'trajectory' else kind}.png")
+        fig.savefig(out[-1], dpi=dpi)
+        plt.close(fig)
+    return out
+
+
 __all__ = [
     "SIMULATION_KINDS",
     "formation_error",
     "open_loop_response",
     "paper_figures",
     "plot_simulation",
+    "save_simulation_figures",
     "trajectory_3d",
 ]
