@@ -16,6 +16,8 @@ from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 if TYPE_CHECKING:
     from .montecarlo.result import MonteCarloResult
     from .scenario import Scenario
@@ -63,6 +65,8 @@ def open_dataset(path: str | os.PathLike[str]) -> Any:
 
     xr = require("xarray", "io", "reading netCDF needs xarray")
     p = Path(path)
+    if p.is_dir():
+        raise IsADirectoryError(errno.EISDIR, "a directory, not a netCDF file", str(p))
     if not p.is_file():
         raise FileNotFoundError(errno.ENOENT, "no such file", str(p))
     try:
@@ -151,8 +155,6 @@ def stored_scenario(text: Any, name: str) -> Scenario:
 
 
 def _is_integer(v: Any) -> bool:
-    import numpy as np
-
     return isinstance(v, (int, np.integer))
 
 

@@ -231,8 +231,10 @@ def test_a_file_that_is_not_netcdf_is_refused(tmp_path: Path) -> None:
     path.write_text("position = 3\n")
     with pytest.raises(ValueError, match=r"notes\.nc: not a netCDF file"):
         load_result(path)
-    with pytest.raises(FileNotFoundError):
+    with pytest.raises(FileNotFoundError, match=r"missing\.nc"):
         load_result(tmp_path / "missing.nc")
+    with pytest.raises(IsADirectoryError, match="a directory"):
+        load_result(tmp_path)
 
 
 def test_a_newer_format_version_is_refused(run_file: Path) -> None:
