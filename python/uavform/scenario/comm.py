@@ -16,6 +16,7 @@ from typing import Any
 
 from .. import _core
 from ._parse import as_float, as_table, boolean, check_keys, choice, fail, integer
+from ._strict import Strict
 from .names import SPEC_DEFAULTS, name_of
 
 #: Name → C++ enum value of the enum fields of ``[comm]``.
@@ -60,7 +61,7 @@ def edge(value: Any, where: str) -> tuple[int, int]:
 
 
 @dataclass
-class Link:
+class Link(Strict):
     """A per-link override: ``edge = (j, i)`` (i hears j) with its own ``delay`` [s] and/or
     ``loss`` probability (None: the ``[comm]`` value)."""
 
@@ -94,7 +95,7 @@ class Link:
 
 
 @dataclass
-class Comm:
+class Comm(Strict):
     """The radio (docs/network.md). ``period`` [s] 0: a message every control step;
     ``delay``, ``jitter`` [s]; ``loss`` per message (``loss_model`` ``"bernoulli"``) or a
     Gilbert–Elliott chain (``p_good_to_bad``, ``p_bad_to_good`` per message, ``loss_bad`` in

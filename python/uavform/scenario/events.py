@@ -26,6 +26,7 @@ import numpy as np
 from .. import _core
 from ..topology import Topology
 from ._parse import FloatArray, as_float, as_table, check_keys, choice, fail, integer, rows
+from ._strict import Strict
 from .comm import edge
 
 #: Name → C++ enum value of the event kinds.
@@ -51,7 +52,7 @@ def _edges(value: Any, where: str) -> list[tuple[int, int]]:
 
 
 @dataclass(eq=False)
-class Event:
+class Event(Strict):
     """One scheduled event; the fields other than ``time`` and ``kind`` are None unless
     the kind uses them (``offsets``: one row per UAV). Equal when their tables are."""
 

@@ -12,11 +12,12 @@ import numpy as np
 
 from ..topology import Topology
 from ._parse import FloatArray, angle, as_float, as_table, check_keys, choice, fail, integer, rows
+from ._strict import Strict
 from .names import FRAME, FRAMES, SPEC_DEFAULTS, name_of
 
 
 @dataclass
-class Formation:
+class Formation(Strict):
     """Slot offsets ``s_i`` (one row per UAV). ``frame="ground"``: offsets in G (north, east,
     up). ``frame="velocity"``: offsets in formation axes (x forward along the course, y left,
     z up) that turn with the formation's course."""

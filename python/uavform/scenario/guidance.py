@@ -20,11 +20,12 @@ from ._parse import (
     number_list,
     vector,
 )
+from ._strict import Strict
 from .names import CONVERSION, CONVERSIONS, SPEC_DEFAULTS, name_of
 
 
 @dataclass
-class Leader:
+class Leader(Strict):
     """Optional virtual leader: reference point ``position + velocity t`` pinned into the
     UAVs with ``weights[i] > 0``."""
 
@@ -64,7 +65,7 @@ class Leader:
 
 
 @dataclass
-class Guidance:
+class Guidance(Strict):
     gamma: float = SPEC_DEFAULTS.gamma
     conversion: str = name_of(SPEC_DEFAULTS.conversion)
     speed_min: float = SPEC_DEFAULTS.speed_min

@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from ._parse import FloatArray, as_float, as_table, check_keys, choice, rows
+from ._strict import Strict
 from .names import NOISE_MODEL, NOISE_MODELS, SPEC_DEFAULTS, name_of
 
 _DEFAULTS = SPEC_DEFAULTS.noise
@@ -19,7 +20,7 @@ _MODEL_KEYS = ("model", "correlation_time", "common_fraction")
 
 
 @dataclass
-class Noise:
+class Noise(Strict):
     """Measurement noise: Gaussian on position (σ per axis) and optionally velocity;
     optional constant position bias per UAV (rows). The position error is ``white`` or
     ``gauss_markov`` with ``correlation_time`` τ [s]; ``common_fraction`` c ∈ [0, 1] of its

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from ._parse import FloatArray, as_table, boolean, check_keys, choice, fail, poles, rows
+from ._strict import Strict
 from .names import SERVO_DEFAULTS, SERVO_METHOD_DEFAULT, SERVO_METHODS
 
 #: Matrix fields and the shape each must have (8 augmented states, 2 inputs per channel).
@@ -20,7 +21,7 @@ _POLES = ("poles_lon", "poles_lat")
 
 
 @dataclass
-class ServoSpec:
+class ServoSpec(Strict):
     """Inner-loop design: pole placement (``poles_*`` None: the defaults of
     docs/inner_loop.md) or LQR (``Q_*``/``R_*`` None: identity); or explicit gains
     ``K_lon``/``K_lat`` (2×8)."""

@@ -8,11 +8,12 @@ from dataclasses import dataclass
 from typing import Any
 
 from ._parse import as_float, as_table, check_keys, choice
+from ._strict import Strict
 from .names import SPEC_DEFAULTS, SYNC_MODE, SYNC_MODES, name_of, sync_default_gains
 
 
 @dataclass
-class Sync:
+class Sync(Strict):
     """Synchronization. ``K3``/``K4`` ``None``: the mode's default (``gains()``)."""
 
     mode: str = name_of(SPEC_DEFAULTS.sync_mode)

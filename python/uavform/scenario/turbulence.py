@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from ._parse import FloatArray, as_table, check_keys, choice, fail, vector
+from ._strict import Strict
 from .names import (
     SPEC_DEFAULTS,
     TURBULENCE_CORRELATION,
@@ -34,7 +35,7 @@ def _length_default() -> FloatArray:
 
 
 @dataclass
-class Turbulence:
+class Turbulence(Strict):
     """Dryden turbulence. ``intensity`` ``"light"`` / ``"moderate"`` reads σ and L from the
     intensity tables at the trim altitude; ``"explicit"`` uses ``sigma`` (σ_u, σ_v, σ_w in
     m/s) and ``length`` (L_u, L_v, L_w in m). ``correlation``: ``independent``, ``common``

@@ -10,13 +10,14 @@ import numpy as np
 
 from .. import _core
 from ._parse import FloatArray, angle, as_float, as_table, check_keys, fail, vector
+from ._strict import Strict
 
 _KEYS = {"position", "airspeed", "flight_path_angle", "flight_path_angle_deg", "course",
          "course_deg"}  # fmt: skip
 
 
 @dataclass
-class UavInitial:
+class UavInitial(Strict):
     """Initial state of one UAV (Table 1): position in G (north, east, up) [m], airspeed
     [m/s], flight-path angle and course [rad]; trim angle of attack, no rates/bank/sideslip."""
 

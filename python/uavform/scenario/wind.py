@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from ._parse import FloatArray, as_float, as_table, check_keys, fail, vector
+from ._strict import Strict
 from .names import SPEC_DEFAULTS
 
 _GUST_KEYS = {"start", "length", "amplitude"}
@@ -20,7 +21,7 @@ def _steady_default() -> FloatArray:
 
 
 @dataclass
-class Gust:
+class Gust(Strict):
     """A 1 − cosine gust: ``amplitude`` (3, G frame, m/s) reached at ``length`` metres of
     air-relative path after ``start`` seconds, gone after twice that (docs/wind.md)."""
 
@@ -68,7 +69,7 @@ def _gust(g: Any, where: str) -> Gust:
 
 
 @dataclass
-class Wind:
+class Wind(Strict):
     """The wind: ``steady`` (3, G frame: north, east, up; m/s) and a list of gusts."""
 
     steady: FloatArray = field(default_factory=_steady_default)
