@@ -20,6 +20,12 @@ from ._extras import require
 FloatArray = NDArray[np.float64]
 
 
+def _count(n: Any) -> int:
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ValueError(f"topology: n must be an integer >= 1, got {n!r}")
+    return int(n)
+
+
 class Topology:
     """An immutable weighted digraph over UAVs ``0 … n−1`` (0-based)."""
 
@@ -85,16 +91,55 @@ class Topology:
         ]
         return cls.from_edges(len(nodes), edges)
 
+    # ---------------------------------------------------------------- builders
+    # Edge lists built with numpy and handed to the C++ graph (CSR) in one call: O(edges),
+    # no n × n matrix, no per-edge Python check (the C++ constructor validates them).
+    @classmethod
+    def _from_arrays(cls, n: int, j: Any, i: Any, weight: float) -> Topology:
+        n = _count(n)
+        w = float(weight)
+        jj, ii = np.asarray(j, dtype=np.int64), np.asarray(i, dtype=np.int64)
+        return cls(
+            _core.TopologyData(n, list(zip(jj.tolist(), ii.tolist(), [w] * jj.size, strict=True)))
+        )
+
     @classmethod
     def ring(cls, n: int, weight: float = 1.0, chords: Sequence[int] = ()) -> Topology:
-        """Bidirectional ring, optionally with chords to the UAVs ``k`` steps away."""
-        edges = set()
-        for i in range(n):
-            for k in (1, *chords):
-                edges.add(((i + k) % n, i))
-                edges.add(((i - k) % n, i))
-        edges.discard((0, 0))
-        return cls.from_edges(n, sorted(e for e in edges if e[0] != e[1]), weight)
+        """Bidirectional ring: UAV i hears i ± 1 (mod n) and, for each ``k`` in ``chords``,
+        i ± k; a neighbour reached twice (small n) is one edge."""
+        n = _count(n)
+        steps = [1]
+        for k in chords:
+            if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
+                raise ValueError(f"topology: ring chord {k!r} must be an integer >= 1")
+            steps.append(int(k))
+        i = np.arange(n, dtype=np.int64)
+        offsets = np.unique(np.array([s for k in steps for s in (k, -k)], dtype=np.int64) % n)
+        offsets = offsets[offsets != 0]
+        jj = (i[:, None] + offsets[None, :]) % n
+        return cls._from_arrays(n, jj.ravel(), np.repeat(i, offsets.size), weight)
+
+    @classmethod
+    def chain(cls, n: int, weight: float = 1.0) -> Topology:
+        """Leader–follower chain: UAV i hears UAV i − 1 (i = 1 … n−1); root UAV 0."""
+        n = _count(n)
+        j = np.arange(n - 1, dtype=np.int64)
+        return cls._from_arrays(n, j, j + 1, weight)
+
+    @classmethod
+    def star(cls, n: int, weight: float = 1.0) -> Topology:
+        """Every UAV hears UAV 0 (the root), and nobody else."""
+        n = _count(n)
+        return cls._from_arrays(n, np.zeros(n - 1, dtype=np.int64), np.arange(1, n), weight)
+
+    @classmethod
+    def complete(cls, n: int, weight: float = 1.0) -> Topology:
+        """Every UAV hears every other: n (n − 1) edges."""
+        n = _count(n)
+        i = np.repeat(np.arange(n, dtype=np.int64), n - 1)
+        # Row i lists 0 … n−1 without i: j = k + (k >= i) for k = 0 … n−2.
+        k = np.tile(np.arange(n - 1, dtype=np.int64), n)
+        return cls._from_arrays(n, k + (k >= i), i, weight)
 
     def to_networkx(self) -> Any:
         nx = require("networkx", "graph", "networkx graphs need networkx")

@@ -28,6 +28,8 @@ from ..airframe import Airframe
 from ..errors import ConfigError
 from ..topology import Topology
 from ._parse import as_float, as_table, check_keys, fail
+from ._strict import Strict
+from .build import SPACING_DEFAULT, build
 from .comm import Comm
 from .events import Event, warn_cut_off
 from .formation import Formation, topology_from_dict, topology_to_dict, topology_to_spec
@@ -88,7 +90,7 @@ def _array_from(value: Any, where: str, section: Any) -> list[Any]:
 
 
 @dataclass
-class Scenario:
+class Scenario(Strict):
     """One formation-flight scenario. Mutable; :meth:`validate` checks it whole."""
 
     uavs: list[UavInitial]
@@ -134,6 +136,44 @@ class Scenario:
         ref = resources.files("uavform") / "data" / f"{name}.toml"
         with resources.as_file(ref) as p:
             return cls.from_toml(p)
+
+    @classmethod
+    def build(
+        cls,
+        shape: Any,
+        n: int,
+        spacing: float = SPACING_DEFAULT,
+        topology: str | tuple[str, int] | Topology = "chain",
+        **options: Any,
+    ) -> Scenario:
+        """A formation of ``n`` UAVs in one call (docs/scenarios.md, "Builders"), validated.
+
+        ``shape``: ``"v"``, ``"line_abreast"``, ``"column"``, ``"grid"``, ``"ring"``, or an
+        (n, 3) array of slot offsets in formation axes (x forward along ``course``, y left,
+        z up) [m]. UAV 0 (the leader; the root of ``"chain"`` and ``"star"``) is at the
+        origin of every shape; ``spacing`` [m] is the distance between neighbouring slots
+        (along each arm of the V, across a line or a grid's rank, between ranks, along the
+        ring's chords); :func:`uavform.scenario.build.shape_offsets` gives each geometry.
+        ``half_angle`` [rad, default 30°] is the V's arm angle off the backward axis,
+        ``columns`` the grid's UAVs per rank (default ⌈√n⌉).
+
+        ``topology``: ``"chain"`` (UAV i hears i − 1), ``"ring"`` (i hears i ± 1) or
+        ``("ring", k)`` (i ± 1 … i ± k), ``"complete"``, ``"star"`` (all hear UAV 0), each
+        edge of weight ``weight`` (default 0.02, the paper's); or a :class:`Topology` of n
+        UAVs.
+
+        The UAVs start at trim on their slots: ``trim_airspeed``, level, on ``course``
+        [rad from north, default 0], the formation's origin at ``origin`` (G: north, east,
+        up; default (0, 0, ``trim_altitude``)); ``perturb`` [m] adds a normal position error
+        of that standard deviation per axis, drawn from ``seed`` (default 0; same seed ⇒
+        same scenario). The offsets are stored in G (``frame="ground"``, default) or in
+        formation axes (``frame="velocity"``). Any other keyword sets that top-level field of
+        the scenario (``duration``, ``dt``, ``plant``, ``trim_airspeed``, ``guidance``,
+        ``noise``, ...; a section may be given as its table, a dict); an unknown name is a
+        ConfigError, and so is every bad argument, naming it (``n``, ``shape``,
+        ``spacing``, ``topology``, ...).
+        """
+        return build(cls, shape, n, spacing, topology, **options)
 
     @property
     def n(self) -> int:
