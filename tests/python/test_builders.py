@@ -313,3 +313,33 @@ def test_built_v_settles_on_every_topology(topology: object) -> None:
     r = uavform.simulate(sc, seed=1)
     assert r.status == "ok"
     assert r.settling_time is not None and r.formation_error[-1] < 1e-2 * r.formation_error[0]
+
+
+def test_stability_boundary_of_the_complete_graph() -> None:
+    """The complete graph's Laplacian eigenvalue is n a: at dt = 0.02 s the sampled loop of
+    the paper's gains is stable for n a < 0.1695, so up to n = 8 at a = 0.02 (the continuous
+    analysis allows n a < 0.2389, n = 11). The simulator follows the sampled verdict: 8 UAVs
+    settle, 9 do not."""
+
+    def build(n: int) -> Scenario:
+        return Scenario.build("v", n, topology="complete", perturb=1.0, seed=1, duration=300.0)
+
+    for n, cont, samp in ((8, True, True), (9, True, False), (11, True, False), (12, False, False)):
+        sc = build(n)
+        assert uavform.analyze_stability(sc).stable is cont
+        assert uavform.analyze_stability(sc, sampled=True).stable is samp
+    ok = uavform.simulate(build(8), seed=1)
+    assert ok.status == "ok" and ok.formation_error[-1] < 1e-3 * ok.formation_error[0]
+    bad = uavform.simulate(build(9), seed=1)
+    e, t = bad.formation_error, bad.time
+    assert bad.settling_time is None
+    assert e[-1] > e[0] and e[-1] > 1.5 * e[np.searchsorted(t, 150.0)]  # growing
+
+
+def test_shape_does_not_change_the_spectrum() -> None:
+    """Ground-frame offsets cancel in every relative term: the margin is the topology's."""
+    margins = {
+        uavform.analyze_stability(Scenario.build(shape, 12, topology=("ring", 2))).max_real_part
+        for shape in ("v", "line_abreast", "column", "grid", "ring")
+    }
+    assert len(margins) == 1

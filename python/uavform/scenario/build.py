@@ -148,7 +148,7 @@ def build(
     shape: Any,
     n: int,
     spacing: float = SPACING_DEFAULT,
-    topology: Any = "chain",
+    topology: Any = "star",
     *,
     weight: float = WEIGHT_DEFAULT,
     course: float = 0.0,

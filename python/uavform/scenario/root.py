@@ -143,7 +143,7 @@ class Scenario(Strict):
         shape: Any,
         n: int,
         spacing: float = SPACING_DEFAULT,
-        topology: str | tuple[str, int] | Topology = "chain",
+        topology: str | tuple[str, int] | Topology = "star",
         **options: Any,
     ) -> Scenario:
         """A formation of ``n`` UAVs in one call (docs/scenarios.md, "Builders"), validated.
@@ -157,10 +157,11 @@ class Scenario(Strict):
         ``half_angle`` [rad, default 30°] is the V's arm angle off the backward axis,
         ``columns`` the grid's UAVs per rank (default ⌈√n⌉).
 
-        ``topology``: ``"chain"`` (UAV i hears i − 1), ``"ring"`` (i hears i ± 1) or
-        ``("ring", k)`` (i ± 1 … i ± k), ``"complete"``, ``"star"`` (all hear UAV 0), each
-        edge of weight ``weight`` (default 0.02, the paper's); or a :class:`Topology` of n
-        UAVs.
+        ``topology``: ``"star"`` (default: every UAV hears UAV 0), ``"chain"`` (UAV i hears
+        i − 1), ``"ring"`` (i hears i ± 1) or ``("ring", k)`` (i ± 1 … i ± k),
+        ``"complete"``, each edge of weight ``weight`` (default 0.02, the paper's); or a
+        :class:`Topology` of n UAVs. Which of them the paper's gains keep stable, and up to
+        which n, is tabulated in docs/scenarios.md.
 
         The UAVs start at trim on their slots: ``trim_airspeed``, level, on ``course``
         [rad from north, default 0], the formation's origin at ``origin`` (G: north, east,
