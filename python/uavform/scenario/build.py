@@ -156,14 +156,20 @@ def build(
     frame: str = "ground",
     perturb: float = 0.0,
     seed: int = 0,
-    half_angle: float = HALF_ANGLE_DEFAULT,
+    half_angle: float | None = None,
     columns: int | None = None,
     **fields_: Any,
 ) -> Any:
     """The scenario ``cls(...)`` of n UAVs in ``shape`` over ``topology``; see
     :meth:`uavform.Scenario.build`."""
     n = _n(n)
-    offsets = _offsets(shape, n, spacing, half_angle, columns)
+    # The shapes' own parameters only with their shape, never silently ignored.
+    for name, value, owner in (("half_angle", half_angle, "v"), ("columns", columns, "grid")):
+        if value is not None and not (isinstance(shape, str) and shape == owner):
+            fail(name, f"only with shape = {owner!r}")
+    offsets = _offsets(
+        shape, n, spacing, HALF_ANGLE_DEFAULT if half_angle is None else half_angle, columns
+    )
     graph = build_topology(topology, n, weight)
     heading = as_float(course, "course")
     frame = choice(frame, "frame", FRAMES)
@@ -180,8 +186,11 @@ def build(
     sigma = as_float(perturb, "perturb")
     if not sigma >= 0.0 or not math.isfinite(sigma):
         fail("perturb", f"{sigma!r} must be finite and >= 0 [m]")
+    seed = integer(seed, "seed")
+    if seed < 0:
+        fail("seed", f"{seed} must be >= 0")
     if sigma > 0.0:
-        rng = np.random.default_rng(integer(seed, "seed"))
+        rng = np.random.default_rng(seed)
         positions = positions + rng.normal(0.0, sigma, size=(n, 3))
     sc.uavs = [UavInitial(p, airspeed, 0.0, heading) for p in positions]
     sc.formation = Formation(ground if frame == "ground" else offsets, frame)
@@ -212,7 +221,7 @@ def _offsets(shape: Any, n: int, spacing: Any, half_angle: Any, columns: Any) ->
     except (TypeError, ValueError):
         fail("shape", f"expected a shape name or an (n, 3) array of offsets, got {shape!r}")
     if arr.shape != (n, 3):
-        fail("shape", f"offsets must be an ({n}, 3) array (n = {n}), got shape {arr.shape}")
+        fail("shape", f"offsets must be an array of shape ({n}, 3) (n = {n}), got {arr.shape}")
     if not np.all(np.isfinite(arr)):
         fail("shape", "offsets must be finite")
     return arr

@@ -155,7 +155,7 @@ class Scenario(Strict):
         (along each arm of the V, across a line or a grid's rank, between ranks, along the
         ring's chords); :func:`uavform.scenario.build.shape_offsets` gives each geometry.
         ``half_angle`` [rad, default 30°] is the V's arm angle off the backward axis,
-        ``columns`` the grid's UAVs per rank (default ⌈√n⌉).
+        ``columns`` the grid's UAVs per rank (default ⌈√n⌉); each only with its shape.
 
         ``topology``: ``"star"`` (default: every UAV hears UAV 0), ``"chain"`` (UAV i hears
         i − 1), ``"ring"`` (i hears i ± 1) or ``("ring", k)`` (i ± 1 … i ± k),
