@@ -347,3 +347,35 @@ def test_shape_does_not_change_the_spectrum() -> None:
         for shape in ("v", "line_abreast", "column", "grid", "ring")
     }
     assert len(margins) == 1
+
+
+def test_topology_builders_bad_input() -> None:
+    for bad in (0, -1, 2.0, True):
+        for make in (Topology.chain, Topology.star, Topology.complete, Topology.ring):
+            with pytest.raises(ValueError, match="topology: n must be an integer >= 1"):
+                make(bad)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="chord 0"):
+        Topology.ring(5, chords=[0])
+    with pytest.raises(ValueError, match="weight"):
+        Topology.chain(3, weight=-1.0)
+
+
+def test_chain_amplifies_what_the_star_does_not() -> None:
+    """The chain's Laplacian is one Jordan block: a start error grows along it before it
+    decays, more with every UAV; the star (same eigenvalues) never grows (docs/scenarios.md)."""
+
+    def fly(topology: str, n: int) -> uavform.SimulationResult:
+        sc = Scenario.build("column", n, topology=topology, perturb=1.0, seed=1, duration=600.0)
+        return uavform.simulate(sc, seed=1)
+
+    short, long_ = fly("chain", 5), fly("chain", 10)
+    assert short.status == long_.status == "ok"
+    amp5 = short.formation_error.max() / short.formation_error[0]
+    amp10 = long_.formation_error.max() / long_.formation_error[0]
+    assert 1.0 < amp5 < 2.0 and amp10 > 5.0
+    assert fly("chain", 12).status == "diverged"
+    star = fly("star", 12)
+    assert star.status == "ok" and star.formation_error.max() <= star.formation_error[0] * (
+        1 + 1e-9
+    )
+    assert star.settling_time is not None and star.settling_time < 40.0
