@@ -340,6 +340,39 @@ def test_stability_boundary_of_the_complete_graph() -> None:
     assert e[-1] > e[0] and e[-1] > 1.5 * e[np.searchsorted(t, 150.0)]  # growing
 
 
+# (topology, n, continuous verdict, sampled verdict at dt = 0.02 s): the edges of the
+# table in docs/scenarios.md ("Which builder formations the paper's gains keep stable").
+_TABLE = [
+    ("star", 40, True, True), ("chain", 40, True, True),
+    ("ring", 60, True, True), (("ring", 2), 60, True, True),
+    (("ring", 3), 8, True, True), (("ring", 3), 9, True, False), (("ring", 3), 17, True, True),
+    (("ring", 3), 30, True, False), (("ring", 4), 8, True, True), (("ring", 4), 9, True, False),
+    (("ring", 4), 40, True, False),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("topology", "n", "cont", "samp"), _TABLE)
+def test_stability_table(topology: object, n: int, cont: bool, samp: bool) -> None:
+    sc = Scenario.build("line_abreast", n, topology=topology)
+    assert uavform.analyze_stability(sc).stable is cont
+    assert uavform.analyze_stability(sc, sampled=True).stable is samp
+
+
+def test_margin_is_the_laplacian_bound() -> None:
+    """For a real Laplacian eigenvalue λ the paper's gains are stable for λ below 0.2389
+    (continuous) and 0.1695 (sampled at 0.02 s): two UAVs hearing each other with weight
+    λ/2 have the single non-zero eigenvalue λ."""
+
+    def margin(lam: float, sampled: bool) -> float:
+        t = Topology.from_edges(2, [(0, 1), (1, 0)], lam / 2)
+        sc = Scenario.build("column", 2, topology=t)
+        return uavform.analyze_stability(sc, sampled=sampled).max_real_part
+
+    for bound, sampled in ((0.2389, False), (0.1695, True)):
+        assert margin(bound * 0.999, sampled) < 0 < margin(bound * 1.001, sampled)
+    assert margin(1e-3, False) == pytest.approx(-2.07e-3, rel=0.01)
+
+
 def test_shape_does_not_change_the_spectrum() -> None:
     """Ground-frame offsets cancel in every relative term: the margin is the topology's."""
     margins = {

@@ -192,7 +192,7 @@ def build(
     if sigma > 0.0:
         rng = np.random.default_rng(seed)
         positions = positions + rng.normal(0.0, sigma, size=(n, 3))
-    sc.uavs = [UavInitial(p, airspeed, 0.0, heading) for p in positions]
+    sc.uavs = [UavInitial(p.copy(), airspeed, 0.0, heading) for p in positions]  # own rows
     sc.formation = Formation(ground if frame == "ground" else offsets, frame)
     return sc.validate()
 
