@@ -12,6 +12,7 @@ from .control import ControllabilityError, controllability_report, is_controllab
 from .covariance import NotStableError, consensus_state, noise_covariance
 from .dryden import dryden_psd
 from .errors import ConfigError, TrimError
+from .findings import Finding, UavformWarning, check
 from .flight import LinearModel, Mode, OpenLoopResult, TrimPoint, fly_open_loop, linearize, trim
 from .montecarlo import MonteCarloResult, monte_carlo
 from .scenario import Scenario
@@ -26,6 +27,7 @@ __all__ = [
     "Airframe",
     "ConfigError",
     "ControllabilityError",
+    "Finding",
     "MonteCarloResult",
     "NotStableError",
     "Scenario",
@@ -39,6 +41,8 @@ __all__ = [
     "consensus_state",
     "critical_gamma",
     "Topology",
+    "UavformWarning",
+    "check",
     "controllability_report",
     "design_servo",
     "dryden_psd",

@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 
 from . import _core
 from ._files import write_atomically
+from .findings import Finding, check, issue
 from .scenario import Scenario
 from .spec import InnerLoop, build_spec, inner_loop
 
@@ -74,6 +75,8 @@ class SimulationResult:
     active: BoolArray = field(repr=False)  # (N, n)
     message_age: FloatArray = field(repr=False)  # (N, n) [s]
     link_stats: Any = field(repr=False)  # pandas DataFrame, or a dict of arrays
+    #: The warning-level findings of the scenario (uavform.check), issued when it was built.
+    warnings: tuple[Finding, ...] = field(default=(), repr=False)
 
     @property
     def n(self) -> int:
@@ -207,7 +210,9 @@ class Simulation:
 
     ``step(k)`` moves k steps of ``dt`` (the GIL released) and returns whether the run can
     go on; ``state`` is the fleet now, ``result()`` what has been recorded so far.
-    Before anything is allocated the recorded series are sized: beyond
+    The scenario's warning-level findings (:func:`uavform.check`) are issued once, as
+    :class:`~uavform.UavformWarning`, when the simulation is built, and kept on its results
+    (``warnings``). Before anything is allocated the recorded series are sized: beyond
     ``max_output_bytes`` (None: the available memory) a :class:`~uavform.ConfigError`
     starting ``"record_every: "`` names the bytes needed and a ``record_every`` that fits.
     """
@@ -216,6 +221,8 @@ class Simulation:
         self._seed = _check_seed(seed)
         limit = _check_limit(max_output_bytes)
         spec = build_spec(scenario)
+        # The scenario's warning-level findings, each issued once, pointing at the caller.
+        self._warnings = issue(check(scenario))
         self._scenario = scenario.copy()
         self._final: SimulationResult | None = None
         # Scenario errors (the output budget at record_every, an uncountable duration)
@@ -258,9 +265,11 @@ class Simulation:
         """What has been recorded so far, with the metrics of those samples. Once the run
         has finished, the same result (its arrays not copied) every time."""
         if not self._sim.finished:
-            return _result(self._sim.result(), self._scenario.copy(), self._seed)
+            return _result(self._sim.result(), self._scenario.copy(), self._seed, self._warnings)
         if self._final is None:
-            self._final = _result(self._sim.take_result(), self._scenario, self._seed)
+            self._final = _result(
+                self._sim.take_result(), self._scenario, self._seed, self._warnings
+            )
         return self._final
 
 
@@ -315,7 +324,9 @@ def _air_series(out: dict[str, Any]) -> tuple[FloatArray, FloatArray]:
     return wind, ground
 
 
-def _result(out: dict[str, Any], scenario: Scenario, seed: int) -> SimulationResult:
+def _result(
+    out: dict[str, Any], scenario: Scenario, seed: int, found: tuple[Finding, ...] = ()
+) -> SimulationResult:
     slot = np.asarray(out["slot_error"])
     wind, ground_speed = _air_series(out)
     return SimulationResult(
@@ -335,6 +346,7 @@ def _result(out: dict[str, Any], scenario: Scenario, seed: int) -> SimulationRes
         seed=seed,
         scenario=scenario,
         **_network(out, (slot.shape[0], slot.shape[1])),
+        warnings=found,
     )
 
 

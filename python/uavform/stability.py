@@ -53,7 +53,12 @@ class StabilityReport:
     is nothing outside it). ``eigenvalues`` holds all ``n × states_per_uav`` eigenvalues,
     the rigid-motion ones first; ``laplacian_index[k]`` is the index into
     ``laplacian_eigenvalues`` of the block eigenvalue ``k`` came from (decomposed method;
-    −1 for the rigid ones and for the direct method)."""
+    −1 for the rigid ones and for the direct method).
+
+    ``verdict`` says it in a word: ``"stable"``; ``"marginal"`` when the margin is within
+    the tolerance of zero, or when the formation is stable but so slowly that its time
+    constant ``1/|max_real_part|`` exceeds the run's ``duration`` (its errors do not decay
+    within the run); ``"unstable"`` otherwise (also without a spanning tree)."""
 
     stable: bool
     max_real_part: float
@@ -80,6 +85,49 @@ class StabilityReport:
     deflation_residual: float
     sampled: bool = False
     dt: float | None = None
+    duration: float | None = None  # the scenario's run length [s], for the verdict
+
+    @property
+    def time_constant(self) -> float:
+        """``1/|max_real_part|`` [s]: how long the slowest mode takes to decay by e (inf at
+        a zero margin, 0 when nothing lies outside the rigid motion)."""
+        m = self.max_real_part
+        if math.isinf(m):
+            return 0.0
+        return math.inf if m == 0.0 else 1.0 / abs(m)
+
+    @property
+    def verdict(self) -> str:
+        """``"stable"``, ``"marginal"`` or ``"unstable"`` (see the class docstring)."""
+        if not self.has_spanning_tree:
+            return "unstable"
+        if self.marginal:
+            return "marginal"
+        if not self.stable:
+            return "unstable"
+        if self.duration is not None and self.time_constant > self.duration:
+            return "marginal"
+        return "stable"
+
+    def summary(self) -> str:
+        """One line: the verdict, the margin and the time constant."""
+        from .findings import duration_text
+
+        if math.isinf(self.max_real_part):
+            return f"{self.verdict} (nothing outside the rigid motion)"
+        text = f"{self.verdict}, margin {self.max_real_part:.3g} 1/s"
+        if self.max_real_part < 0:
+            text += f" (time constant {duration_text(self.time_constant)}"
+            if self.verdict == "marginal" and self.duration is not None and self.stable:
+                text += f", longer than the run's {self.duration:g} s"
+            text += ")"
+        return text
+
+    def __repr__(self) -> str:
+        return (
+            f"StabilityReport({self.summary()}; n={self.n}, gamma={self.gamma:g}, "
+            f"method={self.method!r}{', sampled' if self.sampled else ''})"
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready summary (complex numbers as ``[re, im]``; ``-inf`` as ``None``)."""
@@ -277,6 +325,7 @@ def analyze_stability(
         deflation_residual=float(r.deflation_residual),
         sampled=bool(r.sampled),
         dt=float(r.dt) if r.sampled else None,
+        duration=float(spec.duration),
     )
 
 

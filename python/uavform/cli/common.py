@@ -5,13 +5,16 @@ mapping of errors to them."""
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
-from collections.abc import Callable, Sequence
+import warnings
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from typing import Any
 
 from .._extras import require
 from ..airframe import Airframe
 from ..covariance import NotStableError
+from ..findings import Finding, UavformWarning
 from ..scenario import Scenario
 from ..scenario.root import BUILTIN_SCENARIOS
 from .air import apply_air_options
@@ -73,6 +76,33 @@ def scenario_from(args: argparse.Namespace) -> Scenario:
     return sc
 
 
+def print_findings(findings: Iterable[Finding]) -> None:
+    """The warning-level findings on stderr, one line each: ``warning [code] path: message``."""
+    for f in findings:
+        if f.severity == "warning":
+            print(str(f), file=sys.stderr)
+
+
+@contextlib.contextmanager
+def findings_on_stderr() -> Iterator[None]:
+    """While a command runs, each :class:`~uavform.UavformWarning` the library issues is
+    printed to stderr as the line of :func:`print_findings`, when it is issued (before a
+    long study starts, not after); other warnings are shown as Python shows them."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", UavformWarning)  # the library issues each once
+        shown = warnings.showwarning
+
+        def show(message: Any, category: Any, filename: str, lineno: int, file: Any = None,
+                 line: str | None = None) -> None:  # fmt: skip
+            if isinstance(message, UavformWarning):
+                print(str(message.finding), file=sys.stderr)
+            else:
+                shown(message, category, filename, lineno, file, line)
+
+        warnings.showwarning = show
+        yield
+
+
 def use_file_backend() -> None:
     """The CLI writes figures to files: select matplotlib's Agg backend for this process
     (the library itself never changes the backend)."""
@@ -82,9 +112,11 @@ def use_file_backend() -> None:
 def run_command(name: str, func: Callable[[argparse.Namespace], int], args: Any) -> int:
     """Run a command and map its errors to exit codes: no steady state or another failed
     analysis → 1; bad input (ConfigError, TrimError, any ValueError or TypeError, an
-    unreadable file, a missing extra) → 2. The message goes to stderr."""
+    unreadable file, a missing extra) → 2. The message goes to stderr, and so do the
+    scenario's findings (:func:`findings_on_stderr`)."""
     try:
-        return int(func(args))
+        with findings_on_stderr():
+            return int(func(args))
     except NotStableError as exc:  # a ValueError, but a failed analysis, not bad input
         print(f"uavform {name}: {exc}", file=sys.stderr)
         return EXIT_FAILED

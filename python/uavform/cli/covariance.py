@@ -11,11 +11,13 @@ from typing import Any
 import numpy as np
 
 from ..covariance import METHODS, noise_covariance
-from .common import EXIT_OK, add_scenario, scenario_from
+from ..findings import check
+from .common import EXIT_OK, add_scenario, print_findings, scenario_from
 
 
 def cmd_covariance(args: argparse.Namespace) -> int:
     sc = scenario_from(args)
+    print_findings(check(sc))
     course = None if args.course is None else math.radians(args.course)
     P = noise_covariance(sc, course=course, method=args.method)
     rms = np.sqrt(np.trace(P, axis1=1, axis2=2))

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 from pathlib import Path
 from typing import Any
 
+from ..findings import stability_of
 from ..simulation import SimulationResult, simulate
 from .air import add_air_options, describe_air
 from .common import EXIT_FAILED, EXIT_OK, add_scenario, scenario_from, use_file_backend
@@ -29,6 +31,9 @@ def _print_summary(r: SimulationResult) -> None:
     sse = "—" if r.steady_state_error is None else f"{r.steady_state_error:.4f} m"
     print(f"steady-state error  {sse} (RMS over the last quarter)")
     print(f"final formation err {r.formation_error[-1]:.4f} m at t = {r.time[-1]:g} s")
+    rep, why = stability_of(sc)
+    why = re.split(r" by the analysis|, which|: its|; ", why)[0]  # its first clause
+    print(f"stability           {rep.summary() if rep is not None else 'not analysed: ' + why}")
     for line in network_summary(r):
         print(line)
     print(
@@ -44,7 +49,7 @@ def _print_summary(r: SimulationResult) -> None:
 
 def cmd_run(args: argparse.Namespace) -> int:
     sc = scenario_from(args)
-    r = simulate(sc, seed=args.seed)
+    r = simulate(sc, seed=args.seed)  # its findings go to stderr (common.findings_on_stderr)
     _print_summary(r)
     if args.out:
         out = Path(args.out)

@@ -8,12 +8,14 @@ import os
 import warnings
 from collections.abc import Mapping
 from concurrent.futures import Executor
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from .. import _core
+from ..findings import Finding, check, issue
 from ..scenario import Scenario
 from ..spec import build_spec
 from .checkpoint import FORMAT, Checkpoint
@@ -96,6 +98,21 @@ def _check_reproduced(
                 )
 
 
+def _variant_findings(names: list[str], scs: list[Scenario]) -> list[Finding]:
+    """The findings of every variant (:func:`uavform.check`): a finding all variants share
+    once, as it is; one that only some have with their names in front of its message."""
+    per = [check(sc) for sc in scs]
+    out: list[Finding] = []
+    for v, found in zip(names, per, strict=True):
+        for f in found:
+            if all(f in other for other in per):
+                if f not in out:
+                    out.append(f)
+            else:
+                out.append(replace(f, message=f"variant {v!r}: {f.message}"))
+    return out
+
+
 def _default_workers() -> int:
     try:
         return max(1, len(os.sched_getaffinity(0)))
@@ -126,7 +143,9 @@ def monte_carlo(
     directory that receives each finished chunk; the same call resumes from it.
     ``keep_series``: True keeps the formation and slot errors decimated to about 500
     samples per run, an integer k every k-th recorded sample. Ctrl-C stops between runs
-    and returns (and checkpoints) the finished runs with ``interrupted`` set.
+    and returns (and checkpoints) the finished runs with ``interrupted`` set. The
+    warning-level findings of the variants (:func:`uavform.check`) are issued once, as
+    :class:`~uavform.UavformWarning`, before the runs, and kept in ``warnings``.
     """
     if not isinstance(scenario, Scenario):
         raise TypeError(f"scenario: expected uavform.Scenario, got {type(scenario).__name__}")
@@ -163,6 +182,7 @@ def monte_carlo(
     for v, sc in zip(names, scs, strict=True):
         if sc.n != n:
             raise ValueError(f"variant {v!r}: has {sc.n} UAVs but the scenario has {n}")
+    found = issue(_variant_findings(names, scs))
     stride = _series_stride(keep_series, scs[0])
     series_time: FloatArray | None = None
     if stride:
@@ -243,6 +263,7 @@ def monte_carlo(
         slot_error_series=sl,
         resumed=resumed,
         interrupted=interrupted,
+        warnings=found,
     )
     if interrupted:
         where = f"; the checkpoint {checkpoint} holds them" if checkpoint is not None else ""

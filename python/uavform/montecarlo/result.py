@@ -15,6 +15,7 @@ from numpy.typing import NDArray
 from .. import _core
 from .._extras import require
 from .._files import write_atomically
+from ..findings import Finding
 from ..scenario import Scenario
 from .overrides import jsonable
 from .schema import METRICS, STATUS_NAMES, UNITS
@@ -49,6 +50,7 @@ class MonteCarloResult:
         resumed: int = 0,
         interrupted: bool = False,
         version: str | None = None,
+        warnings: Sequence[Finding] = (),
     ) -> None:
         self.scenario = scenario
         self.variants = {k: dict(v) for k, v in variants.items()}
@@ -65,6 +67,8 @@ class MonteCarloResult:
         self.resumed = int(resumed)
         self.interrupted = bool(interrupted)
         self.version = version if version is not None else _core.__version__
+        #: the warning-level findings of the study's variants (uavform.check)
+        self.warnings: tuple[Finding, ...] = tuple(warnings)
         self._runs: Any = None
         self._summary: Any = None
         self._dataset: Any = None

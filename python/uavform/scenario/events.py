@@ -10,14 +10,14 @@ Each event has a ``time`` [s] (applied at the first control step at or after it)
 
 A key of another kind is an error. Times in order, UAVs and edges that exist and a UAV lost
 only once are checked by the C++ library (``events[3].time``, ``events[2].edges[0]``).
-When a scenario is read, an event after which the UAVs still in the formation have no
-spanning tree gives a :class:`UserWarning` naming the UAVs cut off from the root.
+An event after which the UAVs still in the formation have no spanning tree is a finding
+of :func:`uavform.check` (``no_spanning_tree``, its path ``events[k]``), replayed by
+:func:`cut_off_after_events`.
 """
 
 from __future__ import annotations
 
-import warnings
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -140,12 +140,14 @@ class Event:
 
 
 # ---------------------------------------------------------------- the graph left behind
-def _reached(n: int, edges: set[tuple[int, int]], sources: Sequence[int]) -> set[int]:
-    """The UAVs that hear ``sources``, directly or through others (edge j → i)."""
+def reached(edges: Iterable[tuple[int, int]], sources: Iterable[int]) -> set[int]:
+    """The UAVs that hear ``sources``, directly or through others (edge j → i), and the
+    sources themselves."""
     out: dict[int, list[int]] = {}
     for j, i in edges:
         out.setdefault(j, []).append(i)
-    seen, todo = set(sources), list(sources)
+    seen = set(sources)
+    todo = list(seen)
     while todo:
         for i in out.get(todo.pop(), []):
             if i not in seen:
@@ -155,14 +157,16 @@ def _reached(n: int, edges: set[tuple[int, int]], sources: Sequence[int]) -> set
 
 
 def cut_off_after_events(
-    topology: Topology, events: Sequence[Event]
+    topology: Topology, events: Sequence[Event], pinned: Sequence[int] = ()
 ) -> list[tuple[int, list[int]]]:
     """Per event after which the UAVs still in the formation have no directed spanning
     tree: (index of the event, the UAVs cut off from the root). The root is the one of the
     original topology's spanning-tree roots still in the formation that reaches the most
     UAVs (when all are lost: the remaining UAV that does), so that a graph without a spanning
     tree always has UAVs cut off, even when its surviving roots no longer hear each other and
-    reach everyone only together. Reported once per change."""
+    reach everyone only together. With a virtual leader pinned into the UAVs ``pinned``, the
+    leader is the root: cut off are the UAVs that hear none of the pinned UAVs still flying.
+    Reported once per change."""
     n = topology.n
     all_edges = {(j, i) for j, i, _ in topology.edges}
     live, active = set(all_edges), set(range(n))
@@ -182,34 +186,19 @@ def cut_off_after_events(
         index = {u: q for q, u in enumerate(order)}
         if not order:
             continue
-        sub = Topology.from_edges(len(order), [(index[j], index[i]) for j, i in sorted(edges)])
         cut: list[int] = []
-        if not sub.has_spanning_tree():
-            src = [r for r in roots if r in active] or order
-            reach = max((_reached(n, edges, [u]) for u in src), key=len)
-            cut = sorted(active - reach)
+        if pinned:
+            cut = sorted(active - reached(edges, [p for p in pinned if p in active]))
+        else:
+            sub = Topology.from_edges(len(order), [(index[j], index[i]) for j, i in sorted(edges)])
+            if not sub.has_spanning_tree():
+                src = [r for r in roots if r in active] or order
+                reach = max((reached(edges, [u]) for u in src), key=len)
+                cut = sorted(active - reach)
         if cut and cut != previous:
             out.append((k, cut))
         previous = cut
     return out
 
 
-def warn_cut_off(topology: Topology, events: Sequence[Event], where: str) -> None:
-    """A :class:`UserWarning` per event that leaves UAVs cut off from the root."""
-    for k, cut in cut_off_after_events(topology, events):
-        e = events[k]
-        who = (
-            f"UAV {cut[0]} (0-based) no longer hears"
-            if len(cut) == 1
-            else (f"UAVs {', '.join(map(str, cut))} (0-based) no longer hear")
-        )
-        warnings.warn(
-            f"{where}[{k}] ({e.kind} at {e.time:g} s): the UAVs still in the formation have "
-            f"no spanning tree; {who} the root, directly or through others, and cannot keep "
-            "the formation",
-            UserWarning,
-            stacklevel=3,
-        )
-
-
-__all__ = ["EVENT_KINDS", "Event", "cut_off_after_events", "warn_cut_off"]
+__all__ = ["EVENT_KINDS", "Event", "cut_off_after_events", "reached"]

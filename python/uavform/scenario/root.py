@@ -29,7 +29,7 @@ from ..errors import ConfigError
 from ..topology import Topology
 from ._parse import as_float, as_table, check_keys, fail
 from .comm import Comm
-from .events import Event, warn_cut_off
+from .events import Event
 from .formation import Formation, topology_from_dict, topology_to_dict, topology_to_spec
 from .guidance import Guidance
 from .names import AIRFRAME_DEFAULT
@@ -243,7 +243,6 @@ class Scenario:
                 if e.kind == "set_offsets" and len(shape) == 2 and shape[1] == 3:
                     e.offsets = Formation.axes_to_ground(e.offsets, heading)
         sc.validate(where)
-        warn_cut_off(sc.topology, sc.events, f"{where}.events")
         return sc
 
     @classmethod

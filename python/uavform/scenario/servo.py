@@ -56,9 +56,19 @@ class ServoSpec:
         return sv
 
     def check_gains(self, where: str = "servo") -> None:
-        """Explicit gains come in pairs (a shape rule of the design, not a range)."""
+        """Explicit gains come in pairs (a shape rule of the design, not a range), and
+        replace the design: poles or LQR weights given with them could only be a mistake."""
         if (self.K_lon is None) != (self.K_lat is None):
             fail(f"{where}.K_lon", "give both K_lon and K_lat, or neither")
+        if self.K_lon is not None:
+            for key in (*_POLES, *(k for k in MATRICES if not k.startswith("K_"))):
+                if getattr(self, key) is not None:
+                    fail(
+                        f"{where}.{key}",
+                        "not used with explicit K_lon and K_lat, which are flown as given: "
+                        f"remove K_lon and K_lat to design the inner loop with {key}, or "
+                        f"remove {key}",
+                    )
 
     def to_dict(self) -> dict[str, Any]:
         d: dict[str, Any] = {
