@@ -39,6 +39,7 @@ CODES = (
     "angle_in_degrees",
     "marginal_stability",
     "unstable",
+    "no_dead_reckoning",
 )
 _TWO_PI = 2.0 * math.pi
 
@@ -225,6 +226,21 @@ def _explicit_inf(value: Any) -> bool:
     return math.isinf(float(value)) and float(value) > 0
 
 
+def _widest_spread(sc: Scenario) -> float:
+    """A bound on the distance between two UAVs of a run that does not diverge: their
+    initial distance, plus the slot errors at which a run is stopped as diverged,
+    max(max_slot_error, 100 × the initial spread) each (docs/scenarios.md), plus the
+    slots' spread. A radio range beyond it never cuts a link."""
+    p = np.array([np.asarray(u.position, dtype=float) for u in sc.uavs])
+    s = np.asarray(sc.formation.offsets, dtype=float)
+
+    def spread(x: Any) -> float:
+        return float(np.ptp(x, axis=0).max() * math.sqrt(3.0)) if len(x) else 0.0
+
+    d0 = spread(p)
+    return d0 + 2.0 * max(float(sc.max_slot_error), 100.0 * d0) + spread(s)
+
+
 def _ghost_findings(sc: Scenario) -> list[Finding]:
     c = sc.comm
     if not _explicit_inf(c.max_age):
@@ -253,7 +269,7 @@ def _ghost_findings(sc: Scenario) -> list[Finding]:
             )
         )
     rng = float(c.range) if isinstance(c.range, (int, float)) else math.inf
-    if math.isfinite(rng):
+    if rng < _widest_spread(sc):
         found.append(
             _warning(
                 "ghost_neighbour",
@@ -264,6 +280,26 @@ def _ghost_findings(sc: Scenario) -> list[Finding]:
             )
         )
     return found
+
+
+def _radio_findings(sc: Scenario) -> list[Finding]:
+    """Information: received positions used as they are, without dead reckoning, on a
+    radio that makes them old (docs/network.md, "Why extrapolate")."""
+    c = sc.comm
+    stale = c.delay > 0 or c.jitter > 0 or c.period > sc.dt or c.loss > 0
+    stale = stale or c.loss_model != "bernoulli" or any(x.delay for x in c.links)
+    if c.extrapolate or not stale:
+        return []
+    return [
+        Finding(
+            "no_dead_reckoning",
+            "comm.extrapolate",
+            "info",
+            "comm.extrapolate = false on a radio whose data arrive old: each neighbour is "
+            "seen v·τ behind its place (11 m at 38 m/s and 0.3 s), which biases the "
+            "formation; leave extrapolate = true unless that bias is what is studied",
+        )
+    ]
 
 
 # ---------------------------------------------------------------- settings without effect
@@ -430,13 +466,11 @@ def angle_finding(path: str, value: float) -> Finding | None:
 
 def _angle_findings(sc: Scenario) -> list[Finding]:
     found = []
+    # The other radian keys are validated: uavs[k].flight_path_angle within ±90°,
+    # guidance.flight_path_max in (0, π/2]; formation.axes_heading beyond ±2π is refused
+    # when the file is read (it is turned into ground-frame offsets then).
     for k, u in enumerate(sc.uavs):
-        for key in ("course", "flight_path_angle"):
-            f = angle_finding(f"uavs[{k}].{key}", float(getattr(u, key)))
-            if f is not None:
-                found.append(f)
-    if sc.guidance.flight_path_max is not None:
-        f = angle_finding("guidance.flight_path_max", float(sc.guidance.flight_path_max))
+        f = angle_finding(f"uavs[{k}].course", float(u.course))
         if f is not None:
             found.append(f)
     return found
@@ -499,9 +533,10 @@ def check(scenario: Scenario) -> list[Finding]:
 
     if not isinstance(scenario, Scenario):
         raise TypeError(f"scenario: expected uavform.Scenario, got {type(scenario).__name__}")
-    scenario.validate()
+    scenario.to_spec().validate()  # ConfigError with the key path, as simulate gives it
     found = _graph_findings(scenario)
     found += _ghost_findings(scenario)
+    found += _radio_findings(scenario)
     found += _setting_findings(scenario)
     found += _angle_findings(scenario)
     if not any(f.code == "no_spanning_tree" for f in found):

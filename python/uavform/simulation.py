@@ -221,13 +221,13 @@ class Simulation:
         self._seed = _check_seed(seed)
         limit = _check_limit(max_output_bytes)
         spec = build_spec(scenario)
-        # The scenario's warning-level findings, each issued once, pointing at the caller.
-        self._warnings = issue(check(scenario))
         self._scenario = scenario.copy()
         self._final: SimulationResult | None = None
         # Scenario errors (the output budget at record_every, an uncountable duration)
         # arrive as ConfigError with their key path.
         self._sim = _core.Simulation(spec, self._seed, 0, limit)
+        # The scenario's warning-level findings, each issued once, pointing at the caller.
+        self._warnings = issue(check(scenario))
 
     def step(self, k: int = 1) -> bool:
         """Advance ``k`` steps (fewer at the end or a divergence); False once finished."""

@@ -1,7 +1,8 @@
 """The radio and the events as a user sees them (docs/network.md, docs/scenarios.md): the
-``[comm]`` and ``[[events]]`` tables, their checks with exact key paths, the warning for a
-formation left without a spanning tree, the command line options, Monte Carlo variants by
-dotted path, and the result fields ``active``, ``message_age`` and ``link_stats``."""
+``[comm]`` and ``[[events]]`` tables, their checks with exact key paths, the finding of a
+formation left without a spanning tree (uavform.check), the command line options, Monte
+Carlo variants by dotted path, and the result fields ``active``, ``message_age`` and
+``link_stats``."""
 
 from __future__ import annotations
 
@@ -311,15 +312,34 @@ def _expected_cut(n: int, edges: set[tuple[int, int]], roots: list[int],
     return alive - max((_reach(kept, r) for r in sources), key=len)
 
 
+def _cut_findings(sc: Scenario) -> list[str]:
+    """The messages of the events' no_spanning_tree findings, in order."""
+    found = [f for f in uavform.check(sc) if f.code == "no_spanning_tree"]
+    assert all(f.path.startswith("events[") for f in found), found
+    return [f"{f.path}: {f.message}" for f in found]
+
+
 def test_losing_one_paper_uav_warns_exactly_when_the_graph_breaks() -> None:
     n, edges, roots = _paper_graph()
     for u in range(n):
         d = _with(events=[{"time": 100.0, "kind": "uav_lost", "uav": u}])
         expected = _expected_cut(n, edges, roots, {u})
-        with warnings.catch_warnings(record=True) as w:
-            warnings.simplefilter("always")
-            Scenario.from_dict(d)
-        assert bool(w) == bool(expected), (u, [str(x.message) for x in w])
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # reading it issues nothing: check() does
+            sc = Scenario.from_dict(d)
+        assert bool(_cut_findings(sc)) == bool(expected), u
+    # Without U2's and U3's other links, losing U2 (1) cuts off U4 (3): found, and issued
+    # by simulate as the same finding.
+    d = _with(events=[{"time": 1.0, "kind": "link_down", "edges": [[4, 3]]},
+                      {"time": 2.0, "kind": "uav_lost", "uav": 1}])  # fmt: skip
+    d["duration"] = 4.0
+    sc = Scenario.from_dict(d)
+    assert _expected_cut(n, edges - {(4, 3)}, roots, {1}) == {3}
+    assert _cut_findings(sc) == [f"events[1]: {uavform.check(sc)[0].message}"]
+    with pytest.warns(uavform.UavformWarning, match="no directed spanning tree") as w:
+        r = uavform.simulate(sc)
+    assert [x.message.finding for x in w] == list(r.warnings)  # type: ignore[union-attr]
+    assert [f.path for f in r.warnings if f.code == "no_spanning_tree"] == ["events[1]"]
 
 
 def test_uav_whose_only_link_to_the_root_is_lost_is_named() -> None:
@@ -337,11 +357,9 @@ def test_uav_whose_only_link_to_the_root_is_lost_is_named() -> None:
             kept = edges - {(j, i) for j, i in others}
             expected = _expected_cut(n, kept, roots, {u})
             assert x in expected
-            with pytest.warns(UserWarning, match=r"no spanning tree") as w:
-                Scenario.from_dict(_with(events=events))
-            msgs = [str(m.message) for m in w]
+            msgs = _cut_findings(Scenario.from_dict(_with(events=events)))
             last = msgs[-1]
-            assert last.startswith(f"scenario.events[{len(events) - 1}] (uav_lost at 100 s)")
+            assert last.startswith(f"events[{len(events) - 1}]: after this uav_lost at 100 s")
             m = re.search(r"UAVs? ([\d, ]+) \(0-based\)", last)
             assert m is not None, last
             named = {int(v) for v in m.group(1).split(", ")}
@@ -360,8 +378,9 @@ def test_a_root_cut_off_from_the_other_roots_is_named() -> None:
     kept = edges - {(j, i) for j, i in down}
     assert not any(_reach(kept, u) == set(range(n)) for u in range(n))
     assert _expected_cut(n, kept, roots, set()) == {2}
-    with pytest.warns(UserWarning, match=r"UAV 2 \(0-based\) no longer hears"):
-        Scenario.from_dict(_with(events=[{"time": 10.0, "kind": "link_down", "edges": down}]))
+    sc = Scenario.from_dict(_with(events=[{"time": 10.0, "kind": "link_down", "edges": down}]))
+    (msg,) = _cut_findings(sc)
+    assert re.search(r"UAV 2 \(0-based\) no longer hears", msg), msg
 
 
 def test_link_up_that_restores_the_tree_is_quiet_after_the_warning() -> None:
@@ -371,10 +390,8 @@ def test_link_up_that_restores_the_tree_is_quiet_after_the_warning() -> None:
     events = [{"time": 10.0, "kind": "link_down", "edges": into_x},
               {"time": 20.0, "kind": "link_up", "edges": into_x},
               {"time": 30.0, "kind": "set_gamma", "gamma": 5.0}]  # fmt: skip
-    with warnings.catch_warnings(record=True) as w:
-        warnings.simplefilter("always")
-        Scenario.from_dict(_with(events=events))
-    assert len(w) == 1 and str(w[0].message).startswith("scenario.events[0] (link_down at 10 s)")
+    msgs = _cut_findings(Scenario.from_dict(_with(events=events)))
+    assert len(msgs) == 1 and msgs[0].startswith("events[0]: after this link_down at 10 s")
 
 
 # ---------------------------------------------------------------- command line

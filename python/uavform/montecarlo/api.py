@@ -101,7 +101,12 @@ def _check_reproduced(
 def _variant_findings(names: list[str], scs: list[Scenario]) -> list[Finding]:
     """The findings of every variant (:func:`uavform.check`): a finding all variants share
     once, as it is; one that only some have with their names in front of its message."""
-    per = [check(sc) for sc in scs]
+    per = []
+    for v, sc in zip(names, scs, strict=True):
+        try:
+            per.append(check(sc))
+        except (ValueError, TypeError) as exc:
+            raise ValueError(f"variant {v!r} makes the scenario invalid: {exc}") from None
     out: list[Finding] = []
     for v, found in zip(names, per, strict=True):
         for f in found:

@@ -55,7 +55,16 @@ class Formation:
         """The table's ``axes_heading`` [rad] (or ``axes_heading_deg``), None without one.
         A file's ``set_offsets`` events are read in the same axes (docs/scenarios.md)."""
         if "axes_heading" in table or "axes_heading_deg" in table:
-            return angle(table, "axes_heading", where, None)
+            heading = angle(table, "axes_heading", where, None)
+            if "axes_heading" in table and not abs(heading) <= 2.0 * math.pi:
+                # Turned into ground-frame offsets here, so refused here: no heading needs
+                # more than a turn, and 55.3 meant in degrees would point the axes anywhere.
+                fail(
+                    f"{where}.axes_heading",
+                    f"{heading:g} rad is beyond ±2π: axes_heading takes radians; write "
+                    f"axes_heading_deg = {heading:g} if it is meant in degrees",
+                )
+            return heading
         return None
 
     def to_dict(self) -> dict[str, Any]:
