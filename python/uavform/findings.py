@@ -219,11 +219,17 @@ def _graph_findings(sc: Scenario) -> list[Finding]:
     return found
 
 
+def _unbounded(value: Any, where: str) -> float:
+    """A validated ``comm.range`` or ``comm.max_age`` as a float (an integer too large for
+    one is inf, as the radio reads it); None (the automatic max_age) is finite: nan."""
+    from .scenario.comm import number_or_inf
+
+    return math.nan if value is None else number_or_inf(value, where)
+
+
 def _explicit_inf(value: Any) -> bool:
     """``max_age`` given as inf (None, the automatic value, is finite)."""
-    if value is None or isinstance(value, bool) or not isinstance(value, (int, float)):
-        return False
-    return math.isinf(float(value)) and float(value) > 0
+    return _unbounded(value, "comm.max_age") == math.inf
 
 
 def _widest_spread(sc: Scenario) -> float:
@@ -268,7 +274,7 @@ def _ghost_findings(sc: Scenario) -> list[Finding]:
                 "that they forget it",
             )
         )
-    rng = float(c.range) if isinstance(c.range, (int, float)) else math.inf
+    rng = _unbounded(c.range, "comm.range")
     if rng < _widest_spread(sc):
         found.append(
             _warning(
@@ -526,14 +532,17 @@ def _stability_findings(sc: Scenario) -> list[Finding]:
 def check(scenario: Scenario) -> list[Finding]:
     """The findings ``scenario`` has before it flies (docs/scenarios.md, "Findings"), in a
     fixed order: the graph, the radio, settings without effect, angles, stability. The
-    scenario is validated first (ConfigError naming the key). The stability analysis runs
+    scenario is validated first (ConfigError naming the key, TrimError). The stability analysis runs
     only where it applies (an ideal radio, no events, no leader); the decomposed analysis
     keeps this fast for thousands of UAVs."""
     from .scenario import Scenario
 
     if not isinstance(scenario, Scenario):
         raise TypeError(f"scenario: expected uavform.Scenario, got {type(scenario).__name__}")
-    scenario.to_spec().validate()  # ConfigError with the key path, as simulate gives it
+    from .spec import build_spec
+
+    # ConfigError with the key path, TrimError naming the limit, as simulate gives them.
+    build_spec(scenario).validate()
     found = _graph_findings(scenario)
     found += _ghost_findings(scenario)
     found += _radio_findings(scenario)

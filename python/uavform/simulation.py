@@ -278,7 +278,9 @@ def simulate(
 ) -> SimulationResult:
     """Run ``scenario`` once with noise seed ``seed`` (same seed ⇒ bit-identical arrays).
 
-    A :class:`Simulation` run to its end; ``max_output_bytes`` as there."""
+    A :class:`Simulation` run to its end; ``max_output_bytes`` as there. The scenario's
+    warning-level findings (:func:`uavform.check`) are issued once as
+    :class:`~uavform.UavformWarning` and kept in the result's ``warnings``."""
     return Simulation(scenario, seed, max_output_bytes=max_output_bytes).run()
 
 

@@ -32,6 +32,7 @@ class MonteCarloResult:
     Dataset (series when kept). Diverged runs have NaN settling time and steady-state
     metrics (their divergence is counted by the ``diverged`` metric of the summary); a run
     that never settles has NaN settling time (``settled`` counts the ones that did).
+    ``warnings``: the warning-level findings of the study's variants (:func:`uavform.check`).
     """
 
     def __init__(
