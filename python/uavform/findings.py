@@ -85,13 +85,16 @@ def _warning(code: str, path: str, message: str) -> Finding:
     return Finding(code, path, "warning", message)
 
 
+def _numbers(uavs: Sequence[int], limit: int = 8) -> str:
+    """``"1, 2, 4"``, shortened past ``limit`` entries (``"1, 2, … (300 in all)"``)."""
+    us = sorted(int(u) for u in uavs)
+    text = ", ".join(map(str, us[:limit]))
+    return text + (f", … ({len(us)} in all)" if len(us) > limit else "")
+
+
 def _uav_list(uavs: Sequence[int], limit: int = 8) -> str:
     """``"UAV 3"`` or ``"UAVs 1, 2, 4"`` (0-based), shortened past ``limit`` entries."""
-    us = sorted(int(u) for u in uavs)
-    if len(us) == 1:
-        return f"UAV {us[0]}"
-    text = ", ".join(map(str, us[:limit]))
-    return f"UAVs {text}" + (f", … ({len(us)} in all)" if len(us) > limit else "")
+    return f"UAV {uavs[0]}" if len(uavs) == 1 else f"UAVs {_numbers(uavs, limit)}"
 
 
 def duration_text(seconds: float) -> str:
@@ -189,7 +192,7 @@ def _graph_findings(sc: Scenario) -> list[Finding]:
     else:
         groups = _source_components(n, edges)
         if len(groups) > 1:
-            shown = "; ".join(f"{{{_uav_list(g, 6).split(' ', 1)[1]}}}" for g in groups[:4])
+            shown = "; ".join(f"{{{_numbers(g, 6)}}}" for g in groups[:4])
             more = f" and {len(groups) - 4} more" if len(groups) > 4 else ""
             return [
                 _warning(
