@@ -17,7 +17,8 @@ import pytest
 import uavform
 from uavform import ConfigError, Finding, Scenario, Topology, UavformWarning, check
 from uavform.cli import main
-from uavform.findings import CODES, _source_components
+from uavform.findings import CODES
+from uavform.findings.graph import _source_components
 from uavform.scenario import Comm, Event, Leader
 from uavform.scenario.root import BUILTIN_SCENARIOS
 from uavform.stability import laplacian_eigenvalues

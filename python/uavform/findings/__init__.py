@@ -1,0 +1,91 @@
+"""Findings: what a scenario has before it flies (docs/scenarios.md, "Findings").
+
+:func:`check` reads a scenario and returns :class:`Finding` s — a graph that cannot hold
+the formation, a lost UAV its neighbours keep following, settings that have no effect, an
+angle in degrees given to a radian key, a formation whose stability margin is too small to
+show within the run. ``simulate``, ``Simulation`` and ``monte_carlo`` call it and issue
+each warning-level finding once as a :class:`UavformWarning`; their results keep them
+(``SimulationResult.warnings``, ``MonteCarloResult.warnings``).
+
+Severities: ``"warning"`` — the scenario is valid but will most likely not fly what was
+meant (it is issued as a warning); ``"info"`` — worth knowing, not a mistake (returned by
+:func:`check` only). A setting that can only be a mistake is not a finding but a
+:class:`~uavform.ConfigError` when the scenario is validated.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import warnings
+from collections.abc import Iterable
+from typing import TYPE_CHECKING
+
+from .finding import CODES, SEVERITIES, Finding, UavformWarning, duration_text
+from .graph import _ghost_findings, _graph_findings, _radio_findings
+from .settings import _angle_findings, _setting_findings, angle_finding
+from .stability import _stability_findings, stability_of
+
+if TYPE_CHECKING:
+    from ..scenario import Scenario
+
+
+def check(scenario: Scenario) -> list[Finding]:
+    """The findings ``scenario`` has before it flies (docs/scenarios.md, "Findings"), in a
+    fixed order: the graph, the radio, settings without effect, angles, stability. The
+    scenario is validated first (ConfigError naming the key, TrimError naming the limit).
+    The stability analysis runs only where it applies (an ideal radio, no events, no
+    leader); the decomposed analysis keeps this fast for thousands of UAVs."""
+    from ..scenario import Scenario
+    from ..spec import build_spec
+
+    if not isinstance(scenario, Scenario):
+        raise TypeError(f"scenario: expected uavform.Scenario, got {type(scenario).__name__}")
+    # ConfigError with the key path, TrimError naming the limit, as simulate gives them.
+    build_spec(scenario).validate()
+    found = _graph_findings(scenario)
+    found += _ghost_findings(scenario)
+    found += _radio_findings(scenario)
+    found += _setting_findings(scenario)
+    found += _angle_findings(scenario)
+    if not any(f.code == "no_spanning_tree" for f in found):
+        found += _stability_findings(scenario)
+    return found
+
+
+def warnings_of(findings: Iterable[Finding]) -> tuple[Finding, ...]:
+    """The warning-level findings, each once, in order."""
+    out: list[Finding] = []
+    for f in findings:
+        if f.severity == "warning" and f not in out:
+            out.append(f)
+    return tuple(out)
+
+
+def _user_stacklevel() -> int:
+    """The ``stacklevel`` of the first frame outside the uavform package, counted from the
+    caller of :func:`issue`, so that a warning points at the user's call."""
+    package = os.path.dirname(os.path.dirname(os.path.abspath(__file__))) + os.sep
+    frame = sys._getframe(2)  # the caller of issue()
+    level = 2
+    while frame is not None and frame.f_code.co_filename.startswith(package):
+        frame = frame.f_back  # type: ignore[assignment]
+        level += 1
+    return level
+
+
+def issue(findings: Iterable[Finding]) -> tuple[Finding, ...]:
+    """Issue each warning-level finding once as a :class:`UavformWarning` pointing at the
+    user's call; returns them."""
+    out = warnings_of(findings)
+    if out:
+        level = _user_stacklevel()
+        for f in out:
+            warnings.warn(UavformWarning(f), stacklevel=level)
+    return out
+
+
+__all__ = [
+    "CODES", "SEVERITIES", "Finding", "UavformWarning", "angle_finding", "check",
+    "duration_text", "issue", "stability_of", "warnings_of",
+]  # fmt: skip
