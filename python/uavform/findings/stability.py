@@ -44,13 +44,16 @@ def _stability_findings(sc: Scenario) -> list[Finding]:
             )
         ]
     if rep.verdict == "unstable":
+        lam = rep.critical_laplacian_eigenvalue
+        block = "" if lam is None else f" (block of Laplacian eigenvalue {lam.real:.3g})"
         return [
             _warning(
                 "unstable",
                 "guidance.gamma",
-                f"the linearized formation is not stable (margin {rep.max_real_part:+.3g} 1/s; "
-                f"{rep.reason}); its errors grow: change guidance.gamma (uavform.critical_gamma "
-                "gives the smallest stable one) or the topology's weights",
+                f"the linearized formation is not stable: margin {rep.max_real_part:+.3g} 1/s"
+                f"{block}, so the UAVs' relative motion grows; change guidance.gamma "
+                "(uavform.critical_gamma gives the smallest stable one) or the topology's "
+                "weights",
             )
         ]
     return []
