@@ -28,6 +28,7 @@ from ._files import (
     stored_scenario,
     write_atomically,
 )
+from .findings import Finding, check, issue
 from .scenario import Scenario
 from .spec import InnerLoop, build_spec, inner_loop
 
@@ -83,6 +84,8 @@ class SimulationResult:
     active: BoolArray = field(repr=False)  # (N, n)
     message_age: FloatArray = field(repr=False)  # (N, n) [s]
     link_stats: Any = field(repr=False)  # pandas DataFrame, or a dict of arrays
+    #: The warning-level findings of the scenario (uavform.check), issued when it was built.
+    warnings: tuple[Finding, ...] = field(default=(), repr=False)
 
     @property
     def n(self) -> int:
@@ -276,7 +279,9 @@ class Simulation:
 
     ``step(k)`` moves k steps of ``dt`` (the GIL released) and returns whether the run can
     go on; ``state`` is the fleet now, ``result()`` what has been recorded so far.
-    Before anything is allocated the recorded series are sized: beyond
+    The scenario's warning-level findings (:func:`uavform.check`) are issued once, as
+    :class:`~uavform.UavformWarning`, when the simulation is built, and kept on its results
+    (``warnings``). Before anything is allocated the recorded series are sized: beyond
     ``max_output_bytes`` (None: the available memory) a :class:`~uavform.ConfigError`
     starting ``"record_every: "`` names the bytes needed and a ``record_every`` that fits.
     """
@@ -290,6 +295,8 @@ class Simulation:
         # Scenario errors (the output budget at record_every, an uncountable duration)
         # arrive as ConfigError with their key path.
         self._sim = _core.Simulation(spec, self._seed, 0, limit)
+        # The scenario's warning-level findings, each issued once, pointing at the caller.
+        self._warnings = issue(check(scenario))
 
     def step(self, k: int = 1) -> bool:
         """Advance ``k`` steps (fewer at the end or a divergence); False once finished."""
@@ -327,9 +334,11 @@ class Simulation:
         """What has been recorded so far, with the metrics of those samples. Once the run
         has finished, the same result (its arrays not copied) every time."""
         if not self._sim.finished:
-            return _result(self._sim.result(), self._scenario.copy(), self._seed)
+            return _result(self._sim.result(), self._scenario.copy(), self._seed, self._warnings)
         if self._final is None:
-            self._final = _result(self._sim.take_result(), self._scenario, self._seed)
+            self._final = _result(
+                self._sim.take_result(), self._scenario, self._seed, self._warnings
+            )
         return self._final
 
 
@@ -338,7 +347,9 @@ def simulate(
 ) -> SimulationResult:
     """Run ``scenario`` once with noise seed ``seed`` (same seed ⇒ bit-identical arrays).
 
-    A :class:`Simulation` run to its end; ``max_output_bytes`` as there."""
+    A :class:`Simulation` run to its end; ``max_output_bytes`` as there. The scenario's
+    warning-level findings (:func:`uavform.check`) are issued once as
+    :class:`~uavform.UavformWarning` and kept in the result's ``warnings``."""
     return Simulation(scenario, seed, max_output_bytes=max_output_bytes).run()
 
 
@@ -384,7 +395,9 @@ def _air_series(out: dict[str, Any]) -> tuple[FloatArray, FloatArray]:
     return wind, ground
 
 
-def _result(out: dict[str, Any], scenario: Scenario, seed: int) -> SimulationResult:
+def _result(
+    out: dict[str, Any], scenario: Scenario, seed: int, found: tuple[Finding, ...] = ()
+) -> SimulationResult:
     slot = np.asarray(out["slot_error"])
     wind, ground_speed = _air_series(out)
     return SimulationResult(
@@ -404,6 +417,7 @@ def _result(out: dict[str, Any], scenario: Scenario, seed: int) -> SimulationRes
         seed=seed,
         scenario=scenario,
         **_network(out, (slot.shape[0], slot.shape[1])),
+        warnings=found,
     )
 
 

@@ -25,6 +25,7 @@ from .._files import (
     stored_scenario,
     write_atomically,
 )
+from ..findings import Finding
 from ..scenario import Scenario
 from .overrides import jsonable
 from .schema import METRICS, STATUS_NAMES, UNITS
@@ -41,6 +42,7 @@ class MonteCarloResult:
     Dataset (series when kept). Diverged runs have NaN settling time and steady-state
     metrics (their divergence is counted by the ``diverged`` metric of the summary); a run
     that never settles has NaN settling time (``settled`` counts the ones that did).
+    ``warnings``: the warning-level findings of the study's variants (:func:`uavform.check`).
     """
 
     def __init__(
@@ -59,6 +61,7 @@ class MonteCarloResult:
         resumed: int = 0,
         interrupted: bool = False,
         version: str | None = None,
+        warnings: Sequence[Finding] = (),
     ) -> None:
         self.scenario = scenario
         self.variants = {k: dict(v) for k, v in variants.items()}
@@ -75,6 +78,8 @@ class MonteCarloResult:
         self.resumed = int(resumed)
         self.interrupted = bool(interrupted)
         self.version = version if version is not None else _core.__version__
+        #: the warning-level findings of the study's variants (uavform.check)
+        self.warnings: tuple[Finding, ...] = tuple(warnings)
         self._runs: Any = None
         self._summary: Any = None
         self._dataset: Any = None

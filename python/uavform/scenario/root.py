@@ -31,7 +31,7 @@ from ._parse import as_float, as_table, check_keys, fail
 from ._strict import Strict
 from .build import SPACING_DEFAULT, build
 from .comm import Comm
-from .events import Event, warn_cut_off
+from .events import Event
 from .formation import Formation, topology_from_dict, topology_to_dict, topology_to_spec
 from .guidance import Guidance
 from .names import AIRFRAME_DEFAULT
@@ -284,7 +284,6 @@ class Scenario(Strict):
                 if e.kind == "set_offsets" and len(shape) == 2 and shape[1] == 3:
                     e.offsets = Formation.axes_to_ground(e.offsets, heading)
         sc.validate(where)
-        warn_cut_off(sc.topology, sc.events, f"{where}.events")
         return sc
 
     @classmethod
