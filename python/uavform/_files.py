@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import errno
+import json
 import os
 import uuid
 from collections.abc import Callable, Iterable, Mapping
@@ -172,3 +173,35 @@ def load_result(path: str | os.PathLike[str]) -> SimulationResult | MonteCarloRe
     if kind == SIMULATION:
         return SimulationResult._from_dataset(ds, str(path))
     return MonteCarloResult._from_dataset(ds, str(path))
+
+
+#: The attribute that holds a result's warning-level findings, as JSON (a list of objects
+#: with code, path, severity and message); a file without it has none.
+WARNINGS_ATTR = "warnings_json"
+
+
+def findings_json(findings: Any) -> str:
+    """The findings as the JSON text of :data:`WARNINGS_ATTR`."""
+    return json.dumps(
+        [{"code": f.code, "path": f.path, "severity": f.severity, "message": f.message}
+         for f in findings]
+    )  # fmt: skip
+
+
+def stored_findings(attrs: Any, name: str) -> tuple[Any, ...]:
+    """The findings a file stores (:data:`WARNINGS_ATTR`), () when it has none; a value that
+    does not read raises a ValueError naming the file."""
+    from .findings import Finding
+
+    text = attrs.get(WARNINGS_ATTR)
+    if text is None:
+        return ()
+    try:
+        return tuple(
+            Finding(str(d["code"]), str(d["path"]), str(d["severity"]), str(d["message"]))
+            for d in json.loads(str(text))
+        )
+    except (ValueError, TypeError, KeyError) as exc:
+        raise ValueError(
+            f"{name}: the stored findings ({WARNINGS_ATTR}) do not read: {exc}"
+        ) from None

@@ -20,15 +20,18 @@ from numpy.typing import NDArray
 from . import _core
 from ._files import (
     SIMULATION,
+    WARNINGS_ATTR,
+    findings_json,
     format_attrs,
     open_dataset,
     require_attrs,
     require_variables,
     result_kind,
+    stored_findings,
     stored_scenario,
     write_atomically,
 )
-from .findings import Finding, check, issue
+from .findings import Finding, issue, run_findings
 from .scenario import Scenario
 from .spec import InnerLoop, build_spec, inner_loop
 
@@ -162,6 +165,7 @@ class SimulationResult:
                 "plant": self.scenario.plant,
                 "sync_mode": self.scenario.sync.mode,
                 "conversion": self.scenario.guidance.conversion,
+                WARNINGS_ATTR: findings_json(self.warnings),
             }
         )
         return ds
@@ -210,6 +214,7 @@ class SimulationResult:
             seed=int(a["seed"]),
             scenario=stored_scenario(a["scenario_toml"], name),
             link_stats=link_stats_table(links),
+            warnings=stored_findings(a, name),
         )
 
 
@@ -296,7 +301,7 @@ class Simulation:
         # arrive as ConfigError with their key path.
         self._sim = _core.Simulation(spec, self._seed, 0, limit)
         # The scenario's warning-level findings, each issued once, pointing at the caller.
-        self._warnings = issue(check(scenario))
+        self._warnings = issue(run_findings(scenario))
 
     def step(self, k: int = 1) -> bool:
         """Advance ``k`` steps (fewer at the end or a divergence); False once finished."""

@@ -434,3 +434,34 @@ def test_every_code_is_documented() -> None:
     findings = text.split("## Findings", 1)[1]
     for code in CODES:
         assert f"`{code}`" in findings, code
+
+
+def test_run_findings_are_remembered_and_skip_the_large_stability_analysis(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """simulate's findings: check()'s, computed once per scenario content, and without the
+    O(n³) stability analysis beyond RUN_STABILITY_MAX_N UAVs (an info finding says so)."""
+    from uavform import findings
+
+    calls: list[bool] = []
+    real = findings.check
+
+    def counting(sc: uavform.Scenario, *, stability: bool = True) -> list[uavform.Finding]:
+        calls.append(stability)
+        return real(sc, stability=stability)
+
+    monkeypatch.setattr(findings, "check", counting)
+    monkeypatch.setattr(findings, "_RUN_CACHE", type(findings._RUN_CACHE)())  # empty
+    sc = uavform.Scenario.paper()
+    sc.duration = 7.0  # shorter than the 21.5 s time constant: marginal
+    first = findings.run_findings(sc)
+    assert first == real(sc) and [f.code for f in first] == ["marginal_stability"]
+    assert findings.run_findings(sc.copy()) == first and calls == [True]  # remembered
+    sc.duration = 200.0
+    assert findings.run_findings(sc) == [] and calls == [True, True]  # new content, new check
+    monkeypatch.setattr(findings, "RUN_STABILITY_MAX_N", 4)
+    sc.duration = 7.0
+    sc.guidance.gamma = 6.01  # another content than the remembered one
+    found = findings.run_findings(sc)
+    assert calls[-1] is False
+    assert [(f.code, f.severity) for f in found] == [("stability_not_checked", "info")]

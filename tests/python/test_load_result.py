@@ -58,6 +58,7 @@ def _optional_array(a: Any, b: Any, what: str) -> None:
 
 
 def assert_same_study(a: MonteCarloResult, b: MonteCarloResult) -> None:
+    assert_same_value(a.warnings, b.warnings, "warnings")
     for name in ("scenario", "variants", "variant_names", "variant_hashes", "seed",
                  "requested_runs", "resumed", "interrupted", "version", "complete",
                  "finished", "n"):  # fmt: skip
@@ -117,6 +118,8 @@ def test_the_runs_are_what_they_should_exercise(
 ) -> None:
     assert plain.status == "ok" and plain.seed >= 2**63 and plain.diverged_at is None
     assert len(plain.link_stats) == 0 and not np.any(plain.wind)
+    # 10 s is shorter than the paper formation's time constant: a finding to carry along.
+    assert [f.code for f in plain.warnings] == ["marginal_stability"]
     assert diverged.status == "diverged" and diverged.diverged_uav is not None
     assert diverged.settling_time is None and diverged.steady_state_error is None
     assert diverged.reason and diverged.diverged_at is not None

@@ -18,6 +18,7 @@ from __future__ import annotations
 import os
 import sys
 import warnings
+from collections import OrderedDict
 from collections.abc import Iterable
 from typing import TYPE_CHECKING
 
@@ -30,12 +31,21 @@ if TYPE_CHECKING:
     from ..scenario import Scenario
 
 
-def check(scenario: Scenario) -> list[Finding]:
+#: Beyond this many UAVs the findings computed before every run (:func:`run_findings`)
+#: leave the stability analysis out: its dense Laplacian eigenproblem costs O(n³) (about a
+#: second at 2,000 UAVs). :func:`check` runs it at any size.
+RUN_STABILITY_MAX_N = 2000
+_RUN_CACHE: OrderedDict[str, tuple[Finding, ...]] = OrderedDict()
+_RUN_CACHE_SIZE = 32
+
+
+def check(scenario: Scenario, *, stability: bool = True) -> list[Finding]:
     """The findings ``scenario`` has before it flies (docs/scenarios.md, "Findings"), in a
     fixed order: the graph, the radio, settings without effect, angles, stability. The
     scenario is validated first (ConfigError naming the key, TrimError naming the limit).
     The stability analysis runs only where it applies (an ideal radio, no events, no
-    leader); the decomposed analysis keeps this fast for thousands of UAVs."""
+    leader), and not at all with ``stability=False``; it solves the Laplacian's dense
+    eigenproblem, O(n³): milliseconds for tens of UAVs, about a second for 2,000."""
     from ..scenario import Scenario
     from ..spec import build_spec
 
@@ -48,8 +58,36 @@ def check(scenario: Scenario) -> list[Finding]:
     found += _radio_findings(scenario)
     found += _setting_findings(scenario)
     found += _angle_findings(scenario)
-    if not any(f.code == "no_spanning_tree" for f in found):
+    if stability and not any(f.code == "no_spanning_tree" for f in found):
         found += _stability_findings(scenario)
+    return found
+
+
+def run_findings(scenario: Scenario) -> list[Finding]:
+    """The findings ``simulate``, ``Simulation`` and ``monte_carlo`` compute before a run:
+    :func:`check`'s, remembered per scenario content (:meth:`Scenario.hash`) so that a sweep
+    of seeds pays once, and without the stability analysis beyond
+    :data:`RUN_STABILITY_MAX_N` UAVs (an info finding ``stability_not_checked`` says so)."""
+    key = scenario.hash()
+    if key in _RUN_CACHE:
+        _RUN_CACHE.move_to_end(key)
+        return list(_RUN_CACHE[key])
+    large = scenario.n > RUN_STABILITY_MAX_N
+    found = check(scenario, stability=not large)
+    if large:
+        found.append(
+            Finding(
+                "stability_not_checked",
+                "topology",
+                "info",
+                f"the stability analysis of {scenario.n} UAVs (O(n³)) is not run before every "
+                "simulation; call uavform.check(scenario) or uavform.analyze_stability to "
+                "have it",
+            )
+        )
+    _RUN_CACHE[key] = tuple(found)
+    if len(_RUN_CACHE) > _RUN_CACHE_SIZE:
+        _RUN_CACHE.popitem(last=False)
     return found
 
 
@@ -86,6 +124,7 @@ def issue(findings: Iterable[Finding]) -> tuple[Finding, ...]:
 
 
 __all__ = [
-    "CODES", "SEVERITIES", "Finding", "UavformWarning", "angle_finding", "check",
-    "duration_text", "issue", "stability_of", "warnings_of",
+    "CODES", "RUN_STABILITY_MAX_N", "SEVERITIES", "Finding", "UavformWarning",
+    "angle_finding", "check", "duration_text", "issue", "run_findings", "stability_of",
+    "warnings_of",
 ]  # fmt: skip

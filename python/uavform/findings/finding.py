@@ -19,6 +19,7 @@ CODES = (
     "marginal_stability",
     "unstable",
     "no_dead_reckoning",
+    "stability_not_checked",
 )
 
 

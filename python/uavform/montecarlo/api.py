@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import _core
-from ..findings import Finding, check, issue
+from ..findings import Finding, issue, run_findings
 from ..scenario import Scenario
 from ..spec import build_spec
 from .checkpoint import FORMAT, Checkpoint
@@ -104,7 +104,7 @@ def _variant_findings(names: list[str], scs: list[Scenario]) -> list[Finding]:
     per = []
     for v, sc in zip(names, scs, strict=True):
         try:
-            per.append(check(sc))
+            per.append(run_findings(sc))
         except (ValueError, TypeError) as exc:
             raise ValueError(f"variant {v!r} makes the scenario invalid: {exc}") from None
     out: list[Finding] = []

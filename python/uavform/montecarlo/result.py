@@ -17,11 +17,14 @@ from .._extras import require
 from .._files import (
     MONTE_CARLO,
     MONTE_CARLO_TITLE,
+    WARNINGS_ATTR,
+    findings_json,
     format_attrs,
     open_dataset,
     require_attrs,
     require_variables,
     result_kind,
+    stored_findings,
     stored_scenario,
     write_atomically,
 )
@@ -284,6 +287,7 @@ class MonteCarloResult:
                 "scenario_toml": tomli_w.dumps(self.scenario.to_dict()),
                 "variants_json": json.dumps(jsonable(self.variants)),
                 "variant_hashes": json.dumps(self.variant_hashes),
+                WARNINGS_ATTR: findings_json(self.warnings),
             }
         )
         return ds
@@ -341,6 +345,7 @@ class MonteCarloResult:
             resumed=int(ds.attrs.get("resumed_runs", 0)),
             interrupted=bool(ds.attrs.get("interrupted", 0)),
             version=str(ds.attrs.get("uavform_version", "")),
+            warnings=stored_findings(ds.attrs, name),
         )
 
 
