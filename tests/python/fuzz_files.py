@@ -56,6 +56,8 @@ SHIPPED = ("paper", "paper_crosswind", "paper_delay", "paper_turbulence", "paper
 RUN_STEPS = 8
 #: Seconds a worker may spend on one file before it counts as hung.
 TIMEOUT = 60.0
+#: Seconds a worker may take to import uavform (and pandas) before its first file.
+STARTUP = 600.0
 _MARK = "@@fuzz "
 
 
@@ -607,7 +609,7 @@ def _short(value: Any, width: int = 60) -> str:
 def _damage(rng: random.Random, text: str) -> tuple[str, str]:
     """The file's text damaged: TOML that does not parse, or parses to something else."""
     lines = text.splitlines(keepends=True)
-    how = rng.randrange(6)
+    how = rng.randrange(7)
     if how == 0:
         cut = rng.randrange(len(text))
         return text[:cut], f"text cut at {cut}"
@@ -620,6 +622,9 @@ def _damage(rng: random.Random, text: str) -> tuple[str, str]:
         return text + "\n[[uavs]]\n", "an empty [[uavs]] appended"
     if how == 4:
         return text.replace(" = ", " := ", 1), "'=' replaced"
+    if how == 5:  # written as the byte 0xff (surrogateescape): not UTF-8
+        cut = rng.randrange(len(text))
+        return text[:cut] + "\udcff" + text[cut:], f"byte 0xff at {cut}"
     return text + "\n[formation]\n", "[formation] defined twice"
 
 
@@ -833,6 +838,7 @@ def worker(manifest: str) -> None:
     import uavform  # noqa: F401
 
     selftest = os.environ.get("UAVFORM_FUZZ_SELFTEST") == "1"
+    print(f"{_MARK}ready", flush=True)
     for line in Path(manifest).read_text().splitlines():
         index, path = line.split(" ", 1)
         print(f"{_MARK}start {index}", flush=True)
@@ -844,7 +850,7 @@ def worker(manifest: str) -> None:
 def _selftest(path: str) -> None:
     """For the harness's own test: a file starting ``# selftest: abort`` (or ``segfault``,
     ``hang``, ``exit``) makes the worker do that, as a defect in the library would."""
-    first = Path(path).read_text().partition("\n")[0]
+    first = Path(path).read_text(errors="replace").partition("\n")[0]
     what = first.removeprefix("# selftest: ") if first.startswith("# selftest: ") else None
     if what == "abort":
         os.abort()
@@ -873,7 +879,8 @@ class Outcome:
         why = self.crash or "\n".join(
             f"[{name}] {detail}" for name, (o, detail) in self.stages.items() if o == "FAIL"
         )
-        return (f"--- {self.case.summary()}\n--- file {path}:\n{self.case.text}\n"
+        text = self.case.text.encode("utf-8", "backslashreplace").decode()
+        return (f"--- {self.case.summary()}\n--- file {path}:\n{text}\n"
                 f"--- what went wrong:\n{why}")  # fmt: skip
 
 
@@ -909,15 +916,19 @@ def _run_chunk(items: list[tuple[int, Path]], workdir: Path, tag: str, timeout: 
 
             threading.Thread(target=pump, daemon=True).start()
             current: int | None = None
+            ready = False
             done = set()
             while True:
                 try:
-                    line = lines.get(timeout=timeout)
+                    # The imports may take long on a busy machine; each file has `timeout`.
+                    line = lines.get(timeout=timeout if ready else max(timeout, STARTUP))
                 except queue.Empty:
                     proc.kill()
                     proc.wait()
                     crashes[current if current is not None else todo[0][0]] = (
                         f"the worker spent more than {timeout:g} s on this file (killed)"
+                        if ready
+                        else "the worker did not start (killed)"
                     )
                     break
                 if line is None:
@@ -932,7 +943,9 @@ def _run_chunk(items: list[tuple[int, Path]], workdir: Path, tag: str, timeout: 
                 if not line.startswith(_MARK):
                     continue
                 body = line[len(_MARK) :]
-                if body.startswith("start "):
+                if body.startswith("ready"):
+                    ready = True
+                elif body.startswith("start "):
                     current = int(body.split()[1])
                 else:
                     res = json.loads(body)
@@ -954,7 +967,7 @@ def run_cases(cases: Sequence[Case], workdir: Path, jobs: int = 2,
     items = []
     for c in cases:
         p = workdir / f"case-{c.index:05d}.toml"
-        p.write_text(c.text)
+        p.write_bytes(c.text.encode("utf-8", "surrogateescape"))
         items.append((c.index, p))
     out: dict[int, dict[str, Any]] = {}
     crashes: dict[int, str] = {}
