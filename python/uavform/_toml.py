@@ -28,6 +28,8 @@ def read_toml(path: str | os.PathLike[str]) -> dict[str, Any]:
         raise ConfigError(f"{p}: file not found") from None
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{p}: invalid TOML: {exc}") from None
+    except RecursionError:  # tomllib parses nested arrays and inline tables recursively
+        raise ConfigError(f"{p}: invalid TOML: arrays or inline tables nested too deeply") from None
     except UnicodeDecodeError as exc:  # TOML is UTF-8 text
         raise ConfigError(
             f"{p}: invalid TOML: not UTF-8 text ({exc.reason} at byte {exc.start})"

@@ -549,7 +549,7 @@ _EVENT_KEYS = ("time", "kind", "edges", "uav", "offsets", "transition", "gamma")
 def _event_edit(rng: random.Random, d: dict[str, Any]) -> str:
     """An event added with bad fields, or an existing one edited."""
     events = d.setdefault("events", [])
-    how = rng.randrange(7)
+    how = rng.randrange(8)
     if how <= 2 or not events:
         kind = rng.choice(KINDS)
         w = _window(d)
@@ -609,7 +609,7 @@ def _short(value: Any, width: int = 60) -> str:
 def _damage(rng: random.Random, text: str) -> tuple[str, str]:
     """The file's text damaged: TOML that does not parse, or parses to something else."""
     lines = text.splitlines(keepends=True)
-    how = rng.randrange(7)
+    how = rng.randrange(8)
     if how == 0:
         cut = rng.randrange(len(text))
         return text[:cut], f"text cut at {cut}"
@@ -622,6 +622,10 @@ def _damage(rng: random.Random, text: str) -> tuple[str, str]:
         return text + "\n[[uavs]]\n", "an empty [[uavs]] appended"
     if how == 4:
         return text.replace(" = ", " := ", 1), "'=' replaced"
+    if how == 6:
+        depth = rng.choice([50, 3000])
+        nest = rng.choice([("[" * depth, "]" * depth), ("{a = " * depth + "1", "}" * depth)])
+        return f"deep = {nest[0]}{nest[1]}\n" + text, f"a {depth}-deep nesting"
     if how == 5:  # written as the byte 0xff (surrogateescape): not UTF-8
         cut = rng.randrange(len(text))
         return text[:cut] + "\udcff" + text[cut:], f"byte 0xff at {cut}"
