@@ -23,8 +23,11 @@ void validate_uavs(const ScenarioSpec& s, int n) {
   for (int i = 0; i < n; ++i) {
     const UavInit& u = s.uavs[i];
     const std::string w = "uavs[" + std::to_string(i) + "].";
-    require_vector(u.position, w + "position");
+    require_coordinates(u.position, w + "position");
     require_positive(u.airspeed, w + "airspeed");
+    if (!(u.airspeed <= kMaxSpeed)) {
+      bad(w + "airspeed", num(u.airspeed) + " m/s must be <= " + num(kMaxSpeed));
+    }
     require_finite(u.flight_path_angle, w + "flight_path_angle");
     require_finite(u.course, w + "course");
     if (std::abs(u.flight_path_angle) >= std::numbers::pi / 2) {
@@ -65,7 +68,7 @@ void validate_guidance(const ScenarioSpec& s, int n) {
   for (int i = 0; i < n; ++i) {
     require_non_negative(s.leader.weights[i], w + "weights[" + std::to_string(i) + "]");
   }
-  require_vector(s.leader.position0, w + "position");
+  require_coordinates(s.leader.position0, w + "position");
   require_vector(s.leader.velocity, w + "velocity");
 }
 

@@ -41,10 +41,35 @@ inline void require_vector(const Eigen::Vector3d& v, const std::string& path) {
   for (int k = 0; k < 3; ++k) require_finite(v[k], path + "[" + std::to_string(k) + "]");
 }
 
-// A 3 x n block given in TOML as n rows of 3 numbers: entry [i][k] is column i, row k.
+// The largest coordinate of a position, a slot offset or a position bias [m], and the
+// largest initial airspeed [m/s]. Far beyond any flight the models describe (map
+// coordinates reach 1e7 m, the airframes fly a few tens of m/s), and far below the
+// magnitude (about 1e154) whose square overflows: beyond it a distance, the slot and
+// formation errors of docs/metrics.md, or a speed comes out infinite while the state is
+// finite, and the divergence check, which compares the slot errors with 100 times the
+// initial ones, can no longer tell.
+inline constexpr double kMaxCoordinate = 1e9;
+inline constexpr double kMaxSpeed = 1e5;
+
+inline void require_within(double v, double limit, const std::string& path) {
+  require_finite(v, path);
+  if (!(std::abs(v) <= limit)) {
+    bad(path, num(v) + " must lie within [-" + num(limit) + ", " + num(limit) + "]");
+  }
+}
+
+// A point or a displacement in metres: each coordinate finite and within ±kMaxCoordinate.
+inline void require_coordinates(const Eigen::Vector3d& v, const std::string& path) {
+  for (int k = 0; k < 3; ++k) {
+    require_within(v[k], kMaxCoordinate, path + "[" + std::to_string(k) + "]");
+  }
+}
+
+// A 3 x n block of coordinates [m] (offsets, biases) given in TOML as n rows of 3 numbers:
+// entry [i][k] is column i, row k.
 inline void require_rows(const Eigen::Matrix3Xd& m, const std::string& path) {
   for (Eigen::Index i = 0; i < m.cols(); ++i) {
-    require_vector(m.col(i), path + "[" + std::to_string(i) + "]");
+    require_coordinates(m.col(i), path + "[" + std::to_string(i) + "]");
   }
 }
 

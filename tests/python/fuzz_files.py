@@ -386,7 +386,8 @@ def _add_servo(rng: random.Random, d: dict[str, Any]) -> str:
         eye8 = [[1.0 if i == j else 0.0 for j in range(8)] for i in range(8)]
         s["Q_lon"], s["R_lat"] = eye8, [[1.0, 0.0], [0.0, 1.0]]
     else:
-        s["poles_lon"] = [[-1.0 - 0.1 * k, 0.5] if k % 2 else -2.0 - k for k in range(8)]
+        pairs = [[-1.0, 0.5], [-1.0, -0.5], [-1.5, 0.8], [-1.5, -0.8]]
+        s["poles_lon"] = [*pairs, -2.0, -2.5, -3.0, -3.5]  # conjugate pairs and reals
     s["saturation"] = rng.choice([True, False])
     return f"+servo {s.get('method', 'place')}"
 

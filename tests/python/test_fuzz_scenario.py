@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pytest
 import uavform
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
@@ -333,3 +334,112 @@ def test_edited_condition_scenarios_fail_cleanly_or_run(path: tuple[Any, ...], v
         obj = obj[key] if isinstance(key, int) else getattr(obj, key)
     setattr(obj, path[-1], value)
     event(_check_outcome(lambda: _short_run(sc)))
+
+
+# ---------------------------------------------------------------------------- regressions
+# Defects the fuzz of scenario files (test_fuzz_files.py) found, each with the check that
+# now catches it.
+def _paper_with(path: tuple[Any, ...], value: Any) -> dict[str, Any]:
+    d = copy.deepcopy(PAPER)
+    parent: Any = d
+    for key in path[:-1]:
+        parent = parent.setdefault(key, {}) if isinstance(key, str) else parent[key]
+    parent[path[-1]] = value
+    return d
+
+
+_SET_OFFSETS_AT_0 = [{"time": 0.0, "kind": "set_offsets", "offsets": [[1e308, 0.0, 0.0]] * 5}]
+_LEADER = {"position": [1e300, 0.0, 500.0], "velocity": [0.0, 0.0, 0.0], "weights": [1.0] * 5}
+
+
+@pytest.mark.parametrize(
+    ("path", "value", "where"),
+    [
+        # Coordinates whose squares overflow gave infinite slot errors at t = 0, and the
+        # divergence limit, 100 times the initial slot error, was infinite too: the run
+        # ended "ok" with inf in its series.
+        (("uavs", 1, "position", 2), 5.02e302, "scenario.uavs[1].position[2]"),
+        (("formation", "offsets", 2, 1), -2e300, "scenario.formation.offsets[2]["),
+        (("noise", "bias"), [[0.0] * 3] * 4 + [[0.0, 3e200, 0.0]], "scenario.noise.bias[4][1]"),
+        (("events",), _SET_OFFSETS_AT_0, "scenario.events[0].offsets[0][0]"),
+        (("guidance", "leader"), _LEADER, "scenario.guidance.leader.position[0]"),
+        # An airspeed whose square overflows: an infinite ground speed in the first record.
+        (("uavs", 1, "airspeed"), 3.9e301, "scenario.uavs[1].airspeed"),
+        (("uavs", 0, "position", 0), 1.000001e9, "scenario.uavs[0].position[0]"),
+    ],
+)  # fmt: skip
+def test_coordinates_and_speeds_beyond_the_limits_are_config_errors(
+    path: tuple[Any, ...], value: Any, where: str
+) -> None:
+    with pytest.raises(uavform.ConfigError) as info:
+        uavform.Scenario.from_dict(_paper_with(path, value))
+    assert str(info.value).startswith(where), str(info.value)
+    assert "must lie within [-1000000000, 1000000000]" in str(
+        info.value
+    ) or "must be <= 100000" in str(info.value)
+
+
+def test_map_coordinates_within_the_limit_fly_as_near_the_origin() -> None:
+    """The limit (1e9 m) leaves map coordinates (UTM northings reach 1e7 m): the paper
+    formation moved 5,000 km north and 500 km east has the same slot errors."""
+    near = uavform.Scenario.paper()
+    far = near.copy()
+    for u in far.uavs:
+        u.position = u.position + np.array([5e6, 5e5, 0.0])
+    for sc in (near, far):
+        sc.duration = 40 * sc.dt
+    a, b = uavform.simulate(near, 3), uavform.simulate(far, 3)
+    assert a.status == b.status == "ok"
+    np.testing.assert_allclose(b.slot_error, a.slot_error, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(b.position - [5e6, 5e5, 0.0], a.position, rtol=0, atol=1e-6)
+
+
+def test_a_file_that_is_not_utf8_is_a_config_error(tmp_path: Path) -> None:
+    """tomllib decodes the bytes first: a UnicodeDecodeError went through."""
+    p = tmp_path / "bad.toml"
+    p.write_bytes((REPO / "python/uavform/data/paper.toml").read_bytes() + b'\nplant = "\xff"\n')
+    with pytest.raises(uavform.ConfigError) as info:
+        uavform.Scenario.from_toml(p)
+    assert str(info.value).startswith(f"{p}: invalid TOML: not UTF-8"), str(info.value)
+
+
+@pytest.mark.parametrize("nest", [("[" * 3000, "]" * 3000), ("{a = " * 3000 + "1", "}" * 3000)])
+def test_a_file_nested_too_deeply_is_a_config_error(tmp_path: Path, nest: tuple[str, str]) -> None:
+    """tomllib parses nested arrays and inline tables recursively: a RecursionError went
+    through."""
+    p = tmp_path / "deep.toml"
+    p.write_text(
+        f"deep = {nest[0]}{nest[1]}\n" + (REPO / "python/uavform/data/paper.toml").read_text()
+    )
+    with pytest.raises(uavform.ConfigError) as info:
+        uavform.Scenario.from_toml(p)
+    assert str(info.value).startswith(f"{p}: invalid TOML: arrays or inline tables nested")
+
+
+# The air (docs/wind.md) is validated in air_spec.cpp, which is being rewritten: a finite but
+# huge wind or turbulence is accepted and gives infinite or NaN series in an "ok" run.
+_AIR_LEAKS = [
+    ("wind", {"steady": [1e308, 0.0, 0.0]}),
+    ("wind", {"gusts": [{"start": 0.0, "length": 1.0, "amplitude": [1e308, 0.0, 0.0]}]}),
+    ("turbulence", {"model": "dryden", "sigma": [1e308, 1.0, 1.0], "length": [1.0, 1.0, 1.0]}),
+    ("turbulence", {"model": "dryden", "sigma": [1.0, 1.0, 1.0], "length": [1e308] * 3}),
+]
+
+
+@pytest.mark.xfail(reason="air_spec.cpp accepts a huge wind or turbulence (reported to the lead)")
+@pytest.mark.parametrize("plant", ["linear", "nonlinear", "point_mass"])
+@pytest.mark.parametrize(("section", "table"), _AIR_LEAKS)
+def test_a_huge_wind_is_refused_or_stops_the_run(
+    section: str, table: dict[str, Any], plant: str
+) -> None:
+    d = {**copy.deepcopy(PAPER), section: table, "plant": plant}
+    try:
+        sc = uavform.Scenario.from_dict(d)
+    except uavform.ConfigError as exc:
+        assert str(exc).startswith(f"scenario.{section}."), str(exc)
+        return
+    sc.duration = 8 * sc.dt
+    r = uavform.simulate(sc, 0)
+    for name in ("position", "airspeed", "flight_path_angle", "course", "wind", "ground_speed"):
+        assert np.all(np.isfinite(getattr(r, name))), name
+    assert np.all(np.isfinite(r.slot_error))
