@@ -839,10 +839,11 @@ def run_file(path: str, index: int) -> dict[str, Any]:
 def worker(manifest: str) -> None:
     """Run the files listed in ``manifest`` (one ``index path`` a line), printing a start
     line before each and its outcome after it, both flushed."""
-    import pandas  # noqa: F401 - imported (by link_stats_table) before the first file is timed
     import uavform  # noqa: F401
 
     selftest = os.environ.get("UAVFORM_FUZZ_SELFTEST") == "1"
+    if not selftest:
+        import pandas  # noqa: F401 - imported by link_stats_table: before the first file's timer
     print(f"{_MARK}ready", flush=True)
     for line in Path(manifest).read_text().splitlines():
         index, path = line.split(" ", 1)

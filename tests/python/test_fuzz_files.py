@@ -48,20 +48,25 @@ def test_cases_are_reproducible() -> None:
     assert make_case(SEED, 1).text != make_case(SEED + 1, 1).text
 
 
-@pytest.mark.parametrize("what", ["abort", "segfault", "exit", "hang"])
 def test_the_harness_reports_a_dead_or_hung_worker_and_goes_on(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, what: str
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    """A worker that dies or hangs on a file is reported with that file; the files after it
-    run in a new worker."""
+    """A worker that dies (abort, segfault, exit) or hangs on a file is reported with that
+    file; the files after it run in a new worker."""
     monkeypatch.setenv("UAVFORM_FUZZ_SELFTEST", "1")
-    good = make_case(SEED, 0)
-    bad = Case(1, "paper", [f"selftest {what}"], f"# selftest: {what}\n" + good.text)
-    after = make_case(SEED, 2)
-    out = run_cases([good, bad, after], tmp_path, jobs=1, timeout=10.0)
-    assert [o.failed for o in out] == [False, True, False]
-    assert out[1].crash is not None
-    assert ("more than 10 s" if what == "hang" else "the worker died") in out[1].crash
-    assert "parse" in out[0].stages and "parse" in out[2].stages
-    report = out[1].report(tmp_path / "case-00001.toml")
-    assert f"# selftest: {what}" in report and "selftest" in report.split("\n", 1)[0]
+    bad = ["abort", "segfault", "exit", "hang"]
+    cases = []
+    for k, what in enumerate([None, *bad]):
+        if what is not None:
+            text = f"# selftest: {what}\nplant = 1\n"
+            cases.append(Case(2 * k - 1, "paper", [f"selftest {what}"], text))
+        cases.append(Case(2 * k, "paper", ["no uavs"], 'plant = "linear"\n'))
+    out = run_cases(cases, tmp_path, jobs=1, timeout=8.0)
+    assert [o.failed for o in out] == [False, *[True, False] * len(bad)]
+    for o, what in zip(out[1::2], bad, strict=True):
+        assert o.crash is not None
+        assert ("more than 8 s" if what == "hang" else "the worker died") in o.crash, o.crash
+        report = o.report(tmp_path / f"case-{o.case.index:05d}.toml")
+        assert f"# selftest: {what}" in report and f"selftest {what}" in report.split("\n")[0]
+    for o in out[0::2]:  # a ConfigError naming the key: the worker ran them
+        assert o.stages["parse"][0] == "config" and "missing key" in o.stages["parse"][1]
