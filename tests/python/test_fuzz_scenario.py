@@ -443,3 +443,15 @@ def test_a_huge_wind_is_refused_or_stops_the_run(
     for name in ("position", "airspeed", "flight_path_angle", "course", "wind", "ground_speed"):
         assert np.all(np.isfinite(getattr(r, name))), name
     assert np.all(np.isfinite(r.slot_error))
+
+
+@pytest.mark.xfail(
+    reason="the point-mass plant's vehicle check (non-finite state only) lets positions grow "
+    "past 1e154 m, whose slot errors overflow: the diverged run's last record holds inf "
+    "(simulation_phases.cpp; reported to the lead)"
+)
+def test_a_point_mass_run_that_flies_off_ends_without_infinite_slot_errors() -> None:
+    d = {**copy.deepcopy(PAPER), "plant": "point_mass", "dt": 1e150, "duration": 8e150}
+    r = uavform.simulate(uavform.Scenario.from_dict(d), 0)
+    assert r.status == "diverged"
+    assert np.all(np.isfinite(r.slot_error)) and np.all(np.isfinite(r.formation_error))
