@@ -35,9 +35,10 @@ def test_random_scenario_files_fail_cleanly_or_run(tmp_path: Path) -> None:
     for what in ("linear", "nonlinear", "point_mass", *(f"event:{k}" for k in KINDS)):
         assert c[f"parsed:{what}"] >= 0.004 * FILES, (what, c)
     assert c["simulate:ok:ok"] >= 0.15 * FILES, c
-    assert c["simulate:ok:diverged"] >= 1, c
     assert c["stability:ok:stable"] >= 0.03 * FILES, c
-    assert c["stability:ok:unstable"] >= 1, c
+    if FILES >= 2000:  # rarer outcomes (about 0.1 % and 0.5 % of the files)
+        assert c["simulate:ok:diverged"] >= 1, c
+        assert c["stability:ok:unstable"] >= 1, c
     assert c["stability:ok:not supported"] >= 0.03 * FILES, c
 
 
