@@ -1,7 +1,8 @@
 // The wind field of the formation simulator and how the plants take it (docs/wind.md):
 // w(t, ρ) = steady + 1 − cosine gusts (MIL-F-8785C) + Dryden turbulence, the turbulence
-// independent per UAV, common to all, or one field frozen in the air mass (Taylor's
-// hypothesis) along the formation's mean air-relative direction of flight.
+// independent per UAV, common to all, or frozen in the air mass (Taylor's hypothesis): one
+// along-track field per UAV along the formation's mean air-relative direction of flight, mixed
+// across the formation by the square root of the isotropic field's cross-track correlation.
 #include "air.hpp"
 
 #include <Eigen/Dense>
@@ -169,18 +170,29 @@ AirModel make_model(const ScenarioSpec& s, double dt) {
       spread = std::max(spread, (s.uavs[static_cast<std::size_t>(i)].position - mean_p).norm());
       if (i < s.offsets.cols()) slots = std::max(slots, (s.offsets.col(i) - mean_s).norm());
     }
+    // One along-track field per UAV, mixed across the formation at O(n²) per step: beyond a
+    // few thousand UAVs that is most of the run (docs/wind.md).
+    if (n > kMaxFrozenUavs) {
+      spec_checks::bad("turbulence.correlation",
+                       "frozen: " + std::to_string(n) + " UAVs, at most " +
+                           std::to_string(kMaxFrozenUavs) +
+                           " (its mixing across the formation costs n² per step); use "
+                           "\"independent\" for a formation spread over many scale lengths or "
+                           "\"common\" for one far smaller than them");
+    }
     const double samples = std::ceil((4.0 * (spread + slots) + 50.0) / a.ds) + 8.0;
     // UAVs thousands of kilometres apart (at dt = 0.02 s and 38 m/s) are not in one air
     // mass: refused rather than given a field of gigabytes.
-    constexpr double kMaxSamples = 1 << 24;
-    if (!(samples <= kMaxSamples)) {
+    if (!(samples * std::max(n, 1) <= kMaxFrozenSamples)) {
       spec_checks::bad("turbulence.correlation",
                        "frozen: the UAVs and their slots span " +
-                           spec_checks::num(4.0 * (spread + slots)) +
-                           " m, a frozen field over it would need " + spec_checks::num(samples) +
+                           spec_checks::num(4.0 * (spread + slots)) + " m, a frozen field of " +
+                           std::to_string(n) + " UAVs over it would need " +
+                           spec_checks::num(samples * std::max(n, 1)) +
                            " samples (at most 2^24); use \"independent\" for UAVs this far apart");
     }
     a.ring = static_cast<int>(samples);
+    a.across_tolerance = kAcrossTolerancePerLength * a.dryden.length.minCoeff();
   }
   return a;
 }
@@ -194,7 +206,17 @@ void allocate(const SimulationModel& m, SimulationWorkspace& w) {
   }
   out.wind.resize(m.records, 3 * static_cast<Eigen::Index>(m.n));
   out.ground_speed.resize(m.records, m.n);
-  w.air.samples.resize(static_cast<std::size_t>(m.air.ring));
+  if (m.air.turbulence && m.air.correlation == TurbulenceCorrelation::kFrozen) {
+    const auto n = static_cast<Eigen::Index>(m.n);
+    AcrossMixing& x = w.air.across;
+    w.air.fields.resize(static_cast<std::size_t>(m.n));
+    w.air.samples.resize(static_cast<std::size_t>(m.air.ring) * 3 * static_cast<std::size_t>(m.n));
+    for (Eigen::MatrixXd& c : x.mix) c.resize(n, n);
+    x.factored.resize(2, n);
+    x.now.resize(2, n);
+    x.corr.resize(n, n);
+    x.scaled.resize(n, n);
+  }
   w.air.gust_path0.resize(m.spec.wind.gusts.size() * static_cast<std::size_t>(m.n));
   w.air.map.resize(m.linear ? static_cast<std::size_t>(m.n) : 0);
 }
@@ -260,6 +282,83 @@ void formation_axes(const SimulationModel& m, SimulationWorkspace& w) {
   formation_axes(m, w, sums, 0.0);
 }
 
+// Every UAV's along-track field at grid index j (advanced to it first when `advance`), into
+// the ring.
+void write_samples(const SimulationModel& m, AirField& f, std::int64_t j, bool advance) {
+  const auto n = static_cast<std::size_t>(m.n);
+  double* s = f.samples.data() + 3 * n * static_cast<std::size_t>(ring_slot(j, m.air.ring));
+  for (std::size_t k = 0; k < n; ++k) {
+    DrydenState& d = f.fields[k];
+    if (advance) d.advance(m.air.step);
+    const Eigen::Vector3d y = d.output(m.air.step);
+    s[k] = y.x();
+    s[n + k] = y.y();
+    s[2 * n + k] = y.z();
+  }
+}
+
+// The slots' cross-track positions (right of the formation's mean direction of flight, up):
+// a ground-frame slot projected on the direction's normal, a velocity-frame one read in its
+// formation axes (x forward, y left, z up). Returns the largest move of one since the factor
+// was made (infinity before the first).
+double slots_across(const SimulationModel& m, const SimulationWorkspace& w,
+                    const Eigen::Matrix3Xd& offsets, AcrossMixing& x) {
+  const Eigen::Vector2d right(-w.air.direction.y(), w.air.direction.x());
+  double moved = 0.0;
+  for (Eigen::Index i = 0; i < m.n; ++i) {
+    const Eigen::Vector3d o = offsets.col(i);
+    const double r = m.velocity_frame ? -o.y() : right.dot(o.head<2>());
+    x.now(0, i) = r;
+    x.now(1, i) = o.z();
+    moved = std::max(moved, (x.now.col(i) - x.factored.col(i)).cwiseAbs().maxCoeff());
+  }
+  return x.valid ? moved : std::numeric_limits<double>::infinity();
+}
+
+// C_a = V_a max(Λ_a, 0)^½ V_aᵀ for R_a(i, j) = g_a(r) + (f_a(r) − g_a(r)) (r_a / r)² over the
+// cross-track separations (r_u = 0, r_v right, r_w up; f = e^(−r/L), g = (1 − r/2L) e^(−r/L)):
+// the symmetric square root, continuous in R_a (a refactor turns each UAV's wind little) and
+// defined for coincident slots (R_a singular). O(n³); only the eigensolver's workspace is
+// allocated, at a refactor, not at every step.
+void factor_across(const SimulationModel& m, AcrossMixing& x) {
+  const Eigen::Index n = m.n;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(n);
+  const Eigen::Vector3d& L = m.air.dryden.length;
+  for (int a = 0; a < 3; ++a) {
+    for (Eigen::Index j = 0; j < n; ++j) {
+      x.corr(j, j) = 1.0;
+      for (Eigen::Index i = j + 1; i < n; ++i) {
+        const double dr = x.now(0, i) - x.now(0, j), dz = x.now(1, i) - x.now(1, j);
+        const double r = std::sqrt(dr * dr + dz * dz);
+        double rho = 1.0;
+        if (r > 0.0) {
+          const double f = std::exp(-r / L[a]), g = (1.0 - 0.5 * r / L[a]) * f;
+          const double along = a == 1 ? dr : (a == 2 ? dz : 0.0);
+          rho = g + (f - g) * (along / r) * (along / r);
+        }
+        x.corr(i, j) = x.corr(j, i) = rho;
+      }
+    }
+    eig.compute(x.corr);
+    const Eigen::VectorXd& lambda = eig.eigenvalues();
+    const Eigen::MatrixXd& v = eig.eigenvectors();
+    for (Eigen::Index k = 0; k < n; ++k) {
+      x.scaled.col(k) = v.col(k) * std::sqrt(std::max(lambda[k], 0.0));
+    }
+    x.mix[a].noalias() = x.scaled * v.transpose();
+  }
+  x.factored = x.now;
+  x.valid = true;
+}
+
+// The mixing for the slots in force now, refactored once one has moved by more than the
+// tolerance across the track.
+void update_across(const SimulationModel& m, SimulationWorkspace& w,
+                   const Eigen::Matrix3Xd& offsets) {
+  AcrossMixing& x = w.air.across;
+  if (slots_across(m, w, offsets, x) > m.air.across_tolerance) factor_across(m, x);
+}
+
 // Draw the frozen field ahead up to the front-most UAV (and one sample beyond).
 void extend_field(const SimulationModel& m, SimulationWorkspace& w) {
   double front = -std::numeric_limits<double>::infinity();
@@ -272,17 +371,17 @@ void extend_field(const SimulationModel& m, SimulationWorkspace& w) {
   // (a run flying apart) skips the ones that would be overwritten at once.
   if (target - f.newest > m.air.ring) f.newest = target - m.air.ring;
   while (f.newest < target) {
-    f.state.advance(m.air.step);
     ++f.newest;
-    f.samples[static_cast<std::size_t>(ring_slot(f.newest, m.air.ring))] =
-        f.state.output(m.air.step);
+    write_samples(m, f, f.newest, true);
   }
 }
 
-// The frozen field at coordinate x, linear between grid samples; a coordinate behind the
-// samples kept (the ring overrun) reads the oldest one (`lo`: the lowest index kept).
+// The frozen field at UAV i at coordinate x: the UAVs' along-track fields, linear between
+// grid samples, mixed by row i of C_a, (1 − φ) C_a,i · F_a[j] + φ C_a,i · F_a[j + 1]; a
+// coordinate behind the samples kept (the ring overrun) reads the oldest one (`lo`: the lowest
+// index kept).
 inline Eigen::Vector3d field_at(const SimulationModel& m, const AirField& f, std::int64_t lo,
-                                std::int64_t newest_slot, double x) {
+                                std::int64_t newest_slot, int i, double x) {
   const double g = x * m.air.inv_ds;
   std::int64_t j = floor_index(g);
   double frac = g - static_cast<double>(j);
@@ -297,9 +396,18 @@ inline Eigen::Vector3d field_at(const SimulationModel& m, const AirField& f, std
   std::int64_t slot = newest_slot - (f.newest - j);
   if (slot < 0) slot += m.air.ring;
   const std::int64_t next = slot + 1 == m.air.ring ? 0 : slot + 1;
-  const auto& a = f.samples[static_cast<std::size_t>(slot)];
-  const auto& b = f.samples[static_cast<std::size_t>(next)];
-  return (1.0 - frac) * a + frac * b;
+  const Eigen::Index n = m.n;
+  const double* a = f.samples.data() + 3 * n * slot;
+  const double* b = f.samples.data() + 3 * n * next;
+  Eigen::Vector3d y;
+  for (int c = 0; c < 3; ++c) {
+    // C_a is symmetric: its row i is its (contiguous) column i.
+    const auto row = f.across.mix[c].col(i);
+    const double ya = row.dot(Eigen::Map<const Eigen::VectorXd>(a + c * n, n));
+    const double yb = row.dot(Eigen::Map<const Eigen::VectorXd>(b + c * n, n));
+    y[c] = (1.0 - frac) * ya + frac * yb;
+  }
+  return y;
 }
 
 std::int64_t lowest_kept(const SimulationModel& m, const AirField& f) {
@@ -373,7 +481,7 @@ inline Eigen::Vector3d wind_at(const SimulationModel& m, SimulationWorkspace& w,
       break;
     case TurbulenceCorrelation::kFrozen:
     default:
-      g = turbulence_in_g(field_at(m, w.air, st.lo, st.newest_slot, u.air.coordinate),
+      g = turbulence_in_g(field_at(m, w.air, st.lo, st.newest_slot, i, u.air.coordinate),
                           w.air.direction);
       break;
   }
@@ -472,6 +580,8 @@ void start(const SimulationModel& m, std::uint64_t seed, std::uint64_t run,
     if (m.air.correlation == TurbulenceCorrelation::kIndependent) {
       for (int i = 0; i < m.n; ++i)
         w.uav[static_cast<std::size_t>(i)].air.turbulence.start(m.air.step, key(i));
+    } else if (m.air.correlation == TurbulenceCorrelation::kFrozen) {
+      for (int i = 0; i < m.n; ++i) f.fields[static_cast<std::size_t>(i)].start(m.air.step, key(i));
     } else {
       f.state.start(m.air.step, key(0));
     }
@@ -483,9 +593,11 @@ void start(const SimulationModel& m, std::uint64_t seed, std::uint64_t run,
     double rear = std::numeric_limits<double>::infinity();
     for (const UavWork& u : w.uav) rear = std::min(rear, u.air.coordinate);
     f.oldest = f.newest = static_cast<std::int64_t>(std::floor(rear * m.air.inv_ds)) - 1;
-    f.samples[static_cast<std::size_t>(ring_slot(f.newest, m.air.ring))] =
-        f.state.output(m.air.step);
+    write_samples(m, f, f.newest, false);
     extend_field(m, w);
+    // The network's offsets are set after the air's start: the scenario's are in force.
+    f.across.valid = false;
+    update_across(m, w, m.spec.offsets);
   }
   const StepTurbulence st = step_turbulence(m, f);
   for (int i = 0; i < m.n; ++i) {
@@ -525,6 +637,7 @@ void update(const SimulationModel& m, SimulationWorkspace& w, double t) {
       default:
         formation_axes(m, w, sums, m.dt);
         extend_field(m, w);
+        update_across(m, w, m.net.events ? w.net.offsets : m.spec.offsets);
         break;
     }
   }

@@ -121,18 +121,29 @@ struct DrydenState {
 // field"): linear interpolation between samples this far apart keeps each component's
 // variance within 0.4 % of σ² everywhere between them.
 inline constexpr double kFrozenGridPerLength = 1.0 / 200;
+// The frozen field's mixing across the formation (docs/wind.md, "Across the formation's width
+// and height"): its factor is recomputed once a slot's cross-track position has moved this far
+// (per shortest scale length) from where it was factored, which bounds the error of each
+// correlation to about 1.5 / 1000 (0.15 %).
+inline constexpr double kAcrossTolerancePerLength = 1.0 / 1000;
+// At most this many UAVs in one frozen field: the mixing costs O(n²) per step and n² doubles
+// per component, its factorization O(n³).
+inline constexpr int kMaxFrozenUavs = 2048;
+// At most this many samples in the frozen field (every UAV's along-track field together).
+inline constexpr double kMaxFrozenSamples = 1 << 24;
 
 // The model's part (built once from the spec).
 struct AirModel {
   bool on = false;          // any wind at all: off ⇒ the still-air loop, untouched
   bool turbulence = false;  // Dryden on
   TurbulenceCorrelation correlation = TurbulenceCorrelation::kFrozen;
-  DrydenParameters dryden;     // what the filters were made of
-  DrydenStep step;             // the filters over dt (`frozen`: over ds / V) at the trim airspeed
-  double ds = 0.0;             // frozen field: grid spacing [m]
-  double inv_ds = 0.0;         // and its reciprocal
-  int ring = 0;                // frozen field: samples kept
-  double estimate_gain = 0.0;  // wind estimate: 1 − exp(−dt/τ)
+  DrydenParameters dryden;  // what the filters were made of
+  DrydenStep step;          // the filters over dt (`frozen`: over ds / V) at the trim airspeed
+  double ds = 0.0;          // frozen field: grid spacing [m]
+  double inv_ds = 0.0;      // and its reciprocal
+  int ring = 0;             // frozen field: samples kept (per UAV's field)
+  double across_tolerance = 0.0;  // frozen field: slot movement that refactors the mixing [m]
+  double estimate_gain = 0.0;     // wind estimate: 1 − exp(−dt/τ)
 };
 
 // One UAV's part.
@@ -144,15 +155,30 @@ struct AirUav {
   DrydenState turbulence;   // `independent`
 };
 
+// The frozen field's mixing across the formation (docs/wind.md): per component a the
+// symmetric square root C_a of the correlation matrix of the slots' cross-track separations,
+// and the cross-track positions (right, up) it was made for.
+struct AcrossMixing {
+  Eigen::MatrixXd mix[3];          // C_u, C_v, C_w (n × n, symmetric)
+  Eigen::Matrix2Xd factored, now;  // slots' (right, up) when factored, and this step's
+  Eigen::MatrixXd corr, scaled;    // scratch: R_a, V_a Λ_a^½
+  bool valid = false;              // a factor made this run
+};
+
 // The run's shared part: the common stream, the frozen field, the gusts' start paths.
 struct AirField {
-  DrydenState state;                     // `common` and `frozen`
-  std::vector<Eigen::Vector3d> samples;  // frozen field, ring over grid indices
-  std::int64_t newest = 0;               // grid index of the newest sample
-  std::int64_t oldest = 0;               // lowest grid index ever generated
-  Eigen::Vector2d direction{1.0, 0.0};   // formation's mean air-relative horizontal course
-  double path = 0.0;                     // `frozen`: the centre's path along it [m]
-  std::vector<double> gust_path0;        // per (gust, UAV): path at the gust's start, NaN before
+  DrydenState state;  // `common`
+  // `frozen`: one along-track field per UAV (stream index = the UAV), and the ring over grid
+  // indices of their samples, slot k at [3 n k, 3 n (k + 1)): component a of field j at
+  // 3 n k + a n + j.
+  std::vector<DrydenState> fields;
+  std::vector<double> samples;
+  AcrossMixing across;
+  std::int64_t newest = 0;              // grid index of the newest sample
+  std::int64_t oldest = 0;              // lowest grid index ever generated
+  Eigen::Vector2d direction{1.0, 0.0};  // formation's mean air-relative horizontal course
+  double path = 0.0;                    // `frozen`: the centre's path along it [m]
+  std::vector<double> gust_path0;       // per (gust, UAV): path at the gust's start, NaN before
   // The linear plant's wind map over the UAVs whose wind changed this step, one array per
   // quantity so that the map's arithmetic vectorizes (air.cpp): the UAV, its new air-relative
   // velocity and old course's cos/sin, then the map's along-track speed, turn, flight-path
