@@ -252,16 +252,22 @@ def test_every_plant_flies_gauss_markov_error_in_moving_air(plant: str) -> None:
     """The paper scenario with a Gauss–Markov GPS error (τ = 60 s) of each common fraction, in
     a crosswind with moderate turbulence frozen in the air mass: no run diverges, and the
     formation holds within the few metres the error's independent part explains
-    (docs/conditions.md: 3.6 m at c = 0 in still air, falling about as √(1 − c))."""
+    (docs/conditions.md: 3.6 m at c = 0 in still air, falling about as √(1 − c)) on top of
+    what the turbulence alone costs (the same run at c = 1, whose error every receiver shares
+    and the guidance, using differences, does not see)."""
+    sc = Scenario.paper()
+    sc.plant = plant
+    sc.wind.steady = np.array([-8.0, 6.0, 0.0])
+    sc.turbulence.model = "dryden"
+    sc.turbulence.intensity = "moderate"
+    turbulence_alone = float(
+        np.asarray(_core.simulate(gps_error_spec(sc, 60.0, 1.0), 21)["steady_state_error"])
+    )
     for c in (0.0, 0.5, 0.9):
-        sc = Scenario.paper()
-        sc.plant = plant
-        sc.wind.steady = np.array([-8.0, 6.0, 0.0])
-        sc.turbulence.model = "dryden"
-        sc.turbulence.intensity = "moderate"
         spec = gps_error_spec(sc, 60.0, c)
         out = _core.simulate(spec, 21)
         assert not out["diverged"], (c, out["reason"])
         fe = np.asarray(out["formation_error"])
         assert np.isfinite(fe).all()
-        assert np.asarray(out["steady_state_error"]) < 8.0 * math.sqrt(1.0 - c) + 0.5, c
+        bound = 8.0 * math.sqrt(1.0 - c) + turbulence_alone + 0.5
+        assert np.asarray(out["steady_state_error"]) < bound, c

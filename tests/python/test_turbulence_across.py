@@ -36,30 +36,37 @@ def _g(x: float) -> float:
     return (1.0 - 0.5 * x) * math.exp(-x)
 
 
-def _scenario(offsets: np.ndarray, duration: float) -> uavform.Scenario:
-    """UAVs flying north at their slots (offsets in G: north, east, up), on the point mass,
-    without noise, in `frozen` Dryden turbulence of scale length L and σ = SIGMA."""
+def _scenario(slots: np.ndarray, duration: float, length: float = L) -> uavform.Scenario:
+    """UAVs flying north at their slots, given as (forward, right, up) in formation axes that
+    turn with the course (frame "velocity": the slots stay abeam of the direction of flight
+    whichever way the turbulence at t = 0 set the formation's course), on the point mass,
+    without noise, in `frozen` Dryden turbulence of scale length `length` and σ = SIGMA."""
     sc = uavform.Scenario.paper()
-    n = len(offsets)
+    slots = np.asarray(slots, dtype=float)
+    n = len(slots)
     sc.plant = "point_mass"
     sc.noise.position_std = 0.0
+    # Course north: forward is north, right is east.
     sc.uavs = [
-        UavInitial(position=np.array([0.0, 0.0, 500.0]) + o, airspeed=SPEED, course=0.0)
-        for o in offsets
+        UavInitial(position=np.array([0.0, 0.0, 500.0]) + s, airspeed=SPEED, course=0.0)
+        for s in slots
     ]
-    sc.formation = Formation(offsets=np.asarray(offsets, dtype=float), frame="ground")
-    sc.topology = (
-        uavform.Topology.ring(n, weight=0.1)
-        if n > 2
-        else uavform.Topology.from_edges(2, [(0, 1), (1, 0)], 0.1)
-    )
+    sc.formation = Formation(offsets=slots * np.array([1.0, -1.0, 1.0]), frame="velocity")
+    sc.topology = uavform.Topology.from_adjacency(0.1 * (np.ones((n, n)) - np.eye(n)))
     sc.turbulence.model = "dryden"
     sc.turbulence.intensity = "explicit"
     sc.turbulence.sigma = SIGMA
-    sc.turbulence.length = np.full(3, L)
+    sc.turbulence.length = np.full(3, length)
     sc.turbulence.correlation = "frozen"
     sc.duration = duration
     return sc
+
+
+def _along_track_spread(r: uavform.SimulationResult, keep: np.ndarray) -> float:
+    """The largest along-track distance of a UAV from UAV 0 over the rows `keep` [m]."""
+    chi = r.course[keep][:, :1]
+    d = r.position[keep][..., :2] - r.position[keep][:, :1, :2]
+    return float(np.abs(d[..., 0] * np.cos(chi) + d[..., 1] * np.sin(chi)).max())
 
 
 def _components(r: uavform.SimulationResult, keep: np.ndarray) -> np.ndarray:
@@ -69,7 +76,7 @@ def _components(r: uavform.SimulationResult, keep: np.ndarray) -> np.ndarray:
     return np.stack([w[..., 0] * c + w[..., 1] * s, -w[..., 0] * s + w[..., 1] * c, w[..., 2]])
 
 
-# UAV 0 at the origin, then one to its right (east) and one above it at each r/L.
+# UAV 0 at the origin, then one to its right and one above it at each r/L (forward, right, up).
 OFFSETS = np.array(
     [[0.0, 0.0, 0.0]] + [[0.0, x * L, 0.0] for x in RATIOS] + [[0.0, 0.0, x * L] for x in RATIOS]
 )
@@ -87,10 +94,9 @@ def correlations() -> np.ndarray:
         r = uavform.simulate(sc, seed=seed)
         assert r.status == "ok"
         keep = r.time >= SKIP
-        # The slots held: every UAV at UAV 0's along-track coordinate to a millimetre, so the
-        # correlation is the cross-track one alone (the along-track factor is 1 − O(1e-4)).
-        north = r.position[keep][..., 0]
-        assert np.abs(north - north[:, :1]).max() < 1e-3
+        # The slots held: every UAV at UAV 0's along-track coordinate to a centimetre, so the
+        # correlation is the cross-track one alone (the along-track factor is 1 − O(4e-4)).
+        assert _along_track_spread(r, keep) < 0.01
         y = _components(r, keep)
         est = np.empty((3, 2, len(RATIOS)))
         for a in range(3):
@@ -141,35 +147,39 @@ def test_each_uav_keeps_variance_sigma_squared() -> None:
 def test_a_column_meets_one_along_track_field() -> None:
     """Slots at one cross-track position (two coincident, one 20 m behind them): the
     correlation matrix is singular, its clamped factor finite, and the UAVs meet one field
-    along the track: the coincident pair the same wind to rounding, the follower the leaders'
-    wind 20 m / V later (its lagged correlation that of a sample 20 m along the field, above
-    0.999 at the best lag), as the along-track-only field had it."""
-    gap = 20.0
-    offsets = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [-gap, 0.0, 0.0]])
-    sc = _scenario(offsets, SKIP + 200.0)
+    along the track: the coincident pair the same wind, the follower the leaders'
+    wind 20 m / V later (its correlation at the nearest whole-step lag above 0.999 at
+    L = 500 m: the lag's rounding, up to half a step of 0.76 m, costs about 1e-3), as the
+    along-track-only field had it; a UAV 20 m abeam meets the transverse correlation
+    g(20 m) = 0.941 instead, well below."""
+    gap, length = 20.0, 500.0
+    slots = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [-gap, 0.0, 0.0], [0.0, gap, 0.0]])
+    sc = _scenario(slots, SKIP + 1000.0, length)
     r = uavform.simulate(sc, seed=3)
     assert r.status == "ok" and np.isfinite(r.wind).all()
     keep = r.time >= SKIP
     w = r.wind[keep]
     assert np.abs(w[:, 0]).max() > 0.5
-    np.testing.assert_allclose(w[:, 1], w[:, 0], rtol=0.0, atol=1e-12)
-    speed = r.ground_speed[keep].mean()
-    lag = gap / speed / sc.dt
-    best = max(
-        np.corrcoef(w[: -k or None, 0, a], w[k:, 2, a])[0, 1]
-        for a in range(3)
-        for k in (math.floor(lag), math.ceil(lag))
-    )
-    assert best > 0.999
+    # The same wind but for the pair's residual along-track distance (the consensus holds it to
+    # micrometres), against a spread of metres per second.
+    np.testing.assert_allclose(w[:, 1], w[:, 0], rtol=0.0, atol=1e-6)
+    lag = gap / r.ground_speed[keep].mean() / sc.dt
+    for a in range(3):
+        best = max(
+            np.corrcoef(w[:-k, 0, a], w[k:, 2, a])[0, 1] for k in (math.floor(lag), math.ceil(lag))
+        )
+        assert best > 0.999, f"component {a}: {best}"
+    u_abeam = np.corrcoef(w[:, 0, 0], w[:, 3, 0])[0, 1]  # u is transverse to the separation
+    assert u_abeam < 0.99
+    assert abs(u_abeam - _g(gap / length)) < 0.03
 
 
 def test_set_offsets_refactors_the_mixing() -> None:
     """Two coincident slots meet the same wind; once a set_offsets event moves one 0.5 L to the
     right, their winds decorrelate as the field does at that separation."""
-    offsets = np.zeros((2, 3))
-    sc = _scenario(offsets, 1200.0)
+    sc = _scenario(np.zeros((2, 3)), 1200.0)
     sc.record_every = 5
-    apart = np.array([[0.0, 0.0, 0.0], [0.0, 0.5 * L, 0.0]])
+    apart = np.array([[0.0, 0.0, 0.0], [0.0, -0.5 * L, 0.0]])  # formation axes: y left
     sc.events = [Event(time=100.0, kind="set_offsets", offsets=apart, transition=0.0)]
     r = uavform.simulate(sc, seed=4)
     assert r.status == "ok"
@@ -185,9 +195,10 @@ def test_more_uavs_than_the_mixing_takes_are_refused() -> None:
     """The mixing costs n² per step: a frozen field of more than 2048 UAVs is refused before the
     run, naming the key and what to use instead; `independent` flies the same formation."""
     n = 2049
-    offsets = np.zeros((n, 3))
-    offsets[:, 1] = 5.0 * np.arange(n)
-    sc = _scenario(offsets, 0.1)
+    slots = np.zeros((n, 3))
+    slots[:, 1] = 5.0 * np.arange(n)
+    sc = _scenario(slots, 0.1)
+    sc.topology = uavform.Topology.ring(n, weight=0.1)
     with pytest.raises(
         uavform.ConfigError, match=r"turbulence\.correlation.*2049 UAVs.*independent"
     ):
