@@ -20,9 +20,10 @@ DT_RECORD = 0.4  # s (record_every = 20 at dt = 0.02 s)
 
 
 # Per correlation: σ, L, the run's length and the lower bound of the variance's tolerance.
-# `independent`: five realizations. `frozen`: one field that every UAV meets (shifted in
-# time), with lengths whose grid (min L / 200 = 1 m) is coarser than the path flown per step
-# (0.76 m), run longer for the same sampling error (about 1.3 %).
+# `independent`: five realizations. `frozen`: the UAVs' along-track fields mixed across the
+# formation (docs/wind.md; each UAV's wind keeps the Dryden spectrum, the five strongly
+# correlated), with lengths whose grid (min L / 200 = 1 m) is coarser than the path flown per
+# step (0.76 m), run longer for the same sampling error (about 1.3 %).
 CASES = {
     "independent": (np.array([1.5, 1.2, 1.0]), np.array([200.0, 150.0, 50.0]), 40_000.0),
     "frozen": (np.array([1.5, 1.2, 1.0]), np.array([300.0, 300.0, 200.0]), 100_000.0),
