@@ -98,6 +98,10 @@ void bind_conditions(py::module_& m) {
       .def_readwrite("extrapolate", &CommSpec::extrapolate)
       .def_readwrite("placement", &CommSpec::placement)
       .def_readwrite("links", &CommSpec::links);
+  m.def("effective_max_age", &effective_max_age, py::arg("comm"), py::arg("dt"),
+        "The age [s] beyond which a receiver forgets a link: comm.max_age, or when it is None "
+        "the automatic one of docs/network.md.");
+  m.attr("MAX_AGE_MISS_PROBABILITY") = kMaxAgeMissProbability;
   py::class_<EventSpec>(m, "EventSpec")
       .def(py::init<>())
       .def_readwrite("time", &EventSpec::time)

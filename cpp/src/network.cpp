@@ -86,10 +86,11 @@ NetworkModel make_network_model(const ScenarioSpec& s, const std::vector<int>& l
   net.jitter = c.jitter > 0.0;
   net.jitter_s = c.jitter;
   net.range2 = std::isfinite(c.range) ? c.range * c.range : std::numeric_limits<double>::infinity();
-  // Ages are counted in steps: an age above max_age by rounding only is not above it.
-  net.max_age_steps = std::isfinite(c.max_age)
-                          ? static_cast<std::int64_t>(std::floor(c.max_age / dt + 1e-9))
-                          : std::numeric_limits<std::int64_t>::max();
+  // Ages are counted in steps: an age above max_age by rounding only is not above it. An age
+  // beyond any countable run (2^62 steps) is never reached.
+  const double max_age = std::floor(effective_max_age(c, dt) / dt + 1e-9);
+  net.max_age_steps = max_age < 0x1p62 ? static_cast<std::int64_t>(max_age)
+                                       : std::numeric_limits<std::int64_t>::max();
   net.p_gb = c.p_good_to_bad;
   net.p_bg = c.p_bad_to_good;
   net.loss_bad = c.loss_bad;

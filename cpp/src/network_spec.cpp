@@ -78,9 +78,10 @@ void validate_buffers(const ScenarioSpec& s) {
   }
 }
 
-void validate_comm(const ScenarioSpec& s) {
-  const CommSpec& c = s.comm;
-  validate_period(c.period, s.dt);
+// The fields that set when messages arrive and how many are lost in a row (also those of
+// effective_max_age).
+void validate_timing(const CommSpec& c, double dt) {
+  validate_period(c.period, dt);
   require_non_negative(c.delay, "comm.delay");
   require_non_negative(c.jitter, "comm.jitter");
   require_probability(c.loss, "comm.loss");
@@ -92,8 +93,19 @@ void validate_comm(const ScenarioSpec& s) {
         "must be > 0 with loss_model = gilbert_elliott (else the chain "
         "never leaves the bad state)");
   }
+  for (std::size_t k = 0; k < c.links.size(); ++k) {
+    const LinkOverride& l = c.links[k];
+    const std::string w = at("comm.links", k) + ".";
+    if (l.delay) require_non_negative(*l.delay, w + "delay");
+    if (l.loss) require_probability(*l.loss, w + "loss");
+  }
+}
+
+void validate_comm(const ScenarioSpec& s) {
+  const CommSpec& c = s.comm;
+  validate_timing(c, s.dt);
   require_positive_or_inf(c.range, "comm.range");
-  require_positive_or_inf(c.max_age, "comm.max_age");
+  if (c.max_age) require_positive_or_inf(*c.max_age, "comm.max_age");
   std::vector<std::pair<int, int>> seen;
   seen.reserve(c.links.size());
   for (std::size_t k = 0; k < c.links.size(); ++k) {
@@ -106,8 +118,6 @@ void validate_comm(const ScenarioSpec& s) {
                           "] is overridden twice");
     }
     seen.push_back(e);
-    if (l.delay) require_non_negative(*l.delay, w + "delay");
-    if (l.loss) require_probability(*l.loss, w + "loss");
   }
   validate_buffers(s);
 }
@@ -185,9 +195,58 @@ std::optional<RadioSetting> non_ideal_radio(const CommSpec& c, double dt) {
     return RadioSetting{"comm.loss_model", "'gilbert_elliott'"};
   }
   if (std::isfinite(c.range)) return RadioSetting{"comm.range", num(c.range) + " m"};
-  if (std::isfinite(c.max_age)) return RadioSetting{"comm.max_age", num(c.max_age) + " s"};
+  // An automatic max_age forgets only what the radio above makes silent: on the ideal network
+  // nothing. A finite one set by hand is a radio setting.
+  if (c.max_age && std::isfinite(*c.max_age)) {
+    return RadioSetting{"comm.max_age", num(*c.max_age) + " s"};
+  }
   if (!c.links.empty()) return RadioSetting{"comm.links", "a per-link override"};
   return std::nullopt;
 }
 
 }  // namespace uavform::loop
+
+namespace uavform {
+
+double effective_max_age(const CommSpec& c, double dt) {
+  using spec_checks::bad;
+  using spec_checks::num;
+  if (!(std::isfinite(dt) && dt > 0.0)) bad("dt", num(dt) + " must be finite and > 0");
+  if (c.max_age) {
+    if (!(*c.max_age > 0.0)) bad("comm.max_age", num(*c.max_age) + " must be > 0 (inf: no limit)");
+    return *c.max_age;
+  }
+  spec_checks::validate_timing(c, dt);
+  // D: the steps from a broadcast to its delivery at the largest delay and jitter, the first
+  // step at or after the arrival (network.cpp's rule).
+  double d_max = c.delay;
+  for (const LinkOverride& l : c.links) {
+    if (l.delay) d_max = std::max(d_max, *l.delay);
+  }
+  const double arrival = std::max(0.0, std::ceil((d_max + c.jitter) / dt - 1e-9));
+  const double period = c.period > 0.0 ? std::max(1.0, std::round(c.period / dt)) : 1.0;
+  // q: the chance that the message after a lost one is lost too. Given a loss the
+  // Gilbert–Elliott chain is bad; the next message is lost if it stays bad and loses it.
+  // A link that loses every message never holds one: its age never matters.
+  double q = 0.0;
+  if (c.loss_model == LossModel::kGilbertElliott) {
+    q = (1.0 - c.p_bad_to_good) * c.loss_bad;
+  } else {
+    if (c.loss < 1.0) q = c.loss;
+    for (const LinkOverride& l : c.links) {
+      if (l.loss && *l.loss < 1.0) q = std::max(q, *l.loss);
+    }
+  }
+  double run = 0.0;  // m: losses in a row allowed for
+  if (q > 0.0) {
+    const double lq = std::log(q);
+    if (!(lq < 0.0)) return std::numeric_limits<double>::infinity();
+    run = std::ceil(std::log(kMaxAgeMissProbability) / lq);
+  }
+  // The newest message of a working link is at most D + (m + 1) P − 1 steps old: the one of
+  // the last broadcast at least D steps ago got through unless it and the m before it were
+  // lost (with jitter a later one only makes it younger). One step of margin on top.
+  return (arrival + (run + 1.0) * period) * dt;
+}
+
+}  // namespace uavform

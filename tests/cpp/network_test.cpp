@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <numbers>
 #include <vector>
 
@@ -324,6 +325,158 @@ TEST(Network, MaxAgeIsTheGraphWithoutTheEdge) {
   expect_same_flight(simulate(s, 5), simulate(cut, 5));
 }
 
+// The automatic max_age (docs/network.md, "Forgetting a silent neighbour"), hand-computed:
+// (D + (m + 1) P) dt with D = ⌈(d + J)/dt⌉, P = period/dt, m = ⌈ln 1e-9 / ln q⌉.
+TEST(Network, EffectiveMaxAgeFromTheRadiosSettings) {
+  const double dt = 0.02;
+  CommSpec c;
+  EXPECT_DOUBLE_EQ(effective_max_age(c, dt), dt);  // the ideal radio: one step
+  c.delay = 0.3;
+  EXPECT_NEAR(effective_max_age(c, dt), 16 * dt, 1e-12);
+  c.jitter = 0.1;
+  c.period = 0.1;
+  EXPECT_NEAR(effective_max_age(c, dt), (20 + 5) * dt, 1e-12);
+  c.loss = 0.5;  // 0.5^30 < 1e-9 < 0.5^29
+  EXPECT_NEAR(effective_max_age(c, dt), (20 + 31 * 5) * dt, 1e-12);
+  c.links = {LinkOverride{0, 1, 0.7, 0.9}};  // the largest delay and loss count: 0.9^197 < 1e-9
+  EXPECT_NEAR(effective_max_age(c, dt), (40 + 198 * 5) * dt, 1e-9);
+  c.links = {LinkOverride{0, 1, std::nullopt, 1.0}};  // a link that never delivers holds nothing
+  EXPECT_NEAR(effective_max_age(c, dt), (20 + 31 * 5) * dt, 1e-12);
+  CommSpec ge;
+  ge.loss_model = LossModel::kGilbertElliott;
+  ge.p_good_to_bad = 0.01;
+  ge.p_bad_to_good = 0.1;
+  ge.loss_bad = 1.0;  // after a loss the next is lost with 0.9: m = 197
+  ge.loss = 0.99;     // not used by the chain
+  EXPECT_NEAR(effective_max_age(ge, dt), 198 * dt, 1e-12);
+  // A loss in a row as likely as 1 − 1e-17 (1 in double precision): never forgotten.
+  ge.p_bad_to_good = 1e-17;
+  EXPECT_EQ(effective_max_age(ge, dt), std::numeric_limits<double>::infinity());
+  // Set by hand, it is the value set, inf included.
+  c.max_age = 2.5;
+  EXPECT_EQ(effective_max_age(c, dt), 2.5);
+  c.max_age = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(effective_max_age(c, dt), c.max_age);
+  // Bad inputs name the field.
+  const auto path_of = [](const CommSpec& x, double step = 0.02) {
+    try {
+      effective_max_age(x, step);
+    } catch (const SpecError& e) {
+      return e.path();
+    }
+    return std::string("(no error)");
+  };
+  CommSpec b;
+  EXPECT_EQ(path_of(b, 0.0), "dt");
+  b.delay = -1.0;
+  EXPECT_EQ(path_of(b), "comm.delay");
+  b = CommSpec{};
+  b.period = 0.03;
+  EXPECT_EQ(path_of(b), "comm.period");
+  b = CommSpec{};
+  b.max_age = 0.0;
+  EXPECT_EQ(path_of(b), "comm.max_age");
+}
+
+// A working link is never forgotten by the automatic max_age: without loss and jitter the
+// newest message is at most D + P − 1 steps old, one step below it (so one step less would cut
+// the link), and with jitter and loss the run flies as with max_age = inf, bit for bit.
+TEST(Network, AutomaticMaxAgeNeverForgetsAWorkingLink) {
+  ScenarioSpec s = noisy_four(SyncMode::kEstimator);
+  s.comm.delay = 15 * s.dt;
+  s.comm.period = 5 * s.dt;
+  const double auto_age = effective_max_age(s.comm, s.dt);
+  EXPECT_NEAR(auto_age, 20 * s.dt, 1e-12);
+  const SimulationOutput o = simulate(s, 2);
+  ScenarioSpec forever = s;
+  forever.comm.max_age = std::numeric_limits<double>::infinity();
+  expect_same_flight(o, simulate(forever, 2));
+  for (std::size_t l = 0; l < o.links.max_age.size(); ++l) {
+    EXPECT_NEAR(o.links.max_age[l], auto_age - s.dt, 1e-12) << l;
+  }
+  ScenarioSpec tight = s;
+  tight.comm.max_age = auto_age - 2 * s.dt;
+  EXPECT_GT((simulate(tight, 2).position - o.position).cwiseAbs().maxCoeff(), 1e-6);
+  for (LossModel model : {LossModel::kBernoulli, LossModel::kGilbertElliott}) {
+    ScenarioSpec r = noisy_four(SyncMode::kOff);
+    r.duration = 100.0;
+    r.comm.delay = 0.3;
+    r.comm.jitter = 0.25;
+    r.comm.loss = 0.5;
+    r.comm.loss_model = model;
+    r.comm.p_good_to_bad = 0.05;
+    r.comm.p_bad_to_good = 0.2;
+    const double limit = effective_max_age(r.comm, r.dt);
+    const SimulationOutput a = simulate(r, 9);
+    ScenarioSpec inf = r;
+    inf.comm.max_age = std::numeric_limits<double>::infinity();
+    expect_same_flight(a, simulate(inf, 9));
+    for (std::size_t l = 0; l < a.links.max_age.size(); ++l) {
+      EXPECT_LT(a.links.max_age[l], limit) << l;
+      EXPECT_GT(a.links.lost[l], 0) << l;
+    }
+  }
+}
+
+// Dead reckoning (docs/network.md): a neighbour accelerating at a seen through data τ old
+// is placed a·τ²/2 off, and its velocity, τ old, is a·τ off, which the velocity gain makes
+// γ·a·τ in the consensus term. UAV 0 hears nobody and flies a slow sideways slot transition
+// (its acceleration is the slot's s̈, fed forward); UAV 1 hears it with delay τ. On the point
+// mass UAV 1's acceleration over a step is its command, so the error its data puts into the
+// law is (a₁ − law with UAV 0's true state of the same step)/w.
+TEST(Network, DeadReckoningLeavesTheVelocityTermOffByGammaATau) {
+  const double w = 0.5, tau = 0.5, big_t = 200.0, lateral = 200.0;
+  ScenarioSpec s = test::four_uav_formation(SimPlant::kPointMass);
+  s.uavs.resize(2);
+  s.uavs[0] = UavInit{{0, 0, 500}, 38.0, 0.0, 0.0};
+  s.uavs[1] = UavInit{{-10, 0, 500}, 38.0, 0.0, 0.0};
+  s.offsets = Eigen::Matrix3Xd::Zero(3, 2);
+  s.offsets.col(1) << -10, 0, 0;
+  s.topology = Topology(2, {{0, 1, w}});
+  s.duration = 60.0;
+  s.comm.delay = tau;
+  EventSpec e;
+  e.kind = EventKind::kSetOffsets;
+  e.time = 0.0;
+  e.offsets = s.offsets;
+  e.offsets(1, 0) = lateral;
+  e.transition = big_t;
+  s.events = {e};
+  // UAV 0's slot, east component, along the quintic of docs/network.md: s, ṡ, s̈ at time t.
+  const auto slot0 = [&](double t, int d) {
+    const double x = t / big_t;
+    if (d == 0) return lateral * x * x * x * (10 - 15 * x + 6 * x * x);
+    if (d == 1) return lateral / big_t * 30 * x * x * (1 - x) * (1 - x);
+    return lateral / (big_t * big_t) * 60 * x * (1 - 3 * x + 2 * x * x);
+  };
+  for (double gamma : {0.0, 6.0}) {
+    s.gamma = gamma;
+    const int steps = static_cast<int>(std::llround(s.duration / s.dt));
+    const Track t = fly(s, steps);
+    double worst = 0.0, seen = 0.0;
+    int checked = 0;
+    for (int q = 2000; q < steps; ++q) {  // 40–60 s: s̈ near its peak (at 0.211 T = 42 s)
+      const double tq = q * s.dt, a = slot0(tq, 2);
+      const Eigen::Vector3d a1 = (t.v[q + 1].col(1) - t.v[q].col(1)) / s.dt;
+      Eigen::Vector3d rel = t.p[q].col(1) - s.offsets.col(1) - t.p[q].col(0);
+      rel.y() += slot0(tq, 0);
+      Eigen::Vector3d dv = t.v[q].col(1) - t.v[q].col(0);
+      dv.y() += slot0(tq, 1);
+      const double data_error = (a1.y() + w * (rel.y() + gamma * dv.y())) / w;
+      const double expected = -a * (tau * tau / 2 + gamma * tau);
+      worst = std::max(worst, std::abs(data_error - expected) / std::abs(expected));
+      seen = std::max(seen, std::abs(data_error));
+      ++checked;
+    }
+    ASSERT_GT(checked, 900);
+    EXPECT_LT(worst, 0.02) << "gamma " << gamma;
+    const double a_peak = lateral / (big_t * big_t) * 5.7735;  // max σ'' = 10/√3
+    if (gamma > 0.0) {  // the velocity term dominates: 1 + 2γ/τ = 25 times the position's
+      EXPECT_GT(seen, 20.0 * a_peak * tau * tau / 2);
+    }
+  }
+}
+
 TEST(Network, LostUavLeavesTheFormationAndTheOthersKeepIt) {
   const ScenarioSpec paper = test::paper_formation();
   const SimulationOutput ref = simulate(paper, 0);
@@ -333,9 +486,16 @@ TEST(Network, LostUavLeavesTheFormationAndTheOthersKeepIt) {
   e.uav = 3;
   e.time = 100.0;
   s.events = {e};
-  // Its neighbour UAV 4 forgets it after a second (with the default infinite max_age it
-  // would follow its dead-reckoned last message for ever, docs/network.md).
-  s.comm.max_age = 1.0;
+  // With the default (automatic) max_age its neighbour UAV 4 forgets it at once: on the ideal
+  // radio every message is of the step itself, so two steps of silence are a lost neighbour.
+  ASSERT_FALSE(s.comm.max_age.has_value());
+  EXPECT_DOUBLE_EQ(effective_max_age(s.comm, s.dt), s.dt);
+  // Never forgotten, it is followed as a dead-reckoned ghost (docs/network.md).
+  ScenarioSpec ghost = s;
+  ghost.comm.max_age = std::numeric_limits<double>::infinity();
+  const SimulationOutput g = simulate(ghost, 0);
+  ASSERT_FALSE(g.diverged) << g.reason;
+  EXPECT_GT(error_at(g, 200.0), 1.0);
   const SimulationOutput o = simulate(s, 0);
   ASSERT_FALSE(o.diverged) << o.reason;
   EXPECT_LE(error_at(o, 200.0), error_at(ref, 200.0) + 0.10);

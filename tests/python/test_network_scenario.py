@@ -95,11 +95,23 @@ def test_toml_round_trip_of_every_key(tmp_path: Path) -> None:
 
 
 def test_unlimited_range_and_age_are_written_as_inf(tmp_path: Path) -> None:
-    sc = _load(_with(comm={"delay": 0.1, "range": math.inf}))
+    sc = _load(_with(comm={"delay": 0.1, "range": math.inf, "max_age": math.inf}))
     f = tmp_path / "s.toml"
     sc.to_toml(f)
     assert "range = inf" in f.read_text() and "max_age = inf" in f.read_text()
-    assert _load(read_toml(f)).comm.range == math.inf
+    back = _load(read_toml(f)).comm
+    assert back.range == math.inf and back.max_age == math.inf
+
+
+def test_automatic_max_age_is_left_out_of_the_file(tmp_path: Path) -> None:
+    sc = _load(_with(comm={"delay": 0.1}))
+    assert sc.comm.max_age is None and "max_age" not in sc.comm.to_dict()
+    f = tmp_path / "s.toml"
+    sc.to_toml(f)
+    assert "max_age" not in f.read_text()
+    back = _load(read_toml(f))
+    assert back.comm.max_age is None and back.hash() == sc.hash()
+    assert back.to_spec().comm.max_age is None
 
 
 def test_off_by_default_leaves_the_scenario_and_its_hash_alone() -> None:
@@ -111,6 +123,7 @@ def test_off_by_default_leaves_the_scenario_and_its_hash_alone() -> None:
     explicit = _load(_with(comm=Comm().to_dict(), events=[]))
     assert explicit.hash() == sc.hash()
     spec, ref = sc.to_spec().comm, uavform._core.CommSpec()
+    assert spec.max_age is None and ref.max_age is None  # automatic
     for k in ("period", "delay", "jitter", "loss", "range", "max_age", "extrapolate"):
         assert getattr(spec, k) == getattr(ref, k)
 

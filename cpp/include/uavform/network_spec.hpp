@@ -31,11 +31,28 @@ struct CommSpec {
   double p_good_to_bad = 0.0, p_bad_to_good = 1.0, loss_bad = 1.0;  // Gilbert–Elliott
   double range = std::numeric_limits<double>::infinity();           // [m], at send time
   OnLoss on_loss = OnLoss::kHold;
-  double max_age = std::numeric_limits<double>::infinity();  // [s]
+  // [s] a link whose newest message is older is left out; +inf: never; nullopt: automatic,
+  // effective_max_age below.
+  std::optional<double> max_age;
   bool extrapolate = true;
   Placement placement = Placement::kTransmitted;
   std::vector<LinkOverride> links;
 };
+
+// The probability per message, for a link that works, that the automatic max_age forgets it:
+// the chance of a run of lost messages longer than the one effective_max_age allows for.
+inline constexpr double kMaxAgeMissProbability = 1e-9;
+
+// The age [s] beyond which a receiver forgets a link (docs/network.md, "Forgetting a silent
+// neighbour"): comm.max_age when it is set; when it is automatic, the largest age the newest
+// message of a working link reaches, one step of margin included,
+//   (D + (m + 1) P) dt,   D = ⌈(d_max + jitter)/dt⌉, P = period/dt (1 for every step),
+// m the run of consecutive losses a link exceeds with probability below
+// kMaxAgeMissProbability per message: m = ⌈ln ε / ln q⌉, q the probability that the message
+// after a lost one is lost too (Bernoulli: the largest link loss below 1; Gilbert–Elliott:
+// (1 − p_bad_to_good)·loss_bad), 0 without loss. dt the control step (> 0). The comm fields
+// used are checked (std::invalid_argument naming the key path, e.g. "comm.delay").
+double effective_max_age(const CommSpec& c, double dt);
 
 enum class EventKind { kLinkDown, kLinkUp, kUavLost, kSetOffsets, kSetGamma };
 

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 from typing import Any
 
 import numpy as np
@@ -40,6 +41,12 @@ def network_summary(r: Any) -> list[str]:
     sc = r.scenario
     lines = []
     c = sc.comm
+    age = c.effective_max_age(sc.dt)
+    forget = (
+        "never (max_age inf)"
+        if math.isinf(age)
+        else f"after {age:g} s" + (" (automatic)" if c.max_age is None else "")
+    )
     if not c.is_default():
         period = "every step" if c.period == 0 else f"{c.period:g} s"
         loss = f"{c.loss:g}" if c.loss_model == "bernoulli" else (
@@ -48,14 +55,15 @@ def network_summary(r: Any) -> list[str]:
         )  # fmt: skip
         lines.append(
             f"radio               period {period}, delay {c.delay:g} s, jitter {c.jitter:g} s, "
-            f"loss {loss}, range {c.range:g} m, on_loss {c.on_loss}"
+            f"loss {loss}, range {c.range:g} m, on_loss {c.on_loss}; a silent link is "
+            f"forgotten {forget}"
         )
         ls = r.link_stats
         sent = int(np.asarray(ls["sent"]).sum())
         if sent:
             got = int(np.asarray(ls["delivered"]).sum())
-            age = np.asarray(ls["max_age"], dtype=float)  # NaN for a link never used
-            oldest = f", largest age {np.nanmax(age):.3f} s" if np.isfinite(age).any() else ""
+            ages = np.asarray(ls["max_age"], dtype=float)  # NaN for a link never used
+            oldest = f", largest age {np.nanmax(ages):.3f} s" if np.isfinite(ages).any() else ""
             lines.append(
                 f"messages            {sent} sent, {got} delivered ({100.0 * got / sent:.1f} %)"
                 + oldest
@@ -66,4 +74,6 @@ def network_summary(r: Any) -> list[str]:
             f"events              {len(sc.events)} (the last, {last.kind}, at {last.time:g} s); "
             f"{int(r.active[-1].sum())} of {r.n} UAVs in the formation at the end"
         )
+        if c.is_default():  # else the radio's line says it
+            lines.append(f"silent links        forgotten {forget}")
     return lines

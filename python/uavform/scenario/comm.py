@@ -3,8 +3,10 @@ delay, jitter, loss (Bernoulli or Gilbert–Elliott bursts), range, what a recei
 with missing or old data, and per-link overrides ``[[comm.links]]``.
 
 The defaults are an ideal network (every message arrives at once, every step), which
-leaves a scenario's results exactly as without the table. Ranges are checked by the C++
-library (``comm.links[2].delay``, ``comm.period``, ...).
+leaves a scenario's results exactly as without the table. ``max_age`` defaults to None, the
+automatic age of :meth:`Comm.effective_max_age` (docs/network.md, "Forgetting a silent
+neighbour"); it is written to a file only when set. Ranges are checked by the C++ library
+(``comm.links[2].delay``, ``comm.period``, ...).
 """
 
 from __future__ import annotations
@@ -27,14 +29,15 @@ ON_LOSSES = tuple(ON_LOSS)
 PLACEMENTS = tuple(PLACEMENT)
 
 _D = SPEC_DEFAULTS.comm
-#: The numeric keys of ``[comm]`` and their defaults; ``range`` and ``max_age`` may be inf.
+#: The numeric keys of ``[comm]`` that always have a value, and their defaults; ``range`` may
+#: be inf. ``max_age`` (a number, inf, or None: automatic) is apart.
 FLOATS: dict[str, float] = {
     k: float(getattr(_D, k))
     for k in ("period", "delay", "jitter", "loss", "p_good_to_bad", "p_bad_to_good", "loss_bad",
-              "range", "max_age")
+              "range")
 }  # fmt: skip
-_UNBOUNDED = {"range", "max_age"}
-KEYS = {*FLOATS, "loss_model", "on_loss", "extrapolate", "placement", "links"}
+_UNBOUNDED = {"range"}
+KEYS = {*FLOATS, "max_age", "loss_model", "on_loss", "extrapolate", "placement", "links"}
 
 
 def number_or_inf(value: Any, where: str) -> float:
@@ -99,8 +102,9 @@ class Comm:
     ``delay``, ``jitter`` [s]; ``loss`` per message (``loss_model`` ``"bernoulli"``) or a
     Gilbert–Elliott chain (``p_good_to_bad``, ``p_bad_to_good`` per message, ``loss_bad`` in
     the bad state); ``range`` [m] (inf: unlimited); ``on_loss`` ``"hold"`` | ``"drop"``;
-    ``max_age`` [s] (inf: never forget); ``extrapolate`` (dead reckoning of received
-    positions); ``placement`` ``"transmitted"`` | ``"all"``; ``links`` per-link overrides."""
+    ``max_age`` [s] (inf: never forget; None, the default: automatic, see
+    :meth:`effective_max_age`); ``extrapolate`` (dead reckoning of received positions);
+    ``placement`` ``"transmitted"`` | ``"all"``; ``links`` per-link overrides."""
 
     period: float = FLOATS["period"]
     delay: float = FLOATS["delay"]
@@ -112,7 +116,7 @@ class Comm:
     loss_bad: float = FLOATS["loss_bad"]
     range: float = FLOATS["range"]
     on_loss: str = name_of(_D.on_loss)
-    max_age: float = FLOATS["max_age"]
+    max_age: float | None = None
     extrapolate: bool = bool(_D.extrapolate)
     placement: str = name_of(_D.placement)
     links: list[Link] = field(default_factory=list)
@@ -130,11 +134,13 @@ class Comm:
             for k in FLOATS
             if k in t
         }
+        max_age = number_or_inf(t["max_age"], f"{where}.max_age") if "max_age" in t else None
         raw_links = t.get("links", [])
         if not isinstance(raw_links, list):
             fail(f"{where}.links", "expected an array of tables [[comm.links]]")
         return cls(
             **nums,
+            max_age=max_age,
             loss_model=choice(t.get("loss_model", cls.loss_model), f"{where}.loss_model",
                               LOSS_MODELS),
             on_loss=choice(t.get("on_loss", cls.on_loss), f"{where}.on_loss", ON_LOSSES),
@@ -145,6 +151,8 @@ class Comm:
 
     def to_dict(self) -> dict[str, Any]:
         d: dict[str, Any] = {k: float(getattr(self, k)) for k in FLOATS}
+        if self.max_age is not None:  # None (automatic) is left out of the file
+            d["max_age"] = float(self.max_age)
         d.update(
             loss_model=self.loss_model,
             on_loss=self.on_loss,
@@ -160,6 +168,9 @@ class Comm:
         for k in FLOATS:
             parse = number_or_inf if k in _UNBOUNDED else as_float
             setattr(c, k, parse(getattr(self, k), f"{where}.{k}"))
+        c.max_age = (
+            None if self.max_age is None else number_or_inf(self.max_age, f"{where}.max_age")
+        )
         c.loss_model = LOSS_MODEL[choice(self.loss_model, f"{where}.loss_model", LOSS_MODELS)]
         c.on_loss = ON_LOSS[choice(self.on_loss, f"{where}.on_loss", ON_LOSSES)]
         c.extrapolate = boolean(self.extrapolate, f"{where}.extrapolate")
@@ -172,6 +183,14 @@ class Comm:
                 fail(f"{where}.links[{q}]", f"expected uavform.scenario.Link, got {x!r}")
             out.append(x.to_spec(f"{where}.links[{q}]"))
         c.links = out
+
+    def effective_max_age(self, dt: float) -> float:
+        """The age [s] beyond which a receiver forgets a link at control step ``dt``:
+        ``max_age`` when set, else the automatic one (docs/network.md, "Forgetting a silent
+        neighbour"). ConfigError names the field of an invalid value."""
+        spec = _core.ScenarioSpec()
+        self.to_spec(spec)
+        return float(_core.effective_max_age(spec.comm, as_float(dt, "dt")))
 
 
 __all__ = ["Comm", "LOSS_MODELS", "Link", "ON_LOSSES", "PLACEMENTS"]
