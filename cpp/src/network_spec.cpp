@@ -207,6 +207,15 @@ std::optional<RadioSetting> non_ideal_radio(const CommSpec& c, double dt) {
 }  // namespace uavform::loop
 
 namespace uavform {
+namespace {
+
+// [s] The automatic max_age is never shorter: a neighbour out of range for a few seconds (a
+// formation converging through its range) is bridged, while a lost one followed that long
+// moves the formation little against its own time scale (docs/network.md, "Forgetting a
+// silent neighbour").
+constexpr double kMaxAgeFloor = 5.0;
+
+}  // namespace
 
 double effective_max_age(const CommSpec& c, double dt) {
   using spec_checks::bad;
@@ -246,7 +255,7 @@ double effective_max_age(const CommSpec& c, double dt) {
   // The newest message of a working link is at most D + (m + 1) P − 1 steps old: the one of
   // the last broadcast at least D steps ago got through unless it and the m before it were
   // lost (with jitter a later one only makes it younger). One step of margin on top.
-  return (arrival + (run + 1.0) * period) * dt;
+  return std::max(kMaxAgeFloor, (arrival + (run + 1.0) * period) * dt);
 }
 
 }  // namespace uavform

@@ -326,33 +326,36 @@ TEST(Network, MaxAgeIsTheGraphWithoutTheEdge) {
 }
 
 // The automatic max_age (docs/network.md, "Forgetting a silent neighbour"), hand-computed:
-// (D + (m + 1) P) dt with D = ⌈(d + J)/dt⌉, P = period/dt, m = ⌈ln 1e-9 / ln q⌉.
+// max(5 s, (D + (m + 1) P) dt) with D = ⌈(d + J)/dt⌉, P = period/dt, m = ⌈ln 1e-9 / ln q⌉.
 TEST(Network, EffectiveMaxAgeFromTheRadiosSettings) {
   const double dt = 0.02;
   CommSpec c;
-  EXPECT_DOUBLE_EQ(effective_max_age(c, dt), dt);  // the ideal radio: one step
-  c.delay = 0.3;
-  EXPECT_NEAR(effective_max_age(c, dt), 16 * dt, 1e-12);
+  EXPECT_DOUBLE_EQ(effective_max_age(c, dt), 5.0);  // the ideal radio: the floor
+  c.delay = 4.9;                                    // (245 + 1) steps: below the floor
+  EXPECT_DOUBLE_EQ(effective_max_age(c, dt), 5.0);
+  c.delay = 6.0;
+  EXPECT_NEAR(effective_max_age(c, dt), 301 * dt, 1e-12);
   c.jitter = 0.1;
   c.period = 0.1;
-  EXPECT_NEAR(effective_max_age(c, dt), (20 + 5) * dt, 1e-12);
+  EXPECT_NEAR(effective_max_age(c, dt), (305 + 5) * dt, 1e-12);
   c.loss = 0.5;  // 0.5^30 < 1e-9 < 0.5^29
-  EXPECT_NEAR(effective_max_age(c, dt), (20 + 31 * 5) * dt, 1e-12);
-  c.links = {LinkOverride{0, 1, 0.7, 0.9}};  // the largest delay and loss count: 0.9^197 < 1e-9
-  EXPECT_NEAR(effective_max_age(c, dt), (40 + 198 * 5) * dt, 1e-9);
+  EXPECT_NEAR(effective_max_age(c, dt), (305 + 31 * 5) * dt, 1e-12);
+  c.links = {LinkOverride{0, 1, 6.5, 0.9}};  // the largest delay and loss count: 0.9^197 < 1e-9
+  EXPECT_NEAR(effective_max_age(c, dt), (330 + 198 * 5) * dt, 1e-9);
   c.links = {LinkOverride{0, 1, std::nullopt, 1.0}};  // a link that never delivers holds nothing
-  EXPECT_NEAR(effective_max_age(c, dt), (20 + 31 * 5) * dt, 1e-12);
+  EXPECT_NEAR(effective_max_age(c, dt), (305 + 31 * 5) * dt, 1e-12);
   CommSpec ge;
   ge.loss_model = LossModel::kGilbertElliott;
+  ge.period = 0.1;
   ge.p_good_to_bad = 0.01;
   ge.p_bad_to_good = 0.1;
   ge.loss_bad = 1.0;  // after a loss the next is lost with 0.9: m = 197
   ge.loss = 0.99;     // not used by the chain
-  EXPECT_NEAR(effective_max_age(ge, dt), 198 * dt, 1e-12);
+  EXPECT_NEAR(effective_max_age(ge, dt), 198 * 5 * dt, 1e-12);
   // A loss in a row as likely as 1 − 1e-17 (1 in double precision): never forgotten.
   ge.p_bad_to_good = 1e-17;
   EXPECT_EQ(effective_max_age(ge, dt), std::numeric_limits<double>::infinity());
-  // Set by hand, it is the value set, inf included.
+  // Set by hand, it is the value set, inf included, below the floor too.
   c.max_age = 2.5;
   EXPECT_EQ(effective_max_age(c, dt), 2.5);
   c.max_age = std::numeric_limits<double>::infinity();
@@ -378,35 +381,41 @@ TEST(Network, EffectiveMaxAgeFromTheRadiosSettings) {
   EXPECT_EQ(path_of(b), "comm.max_age");
 }
 
-// A working link is never forgotten by the automatic max_age: without loss and jitter the
-// newest message is at most D + P − 1 steps old, one step below it (so one step less would cut
-// the link), and with jitter and loss the run flies as with max_age = inf, bit for bit.
+// A working link is never forgotten by the automatic max_age. Its radio term is tight: without
+// loss and jitter the newest message is at most D + P − 1 steps old, one step below
+// (D + P) dt, so that value set by hand flies as max_age = inf and one step less cuts the
+// link. With jitter and (bursty) loss, heavy enough for the radio term to pass the floor, the
+// automatic age flies as inf, bit for bit.
 TEST(Network, AutomaticMaxAgeNeverForgetsAWorkingLink) {
   ScenarioSpec s = noisy_four(SyncMode::kEstimator);
   s.comm.delay = 15 * s.dt;
   s.comm.period = 5 * s.dt;
-  const double auto_age = effective_max_age(s.comm, s.dt);
-  EXPECT_NEAR(auto_age, 20 * s.dt, 1e-12);
   const SimulationOutput o = simulate(s, 2);
   ScenarioSpec forever = s;
   forever.comm.max_age = std::numeric_limits<double>::infinity();
   expect_same_flight(o, simulate(forever, 2));
+  const double radio_term = 20 * s.dt;
   for (std::size_t l = 0; l < o.links.max_age.size(); ++l) {
-    EXPECT_NEAR(o.links.max_age[l], auto_age - s.dt, 1e-12) << l;
+    EXPECT_NEAR(o.links.max_age[l], radio_term - s.dt, 1e-12) << l;
   }
+  ScenarioSpec exact = s;
+  exact.comm.max_age = radio_term;
+  expect_same_flight(o, simulate(exact, 2));
   ScenarioSpec tight = s;
-  tight.comm.max_age = auto_age - 2 * s.dt;
+  tight.comm.max_age = radio_term - 2 * s.dt;
   EXPECT_GT((simulate(tight, 2).position - o.position).cwiseAbs().maxCoeff(), 1e-6);
   for (LossModel model : {LossModel::kBernoulli, LossModel::kGilbertElliott}) {
     ScenarioSpec r = noisy_four(SyncMode::kOff);
     r.duration = 100.0;
     r.comm.delay = 0.3;
     r.comm.jitter = 0.25;
-    r.comm.loss = 0.5;
+    r.comm.period = 0.1;
+    r.comm.loss = 0.7;
     r.comm.loss_model = model;
     r.comm.p_good_to_bad = 0.05;
     r.comm.p_bad_to_good = 0.2;
     const double limit = effective_max_age(r.comm, r.dt);
+    EXPECT_GT(limit, 5.0);  // the radio's term, not the floor
     const SimulationOutput a = simulate(r, 9);
     ScenarioSpec inf = r;
     inf.comm.max_age = std::numeric_limits<double>::infinity();
@@ -486,10 +495,10 @@ TEST(Network, LostUavLeavesTheFormationAndTheOthersKeepIt) {
   e.uav = 3;
   e.time = 100.0;
   s.events = {e};
-  // With the default (automatic) max_age its neighbour UAV 4 forgets it at once: on the ideal
-  // radio every message is of the step itself, so two steps of silence are a lost neighbour.
+  // With the default (automatic) max_age its neighbour UAV 4 forgets it after 5 s (the
+  // floor: on the ideal radio every message is of the step itself).
   ASSERT_FALSE(s.comm.max_age.has_value());
-  EXPECT_DOUBLE_EQ(effective_max_age(s.comm, s.dt), s.dt);
+  EXPECT_DOUBLE_EQ(effective_max_age(s.comm, s.dt), 5.0);
   // Never forgotten, it is followed as a dead-reckoned ghost (docs/network.md).
   ScenarioSpec ghost = s;
   ghost.comm.max_age = std::numeric_limits<double>::infinity();

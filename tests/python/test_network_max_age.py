@@ -45,11 +45,11 @@ def test_lost_uav_with_the_defaults_leaves_the_others_in_shape() -> None:
     e_ref, e_auto, e_ghost = (float(r.formation_error[-1]) for r in (ref, auto, ghost))
     assert e_auto <= e_ref + 0.10
     assert e_ghost > 1.0
-    # The neighbours stop using it within the automatic age: its out-links are never used
-    # with data older than one step (the ideal radio's automatic max_age, dt).
+    # The neighbours stop using it at the automatic age, 5 s on the ideal radio (the floor).
+    assert auto.scenario.comm.effective_max_age(0.02) == 5.0
     stats = auto.link_stats
     sender = np.asarray(stats["sender"])
-    assert float(np.nanmax(np.asarray(stats["max_age"], dtype=float)[sender == 3])) <= 0.02
+    assert float(np.nanmax(np.asarray(stats["max_age"], dtype=float)[sender == 3])) == 5.0
 
 
 def test_working_links_are_never_forgotten() -> None:
@@ -69,12 +69,13 @@ def test_working_links_are_never_forgotten() -> None:
 
 def test_effective_max_age_values_and_errors() -> None:
     dt = 0.02
-    assert Comm().effective_max_age(dt) == pytest.approx(dt)
-    # ⌈(0.3 + 0.1)/dt⌉ = 20 steps, a period of 5 steps, 0.5^30 < 1e-9 < 0.5^29: m = 30.
-    c = Comm(delay=0.3, jitter=0.1, period=0.1, loss=0.5)
-    assert c.effective_max_age(dt) == pytest.approx((20 + 31 * 5) * dt)
+    assert Comm().effective_max_age(dt) == 5.0  # the floor
+    assert Comm(delay=0.3, jitter=0.1, period=0.1, loss=0.5).effective_max_age(dt) == 5.0
+    # ⌈(0.3 + 0.1)/dt⌉ = 20 steps, a period of 5 steps, 0.9^197 < 1e-9 < 0.9^196: m = 197.
+    c = Comm(delay=0.3, jitter=0.1, period=0.1, loss=0.9)
+    assert c.effective_max_age(dt) == pytest.approx((20 + 198 * 5) * dt)
     assert _core.MAX_AGE_MISS_PROBABILITY == 1e-9
-    assert 0.5**30 < 1e-9 < 0.5**29
+    assert 0.9**197 < 1e-9 < 0.9**196
     assert Comm(max_age=3.0).effective_max_age(dt) == 3.0
     assert Comm(max_age=math.inf).effective_max_age(dt) == math.inf
     with pytest.raises(uavform.ConfigError, match=r"^comm\.delay"):
@@ -115,10 +116,13 @@ def test_run_summary_states_when_a_silent_link_is_forgotten() -> None:
     sc = _lost(3)
     sc.duration = 101.0
     lines = network_summary(uavform.simulate(sc))
-    assert any("forgotten after 0.02 s (automatic)" in x for x in lines), lines
+    assert any("forgotten after 5 s (automatic)" in x for x in lines), lines
     sc.comm = Comm(delay=0.3)
     lines = network_summary(uavform.simulate(sc))
-    assert any(x.startswith("radio") and "forgotten after 0.32 s (automatic)" in x for x in lines)
+    assert any(x.startswith("radio") and "forgotten after 5 s (automatic)" in x for x in lines)
+    sc.comm = Comm(delay=0.3, period=0.1, loss=0.9)  # (15 + 198 · 5) steps
+    lines = network_summary(uavform.simulate(sc))
+    assert any("forgotten after 20.1 s (automatic)" in x for x in lines), lines
     sc.comm.max_age = math.inf
     lines = network_summary(uavform.simulate(sc))
     assert any("forgotten never (max_age inf)" in x for x in lines), lines

@@ -45,8 +45,10 @@ inline constexpr double kMaxAgeMissProbability = 1e-9;
 
 // The age [s] beyond which a receiver forgets a link (docs/network.md, "Forgetting a silent
 // neighbour"): comm.max_age when it is set; when it is automatic, the largest age the newest
-// message of a working link reaches, one step of margin included,
-//   (D + (m + 1) P) dt,   D = ⌈(d_max + jitter)/dt⌉, P = period/dt (1 for every step),
+// message of a working link reaches, one step of margin included, and never below 5 s (a
+// neighbour briefly out of range is bridged; a lost one followed that long moves the formation
+// little),
+//   max(5 s, (D + (m + 1) P) dt),   D = ⌈(d_max + jitter)/dt⌉, P = period/dt (1 for every step),
 // m the run of consecutive losses a link exceeds with probability below
 // kMaxAgeMissProbability per message: m = ⌈ln ε / ln q⌉, q the probability that the message
 // after a lost one is lost too (Bernoulli: the largest link loss below 1; Gilbert–Elliott:
