@@ -70,24 +70,22 @@ void bind_scenario_spec(py::module_& m) {
       .def_readwrite("flight_path_angle", &UavInit::flight_path_angle)
       .def_readwrite("course", &UavInit::course);
 
-  py::class_<ServoConfig>(m, "ServoConfig")
+  py::class_<InnerLoopSpec>(m, "InnerLoopSpec", "What the inner loop is designed from.")
+      .def(py::init<>())
+      .def_readwrite("airframe", &InnerLoopSpec::airframe)
+      .def_readwrite("trim_airspeed", &InnerLoopSpec::trim_airspeed)
+      .def_readwrite("trim_altitude", &InnerLoopSpec::trim_altitude)
+      .def_readwrite("design", &InnerLoopSpec::design)
+      .def_readwrite("saturation", &InnerLoopSpec::saturation)
+      .def_readwrite("anti_windup", &InnerLoopSpec::anti_windup);
+
+  py::class_<ServoConfig>(m, "ServoConfig", "The control law's configuration (from the design).")
       .def(py::init<>())
       .def_readwrite("params", &ServoConfig::params)
+      .def_readonly("trim", &ServoConfig::trim)
+      .def_readonly("gains", &ServoConfig::gains)
       .def_readwrite("saturation", &ServoConfig::saturation)
-      .def_readwrite("anti_windup", &ServoConfig::anti_windup)
-      .def(py::init([](const AirframeParams& p, const TrimPoint& t, const ServoGain& K_lon,
-                       const ServoGain& K_lat, bool saturation, bool anti_windup) {
-             ServoConfig c;
-             c.params = p;
-             c.trim = t;
-             c.gains.K_lon = K_lon;
-             c.gains.K_lat = K_lat;
-             c.saturation = saturation;
-             c.anti_windup = anti_windup;
-             return c;
-           }),
-           py::arg("params"), py::arg("trim_point"), py::arg("K_lon"), py::arg("K_lat"),
-           py::arg("saturation") = true, py::arg("anti_windup") = true);
+      .def_readwrite("anti_windup", &ServoConfig::anti_windup);
 
   py::class_<ScenarioSpec>(m, "ScenarioSpec", "Validated run parameters (see uavform.Scenario).")
       .def(py::init<>())
@@ -120,6 +118,13 @@ void bind_scenario_spec(py::module_& m) {
              s.sync = SyncSpec{mode, c, d, K3, K4};
            })
       .def_readwrite("plant", &ScenarioSpec::plant)
+      .def_readwrite("inner_loop", &ScenarioSpec::inner_loop)
+      .def(
+          "design_inner_loop", [](ScenarioSpec& s) { design_inner_loop(s); },
+          "Design the inner loop inner_loop asks for and set servo and linear from it.")
+      .def(
+          "set_inner_loop", [](ScenarioSpec& s, const InnerLoopDesign& d) { set_inner_loop(s, d); },
+          py::arg("design"), "Set servo and linear from a design made from inner_loop.")
       .def_readwrite("servo", &ScenarioSpec::servo)
       .def_readwrite("linear", &ScenarioSpec::linear)
       .def_readwrite("duration", &ScenarioSpec::duration)

@@ -44,6 +44,38 @@ void bind_servo(py::module_& m) {
       .def_readonly("poles_lat", &ServoGains::poles_lat)
       .def_readonly("method", &ServoGains::method);
 
+  py::enum_<ServoMethod>(m, "ServoMethod")
+      .value("place", ServoMethod::kPlace)
+      .value("lqr", ServoMethod::kLqr)
+      .value("given", ServoMethod::kGiven);
+  py::class_<ServoDesignSpec>(m, "ServoDesignSpec",
+                              "An inner-loop design request; empty fields take the defaults.")
+      .def(py::init<>())
+      .def_readwrite("method", &ServoDesignSpec::method)
+      .def_readwrite("poles_lon", &ServoDesignSpec::poles_lon)
+      .def_readwrite("poles_lat", &ServoDesignSpec::poles_lat)
+      .def_readwrite("Q_lon", &ServoDesignSpec::Q_lon)
+      .def_readwrite("R_lon", &ServoDesignSpec::R_lon)
+      .def_readwrite("Q_lat", &ServoDesignSpec::Q_lat)
+      .def_readwrite("R_lat", &ServoDesignSpec::R_lat)
+      .def_readwrite("K_lon", &ServoDesignSpec::K_lon)
+      .def_readwrite("K_lat", &ServoDesignSpec::K_lat);
+  py::class_<InnerLoopDesign>(m, "InnerLoopDesign", "Trim point, linear model and gains.")
+      .def_readonly("trim", &InnerLoopDesign::trim)
+      .def_readonly("linear", &InnerLoopDesign::linear)
+      .def_readonly("gains", &InnerLoopDesign::gains)
+      .def("__copy__", [](const InnerLoopDesign& d) { return d; })
+      .def(
+          "__deepcopy__", [](const InnerLoopDesign& d, py::dict) { return d; }, py::arg("memo"));
+  m.def(
+      "design_inner_loop",
+      [](const AirframeParams& p, double airspeed, double altitude, const ServoDesignSpec& r) {
+        py::gil_scoped_release release;
+        return design_inner_loop(p, airspeed, altitude, r);
+      },
+      py::arg("params"), py::arg("airspeed"), py::arg("altitude"), py::arg("request"),
+      "Trim, linearization and gains in one call; errors name the scenario key.");
+
   m.def("default_poles_lon", &default_poles_lon);
   m.def("default_poles_lat", &default_poles_lat);
   m.def("linear_model", &linear_model_from, py::arg("A_lon"), py::arg("B_lon"), py::arg("C_lon"),

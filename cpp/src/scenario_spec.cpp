@@ -145,14 +145,44 @@ void validate(const ScenarioSpec& s) {
   spec_checks::validate_air(s, n);
   spec_checks::validate_network(s, n);
   if (s.plant == SimPlant::kPointMass) return;
-  try {
-    validate(s.servo.params);
-  } catch (const std::invalid_argument& e) {
-    std::string msg = e.what();
-    const std::string prefix = "airframe: ";
-    if (msg.starts_with(prefix)) msg.erase(0, prefix.size());
-    bad("airframe", msg);
+  // The requested airframe, and the flown one once the inner loop is designed (a designed
+  // servo has a trim airspeed > 0).
+  const bool designed = s.servo.trim.airspeed != 0.0;
+  for (const AirframeParams* p : {&s.inner_loop.airframe, designed ? &s.servo.params : nullptr}) {
+    if (p == nullptr) continue;
+    try {
+      validate(*p);
+    } catch (const std::invalid_argument& e) {
+      std::string msg = e.what();
+      const std::string prefix = "airframe: ";
+      if (msg.starts_with(prefix)) msg.erase(0, prefix.size());
+      bad("airframe", msg);
+    }
   }
+  if (designed && (s.servo.trim.airspeed != s.inner_loop.trim_airspeed ||
+                   s.servo.trim.altitude != s.inner_loop.trim_altitude)) {
+    bad("servo", "designed at " + num(s.servo.trim.airspeed) + " m/s, " +
+                     num(s.servo.trim.altitude) + " m, not at the trim the spec asks for (" +
+                     num(s.inner_loop.trim_airspeed) + " m/s, " + num(s.inner_loop.trim_altitude) +
+                     " m): call design_inner_loop(spec) again");
+  }
+}
+
+void design_inner_loop(ScenarioSpec& s) {
+  if (s.plant == SimPlant::kPointMass) return;
+  const InnerLoopSpec& r = s.inner_loop;
+  set_inner_loop(s, design_inner_loop(r.airframe, r.trim_airspeed, r.trim_altitude, r.design));
+}
+
+void set_inner_loop(ScenarioSpec& s, const InnerLoopDesign& d) {
+  const InnerLoopSpec& r = s.inner_loop;
+  if (d.trim.airspeed != r.trim_airspeed || d.trim.altitude != r.trim_altitude) {
+    bad("servo", "the design is trimmed at " + num(d.trim.airspeed) + " m/s, " +
+                     num(d.trim.altitude) + " m, not at trim_airspeed = " + num(r.trim_airspeed) +
+                     " m/s, trim_altitude = " + num(r.trim_altitude) + " m");
+  }
+  s.servo = servo_config(r.airframe, d, r.saturation, r.anti_windup);
+  s.linear = d.linear;
 }
 
 }  // namespace uavform

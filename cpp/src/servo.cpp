@@ -31,13 +31,13 @@ Eigen::VectorXcd closed_loop_poles(const AugmentedPair& p, const ServoGain& K) {
 
 void check_poles(const Eigen::Ref<const Eigen::VectorXcd>& poles, const char* name) {
   if (poles.size() != 8) {
-    throw std::invalid_argument(std::string(name) + ": expected 8 poles (augmented channel), got " +
-                                std::to_string(poles.size()));
+    throw SpecError(name,
+                    "expected 8 poles (augmented channel), got " + std::to_string(poles.size()));
   }
 }
 
 // One channel's gain. An input the design cannot honour (poles it cannot assign, weights the
-// Riccati solver cannot use) is an invalid argument naming that channel's key ("Q: ..." becomes
+// Riccati solver cannot use) is a SpecError whose path is that channel's key ("Q: ..." becomes
 // "Q_lon: ..."; anything else is headed by `key`), so that a scenario reports it at its key
 // path. An airframe that cannot be controlled stays a ControllabilityError.
 template <class Design>
@@ -48,10 +48,64 @@ ServoGain channel_gain(const char* channel, const char* key, Design&& design) {
     throw;
   } catch (const std::exception& e) {
     const std::string msg = e.what();
-    if (msg.size() > 1 && (msg[0] == 'Q' || msg[0] == 'R') && msg[1] == ':')
-      throw std::invalid_argument(msg.substr(0, 1) + "_" + channel + msg.substr(1));
-    throw std::invalid_argument(std::string(key) + ": " + msg);
+    if (msg.size() > 2 && (msg[0] == 'Q' || msg[0] == 'R') && msg[1] == ':' && msg[2] == ' ')
+      throw SpecError(msg.substr(0, 1) + "_" + channel, msg.substr(3));
+    throw SpecError(key, msg);
   }
+}
+
+std::string shape(Eigen::Index rows, Eigen::Index cols) {
+  return "(" + std::to_string(rows) + ", " + std::to_string(cols) + ")";
+}
+
+// A matrix of a design request: `rows` × `cols` with finite entries, or empty when `optional`.
+void check_request_matrix(const Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index cols,
+                          const std::string& path, bool optional) {
+  if (optional && m.size() == 0) return;
+  if (m.rows() != rows || m.cols() != cols) {
+    throw SpecError(path,
+                    "expected shape " + shape(rows, cols) + ", got " + shape(m.rows(), m.cols()));
+  }
+  if (!m.allFinite()) throw SpecError(path, "entries must be finite");
+}
+
+// Poles of a design request: none (the defaults) or 8 finite ones.
+void check_request_poles(const Eigen::VectorXcd& poles, const std::string& path) {
+  if (poles.size() == 0) return;
+  if (poles.size() != 8) {
+    throw SpecError(path,
+                    "expected 8 poles (augmented channel), got " + std::to_string(poles.size()));
+  }
+  for (Eigen::Index i = 0; i < poles.size(); ++i) {
+    if (!std::isfinite(poles[i].real()) || !std::isfinite(poles[i].imag())) {
+      throw SpecError(path, "entries must be finite");
+    }
+  }
+}
+
+void check_request(const ServoDesignSpec& r) {
+  switch (r.method) {
+    case ServoMethod::kPlace:
+      check_request_poles(r.poles_lon, "servo.poles_lon");
+      check_request_poles(r.poles_lat, "servo.poles_lat");
+      return;
+    case ServoMethod::kLqr:
+      check_request_matrix(r.Q_lon, 8, 8, "servo.Q_lon", true);
+      check_request_matrix(r.R_lon, 2, 2, "servo.R_lon", true);
+      check_request_matrix(r.Q_lat, 8, 8, "servo.Q_lat", true);
+      check_request_matrix(r.R_lat, 2, 2, "servo.R_lat", true);
+      return;
+    case ServoMethod::kGiven:
+      check_request_matrix(r.K_lon, 2, 8, "servo.K_lon", false);
+      check_request_matrix(r.K_lat, 2, 8, "servo.K_lat", false);
+      return;
+  }
+  throw SpecError("servo.method", "unknown design method");
+}
+
+// An empty request matrix stands for the identity of that size.
+Eigen::MatrixXd or_identity(const Eigen::MatrixXd& m, Eigen::Index n) {
+  return m.size() == 0 ? Eigen::MatrixXd(Eigen::MatrixXd::Identity(n, n)) : m;
 }
 
 }  // namespace
@@ -152,6 +206,65 @@ ServoGains design_servo_lqr(const LinearModel& m, const Eigen::Ref<const Eigen::
   g.poles_lat = closed_loop_poles(lat, g.K_lat);
   g.method = "lqr";
   return g;
+}
+
+InnerLoopDesign design_inner_loop(const AirframeParams& p, double airspeed, double altitude,
+                                  const ServoDesignSpec& request) {
+  try {
+    validate(p);
+  } catch (const std::invalid_argument& e) {
+    std::string msg = e.what();
+    if (msg.starts_with("airframe: ")) msg.erase(0, 10);
+    throw SpecError("airframe", msg);
+  }
+  check_request(request);
+
+  InnerLoopDesign d;
+  try {
+    d.trim = trim(p, airspeed, altitude);
+  } catch (const TrimError&) {
+    throw;
+  } catch (const std::invalid_argument& e) {
+    // trim checks its arguments in this order: airspeed finite, altitude finite, airspeed > 0.
+    const bool altitude_bad = std::isfinite(airspeed) && !std::isfinite(altitude);
+    throw SpecError(altitude_bad ? "trim_altitude" : "trim_airspeed", e.what());
+  }
+  d.linear = linearize(p, d.trim);
+  try {
+    switch (request.method) {
+      case ServoMethod::kPlace:
+        d.gains = design_servo_place(
+            d.linear, request.poles_lon.size() ? request.poles_lon : default_poles_lon(),
+            request.poles_lat.size() ? request.poles_lat : default_poles_lat());
+        break;
+      case ServoMethod::kLqr:
+        d.gains =
+            design_servo_lqr(d.linear, or_identity(request.Q_lon, 8), or_identity(request.R_lon, 2),
+                             or_identity(request.Q_lat, 8), or_identity(request.R_lat, 2));
+        break;
+      case ServoMethod::kGiven:
+        d.gains.K_lon = request.K_lon;
+        d.gains.K_lat = request.K_lat;
+        d.gains.poles_lon = closed_loop_poles(augmented_lon(d.linear), d.gains.K_lon);
+        d.gains.poles_lat = closed_loop_poles(augmented_lat(d.linear), d.gains.K_lat);
+        d.gains.method = "given";
+        break;
+    }
+  } catch (const SpecError& e) {
+    throw SpecError("servo." + e.path(), e.detail());
+  }
+  return d;
+}
+
+ServoConfig servo_config(const AirframeParams& p, const InnerLoopDesign& d, bool saturation,
+                         bool anti_windup) {
+  ServoConfig c;
+  c.params = p;
+  c.trim = d.trim;
+  c.gains = d.gains;
+  c.saturation = saturation;
+  c.anti_windup = anti_windup;
+  return c;
 }
 
 void channel_deviations(const State& x, const TrimPoint& t, LonVector& x_lon, LatVector& x_lat) {

@@ -1,8 +1,9 @@
-// The uavform C++ core used from C++ alone (docs/cpp.md): trim the paper UAV at 38 m/s and
-// 500 m, design the integral servo with the default poles (Eq. 19, docs/inner_loop.md),
-// fly the paper scenario (docs/scenarios.md: five UAVs, Table 1, the assumed topology,
-// γ = 6 in Eq. 2, position noise σ = 1 m, linear plant, 200 s at dt = 0.02 s) and print
-// the trim, the settling time and the steady-state error (docs/metrics.md).
+// The uavform C++ core used from C++ alone (docs/cpp.md): design the inner loop of the paper
+// UAV at 38 m/s and 500 m (trim, linearization and the integral servo with the default
+// poles, Eq. 19, docs/inner_loop.md, in one call), fly the paper scenario (docs/scenarios.md: five
+// UAVs, Table 1, the assumed topology, γ = 6 in Eq. 2, position noise σ = 1 m, linear plant, 200 s
+// at dt = 0.02 s) and print the trim, the settling time and the steady-state error
+// (docs/metrics.md).
 //
 // usage: paper_formation [seed]     (seed: a non-negative integer, default 0)
 //
@@ -79,12 +80,6 @@ std::uint64_t parse_seed(const char* text) {
 }
 
 uavform::ScenarioSpec paper_scenario() {
-  const uavform::AirframeParams airframe = uavform::paper_uav();
-  const uavform::TrimPoint trim = uavform::trim(airframe, 38.0, 500.0);
-  const uavform::LinearModel linear = uavform::linearize(airframe, trim);
-  const uavform::ServoGains gains = uavform::design_servo_place(
-      linear, uavform::default_poles_lon(), uavform::default_poles_lat());
-
   uavform::ScenarioSpec s;
   for (const Table1Row& row : kTable1) {
     uavform::UavInit u;
@@ -114,16 +109,22 @@ uavform::ScenarioSpec paper_scenario() {
   s.noise.velocity_std = 0.0;
   s.sync.mode = uavform::SyncMode::kOff;
   s.plant = uavform::SimPlant::kLinear;
-  s.servo = uavform::ServoConfig{airframe, trim, gains, /*saturation=*/true,
-                                 /*anti_windup=*/true};
-  s.linear = linear;
+  // The inner loop: the paper UAV trimmed at 38 m/s and 500 m, pole placement at the default
+  // poles, saturation and anti-windup on.
+  s.inner_loop.airframe = uavform::paper_uav();
+  s.inner_loop.trim_airspeed = 38.0;
+  s.inner_loop.trim_altitude = 500.0;
+  s.inner_loop.design.method = uavform::ServoMethod::kPlace;
+  s.inner_loop.saturation = true;
+  s.inner_loop.anti_windup = true;
   s.duration = 200.0;
   s.dt = 0.02;
   s.substeps = 1;
   s.record_every = 1;
   s.settle_threshold = 1.0;
   s.max_slot_error = 1000.0;
-  uavform::validate(s);  // throws std::invalid_argument naming the field
+  uavform::validate(s);           // throws uavform::SpecError naming the field
+  uavform::design_inner_loop(s);  // trim, linearization and gains in one call: servo, linear
   return s;
 }
 

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AirframeParams', 'BatchControl', 'CONTROL_NAMES', 'CommSpec', 'ControllabilityError', 'ControllabilityReport', 'Conversion', 'DiffMethod', 'EventKind', 'EventSpec', 'FormationFrame', 'GustSpec', 'LaplacianSpectrum', 'LinearModelData', 'LinkOverride', 'LossModel', 'MAX_STEPS', 'MAX_SUBSTEPS', 'ModelOptions', 'NoiseCovariance', 'NoiseCovarianceMethod', 'NoiseModel', 'NoiseSpec', 'NotStableError', 'OnLoss', 'Placement', 'RIGID_MOTION_COUNT', 'STATE_NAMES', 'SampledLinearization', 'ScenarioSpec', 'ServoConditionReport', 'ServoConfig', 'ServoGainsData', 'SimPlant', 'Simulation', 'StabilityMethod', 'StabilityResult', 'SyncMode', 'TopologyData', 'TrimError', 'TrimPoint', 'TurbulenceCorrelation', 'TurbulenceIntensity', 'TurbulenceModel', 'TurbulenceSpec', 'UavInit', 'UavLinearization', 'WindSpec', 'aero_state_derivative', 'airframe_fields', 'analyze_stability', 'augmented_pairs', 'available_memory_bytes', 'check_servo_design', 'consensus_condition', 'consensus_state', 'controllability_report', 'critical_gamma', 'default_poles_lat', 'default_poles_lon', 'derivative', 'design_servo_lqr', 'design_servo_place', 'dryden_parameters', 'estimator_gains', 'fly_open_loop', 'formation_matrix', 'is_controllable', 'isa_density', 'laplacian_spectrum', 'linear_model', 'linearize', 'linearize_uav', 'lqr', 'noise_covariance', 'output_bytes', 'paper_uav', 'place', 'run_batch', 'sample_uav', 'servo_condition', 'servo_condition_report', 'servo_step_response', 'simulate', 'stability_margins', 'stream_normals', 'sync_default_gains', 'trim', 'trim_residual']
+__all__: list[str] = ['AirframeParams', 'BatchControl', 'CONTROL_NAMES', 'CommSpec', 'ControllabilityError', 'ControllabilityReport', 'Conversion', 'DiffMethod', 'EventKind', 'EventSpec', 'FormationFrame', 'GustSpec', 'InnerLoopDesign', 'InnerLoopSpec', 'LaplacianSpectrum', 'LinearModelData', 'LinkOverride', 'LossModel', 'MAX_STEPS', 'MAX_SUBSTEPS', 'ModelOptions', 'NoiseCovariance', 'NoiseCovarianceMethod', 'NoiseModel', 'NoiseSpec', 'NotStableError', 'OnLoss', 'Placement', 'RIGID_MOTION_COUNT', 'STATE_NAMES', 'SampledLinearization', 'ScenarioSpec', 'ServoConditionReport', 'ServoConfig', 'ServoDesignSpec', 'ServoGainsData', 'ServoMethod', 'SimPlant', 'Simulation', 'StabilityMethod', 'StabilityResult', 'SyncMode', 'TopologyData', 'TrimError', 'TrimPoint', 'TurbulenceCorrelation', 'TurbulenceIntensity', 'TurbulenceModel', 'TurbulenceSpec', 'UavInit', 'UavLinearization', 'WindSpec', 'aero_state_derivative', 'airframe_fields', 'analyze_stability', 'augmented_pairs', 'available_memory_bytes', 'check_servo_design', 'consensus_condition', 'consensus_state', 'controllability_report', 'critical_gamma', 'default_poles_lat', 'default_poles_lon', 'derivative', 'design_inner_loop', 'design_servo_lqr', 'design_servo_place', 'dryden_parameters', 'estimator_gains', 'fly_open_loop', 'formation_matrix', 'is_controllable', 'isa_density', 'laplacian_spectrum', 'linear_model', 'linearize', 'linearize_uav', 'lqr', 'noise_covariance', 'output_bytes', 'paper_uav', 'place', 'run_batch', 'sample_uav', 'servo_condition', 'servo_condition_report', 'servo_step_response', 'simulate', 'stability_margins', 'stream_normals', 'sync_default_gains', 'trim', 'trim_residual']
 class AirframeParams:
     """
     Airframe parameter set (SI units, radians).
@@ -686,6 +686,126 @@ class ServoGainsData:
         ...
     @property
     def poles_lon(self) -> typing.Annotated[numpy.typing.NDArray[numpy.complex128], "[m, 1]"]:
+        ...
+class ServoMethod:
+    """
+    Members:
+    
+      place
+    
+      lqr
+    
+      given
+    """
+    __members__: typing.ClassVar[dict[str, ServoMethod]]
+    given: typing.ClassVar[ServoMethod]
+    lqr: typing.ClassVar[ServoMethod]
+    place: typing.ClassVar[ServoMethod]
+    @typing.overload
+    def __eq__(self, other: ServoMethod) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: ServoMethod) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class ServoDesignSpec:
+    """
+    An inner-loop design request; empty fields take the defaults.
+    """
+    method: ServoMethod
+    def __init__(self) -> None:
+        ...
+    @property
+    def K_lat(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @K_lat.setter
+    def K_lat(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> None:
+        ...
+    @property
+    def K_lon(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @K_lon.setter
+    def K_lon(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> None:
+        ...
+    @property
+    def Q_lat(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @Q_lat.setter
+    def Q_lat(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> None:
+        ...
+    @property
+    def Q_lon(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @Q_lon.setter
+    def Q_lon(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> None:
+        ...
+    @property
+    def R_lat(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @R_lat.setter
+    def R_lat(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> None:
+        ...
+    @property
+    def R_lon(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @R_lon.setter
+    def R_lon(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> None:
+        ...
+    @property
+    def poles_lat(self) -> typing.Annotated[numpy.typing.NDArray[numpy.complex128], "[m, 1]"]:
+        ...
+    @poles_lat.setter
+    def poles_lat(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.complex128, "[m, 1]"]) -> None:
+        ...
+    @property
+    def poles_lon(self) -> typing.Annotated[numpy.typing.NDArray[numpy.complex128], "[m, 1]"]:
+        ...
+    @poles_lon.setter
+    def poles_lon(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.complex128, "[m, 1]"]) -> None:
+        ...
+class InnerLoopDesign:
+    """
+    Trim point, linear model and gains.
+    """
+    def __copy__(self) -> InnerLoopDesign:
+        ...
+    def __deepcopy__(self, memo: dict) -> InnerLoopDesign:
+        ...
+    @property
+    def gains(self) -> ServoGainsData:
+        ...
+    @property
+    def linear(self) -> LinearModelData:
+        ...
+    @property
+    def trim(self) -> TrimPoint:
         ...
 class TopologyData:
     """
@@ -1543,6 +1663,28 @@ class UavInit:
     @position.setter
     def position(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
         ...
+class InnerLoopSpec:
+    """
+    What the inner loop is designed from.
+    """
+    airframe: AirframeParams
+    anti_windup: bool
+    design: ServoDesignSpec
+    saturation: bool
+    def __init__(self) -> None:
+        ...
+    @property
+    def trim_airspeed(self) -> float:
+        ...
+    @trim_airspeed.setter
+    def trim_airspeed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def trim_altitude(self) -> float:
+        ...
+    @trim_altitude.setter
+    def trim_altitude(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class ServoConfig:
     anti_windup: bool
     params: AirframeParams
@@ -1560,6 +1702,7 @@ class ScenarioSpec:
     comm: CommSpec
     conversion: Conversion
     frame: FormationFrame
+    inner_loop: InnerLoopSpec
     linear: LinearModelData
     noise: NoiseSpec
     plant: SimPlant
@@ -1570,6 +1713,14 @@ class ScenarioSpec:
     wind: WindSpec
     def __init__(self) -> None:
         ...
+    def design_inner_loop(self) -> None:
+        """
+        Design the inner loop inner_loop asks for and set servo and linear from it.
+        """
+    def set_inner_loop(self, design: InnerLoopDesign) -> None:
+        """
+        Set servo and linear from a design made from inner_loop.
+        """
     def set_leader(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], arg2: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
         ...
     def set_noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex, arg1: typing.SupportsFloat | typing.SupportsIndex, arg2: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, n]"]) -> None:
@@ -2046,6 +2197,10 @@ def default_poles_lon() -> typing.Annotated[numpy.typing.NDArray[numpy.complex12
 def derivative(params: AirframeParams, state: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[16, 1]"], controls: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 1]"], options: ModelOptions = ...) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[16, 1]"]:
     """
     Time derivative of the 16-element 6-DOF state under actuator commands.
+    """
+def design_inner_loop(params: AirframeParams, airspeed: typing.SupportsFloat | typing.SupportsIndex, altitude: typing.SupportsFloat | typing.SupportsIndex, request: ServoDesignSpec) -> InnerLoopDesign:
+    """
+    Trim, linearization and gains in one call; errors name the scenario key.
     """
 def design_servo_lqr(linear_model: LinearModelData, Q_lon: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], R_lon: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], Q_lat: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], R_lat: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> ServoGainsData:
     ...

@@ -144,6 +144,17 @@ class LinearModel:
     input_names_lat: tuple[str, ...] = INPUT_NAMES_LAT
     full_state_names: tuple[str, ...] = AERO_STATE_NAMES
 
+    @classmethod
+    def _from_core(cls, m: Any, trim_point: TrimPoint) -> LinearModel:
+        """The model of a C++ ``LinearModelData`` linearized about ``trim_point``."""
+        return cls(
+            A_lon=np.array(m.A_lon), B_lon=np.array(m.B_lon), C_lon=np.array(m.C_lon),
+            A_lat=np.array(m.A_lat), B_lat=np.array(m.B_lat),
+            C_lat=np.array(m.C_lat).reshape(1, 7), trim_point=trim_point,
+            max_cross_coupling=float(m.max_cross_coupling), A_full=np.array(m.A),
+            B_full=np.array(m.B),
+        )  # fmt: skip
+
     @property
     def A_bar(self) -> FloatArray:
         """Block-diagonal state matrix of Eq. (13), 13 x 13."""
@@ -266,12 +277,7 @@ def linearize(airframe: Airframe, trim_point: TrimPoint, method: str = "five_poi
     if step < 0:
         raise ValueError(f"step = {step} must be >= 0")
     m = _core.linearize(af.params, trim_point._to_core(), methods[method], step)
-    return LinearModel(
-        A_lon=np.array(m.A_lon), B_lon=np.array(m.B_lon), C_lon=np.array(m.C_lon),
-        A_lat=np.array(m.A_lat), B_lat=np.array(m.B_lat), C_lat=np.array(m.C_lat).reshape(1, 7),
-        trim_point=trim_point, max_cross_coupling=float(m.max_cross_coupling),
-        A_full=np.array(m.A), B_full=np.array(m.B),
-    )  # fmt: skip
+    return LinearModel._from_core(m, trim_point)
 
 
 @dataclass(frozen=True)

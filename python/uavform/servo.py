@@ -46,6 +46,18 @@ class ServoGains:
     def _core_linear(self) -> Any:
         return _core_linear_model(self.linear_model)
 
+    @classmethod
+    def _from_core(cls, g: Any, linear_model: LinearModel) -> ServoGains:
+        """The gains of a C++ ``ServoGainsData`` designed on ``linear_model``."""
+        return cls(
+            K_lon=np.array(g.K_lon),
+            K_lat=np.array(g.K_lat),
+            poles_lon=np.asarray(g.poles_lon, dtype=np.complex128),
+            poles_lat=np.asarray(g.poles_lat, dtype=np.complex128),
+            method=str(g.method),
+            linear_model=linear_model,
+        )
+
 
 def _core_linear_model(m: LinearModel) -> Any:
     return _core.linear_model(m.A_lon, m.B_lon, m.C_lon, m.A_lat, m.B_lat, m.C_lat)
@@ -122,14 +134,7 @@ def design_servo(
         g = _core.design_servo_lqr(core_lin, ql, rl, qt, rt)
     else:
         raise ValueError(f"method: expected 'place' or 'lqr', got {method!r}")
-    return ServoGains(
-        K_lon=np.array(g.K_lon),
-        K_lat=np.array(g.K_lat),
-        poles_lon=np.asarray(g.poles_lon, dtype=np.complex128),
-        poles_lat=np.asarray(g.poles_lat, dtype=np.complex128),
-        method=str(g.method),
-        linear_model=linear_model,
-    )
+    return ServoGains._from_core(g, linear_model)
 
 
 SERIES_COLUMNS = (

@@ -1,26 +1,27 @@
 """From a :class:`~uavform.scenario.Scenario` to the C++ ``ScenarioSpec`` every run shares:
-the trim, linearization and servo gains (cached per design) and the spec's fields.
+the spec's fields with the inner loop's design request, and the design (trim, linearization
+and servo gains, made by one C++ call and cached per design).
 
 docs/architecture.md shows where this sits on the data path.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Any
 
 import numpy as np
 
 from . import _core
+from .airframe import Airframe
 from .control import ControllabilityError
 from .errors import ConfigError, TrimError
-from .flight import LinearModel, TrimPoint, linearize, trim
+from .flight import LinearModel, TrimPoint
 from .scenario import Scenario
-from .scenario.servo import MATRICES
-from .servo import ServoGains, augmented_pairs, design_servo
-
-_SERVO_KEYS = {"method", "poles_lon", "poles_lat", *MATRICES}
+from .scenario._parse import as_float
+from .scenario.servo import ServoSpec
+from .servo import ServoGains
 
 
 @dataclass(frozen=True)
@@ -30,58 +31,59 @@ class InnerLoop:
     trim_point: TrimPoint
     linear_model: LinearModel
     gains: ServoGains
+    # The C++ design these were read from (what build_spec gives the spec).
+    _design: Any = field(default=None, repr=False, compare=False)
+
+
+#: The fields of the C++ design request, in the order of the cache key.
+_REQUEST_FIELDS = ("poles_lon", "poles_lat", "Q_lon", "R_lon", "Q_lat", "R_lat", "K_lon", "K_lat")
 
 
 def _servo_key(sc: Scenario) -> tuple[Any, ...]:
+    """The cache key of the design: the airframe, the trim and the request's arrays (their
+    shape, type and bytes: exact)."""
+    if not isinstance(sc.airframe, Airframe):
+        raise ConfigError(
+            f"airframe: expected uavform.Airframe, got {type(sc.airframe).__name__}",
+            path="airframe",
+        )
     sv = sc.servo
-
-    def freeze(v: Any) -> Any:
-        return None if v is None else tuple(np.asarray(v, dtype=complex).ravel().tolist())
-
+    if not isinstance(sv, ServoSpec):
+        raise ConfigError(f"servo: expected uavform.scenario.ServoSpec, got {sv!r}", path="servo")
+    sv.check()
+    request = sv.design_request()
+    arrays = []
+    for key in _REQUEST_FIELDS:
+        a = np.ascontiguousarray(getattr(request, key))
+        arrays.append((a.shape, a.dtype.str, a.tobytes()))
     return (
-        sc.airframe, float(sc.trim_airspeed), float(sc.trim_altitude), sv.method,
-        freeze(sv.poles_lon), freeze(sv.poles_lat), freeze(sv.Q_lon), freeze(sv.R_lon),
-        freeze(sv.Q_lat), freeze(sv.R_lat), freeze(sv.K_lon), freeze(sv.K_lat),
+        sc.airframe, as_float(sc.trim_airspeed, "trim_airspeed"),
+        as_float(sc.trim_altitude, "trim_altitude"), request.method.name, tuple(arrays),
     )  # fmt: skip
 
 
 @lru_cache(maxsize=64)
 def _inner_loop_cached(key: tuple[Any, ...]) -> InnerLoop:
-    (airframe, v, h, method, pl, pt, ql, rl, qt, rt, kl, kt) = key
-    tp = trim(airframe, v, h)
-    lin = linearize(airframe, tp)
-
-    def mat(x: Any, shape: tuple[int, int]) -> Any:
-        return None if x is None else np.real(np.array(x, dtype=complex)).reshape(shape)
-
-    if kl is not None:
-        a_lon, b_lon, a_lat, b_lat = augmented_pairs(lin)
-        g = ServoGains(
-            K_lon=mat(kl, (2, 8)), K_lat=mat(kt, (2, 8)),
-            poles_lon=np.linalg.eigvals(a_lon - b_lon @ mat(kl, (2, 8))),
-            poles_lat=np.linalg.eigvals(a_lat - b_lat @ mat(kt, (2, 8))),
-            method="given", linear_model=lin,
-        )  # fmt: skip
-    elif method == "place":
-        g = design_servo(
-            lin,
-            poles_lon=None if pl is None else np.array(pl),
-            poles_lat=None if pt is None else np.array(pt),
-        )
-    else:
-        g = design_servo(
-            lin, method="lqr", Q_lon=mat(ql, (8, 8)), R_lon=mat(rl, (2, 2)),
-            Q_lat=mat(qt, (8, 8)), R_lat=mat(rt, (2, 2)),
-        )  # fmt: skip
-    return InnerLoop(tp, lin, g)
+    airframe, v, h, method, arrays = key
+    request = _core.ServoDesignSpec()
+    request.method = _core.ServoMethod.__members__[method]
+    for name, (shape, dtype, data) in zip(_REQUEST_FIELDS, arrays, strict=True):
+        if data:
+            setattr(request, name, np.frombuffer(data, dtype=dtype).reshape(shape))
+    d = _core.design_inner_loop(airframe.params, v, h, request)
+    tp = TrimPoint._from_core(d.trim)
+    lin = LinearModel._from_core(d.linear, tp)
+    return InnerLoop(tp, lin, ServoGains._from_core(d.gains, lin), d)
 
 
 def inner_loop(scenario: Scenario) -> InnerLoop:
-    """The trim, linear model and gains of ``scenario`` (cached per design). A trim outside
-    the envelope is TrimError naming the limit; other bad inputs of the design are
-    ConfigError naming the key (``trim_airspeed``, ``servo.poles_lon``, ...); an airframe
-    whose inner loop cannot be designed (ControllabilityError) is a ConfigError of
+    """The trim, linear model and gains of ``scenario`` (one C++ call, cached per design).
+    A trim outside the envelope is TrimError naming the limit; other bad inputs of the
+    design are ConfigError naming the key (``trim_airspeed``, ``servo.poles_lon``, ...); an
+    airframe whose inner loop cannot be designed (ControllabilityError) is a ConfigError of
     ``servo``, the ControllabilityError as its cause."""
+    if not isinstance(scenario, Scenario):
+        raise TypeError(f"scenario: expected uavform.Scenario, got {type(scenario).__name__}")
     try:
         return _inner_loop_cached(_servo_key(scenario))
     except (TrimError, ConfigError):
@@ -92,37 +94,19 @@ def inner_loop(scenario: Scenario) -> InnerLoop:
             f"{exc}",
             path="servo",
         ) from exc
-    except ValueError as exc:
-        raise _design_error(str(exc)) from None
-
-
-def _design_error(msg: str) -> ConfigError:
-    """The key path of a trim or servo-design argument error."""
-    head = msg.split(":", 1)[0].strip()
-    if head == "trim":
-        path = "trim_altitude" if "altitude" in msg.split("=", 1)[0] else "trim_airspeed"
-    elif head in _SERVO_KEYS:
-        path = f"servo.{head}"
-    else:
-        path = "servo"
-    return ConfigError(f"{path}: {msg}", path=path)
 
 
 def build_spec(scenario: Scenario) -> Any:
     """The C++ ``ScenarioSpec`` of ``scenario`` (shared by every run), with the inner loop's
-    trim and gains. Types are checked here; the meaning of the values is checked by the C++
-    entry point the spec is given to (once per call), whose errors are ConfigError naming
-    the key path. Trim failures are TrimError naming the envelope limit."""
+    design request and its design (trim, linear model, gains). Types are checked here; the
+    meaning of the values is checked by the C++ entry point the spec is given to (once per
+    call), whose errors are ConfigError naming the key path. Trim failures are TrimError
+    naming the envelope limit."""
     if not isinstance(scenario, Scenario):
         raise TypeError(f"scenario: expected uavform.Scenario, got {type(scenario).__name__}")
     spec = scenario.to_spec()
     if scenario.plant != "point_mass":
-        loop = inner_loop(scenario)
-        spec.servo = _core.ServoConfig(
-            scenario.airframe.params, loop.trim_point._to_core(), loop.gains.K_lon,
-            loop.gains.K_lat, bool(scenario.servo.saturation), bool(scenario.servo.anti_windup),
-        )  # fmt: skip
-        spec.linear = loop.gains._core_linear()
+        spec.set_inner_loop(inner_loop(scenario)._design)
     return spec
 
 

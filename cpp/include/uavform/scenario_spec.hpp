@@ -15,6 +15,7 @@
 #include "uavform/air_spec.hpp"
 #include "uavform/network_spec.hpp"
 #include "uavform/servo.hpp"
+#include "uavform/spec_error.hpp"
 #include "uavform/topology.hpp"
 
 namespace uavform {
@@ -64,6 +65,19 @@ struct SyncSpec {
   double K4 = 0.0;
 };
 
+// What the inner loop is designed from (docs/inner_loop.md): the airframe, the straight
+// level flight it is trimmed and linearized at, the design request, and the switches of the
+// command limits. design_inner_loop(spec) makes the design and fills spec.servo and
+// spec.linear from it.
+struct InnerLoopSpec {
+  AirframeParams airframe = paper_uav();
+  double trim_airspeed = 38.0;   // m/s
+  double trim_altitude = 500.0;  // m
+  ServoDesignSpec design;        // default: pole placement at the default poles
+  bool saturation = true;        // clip commands to the airframe's limits
+  bool anti_windup = true;       // conditional integration while clipped (needs saturation)
+};
+
 struct ScenarioSpec {
   std::vector<UavInit> uavs;
   Eigen::Matrix3Xd offsets;  // slot offsets s_i (3 x n): G, or formation axes (fwd, left, up)
@@ -86,8 +100,12 @@ struct ScenarioSpec {
   NoiseSpec noise;
   SyncSpec sync;
   SimPlant plant = SimPlant::kLinear;
-  ServoConfig servo;   // airframe, trim, gains, saturation, anti-windup
-  LinearModel linear;  // the linearization the gains were designed on (linear plant)
+  InnerLoopSpec inner_loop;  // what the inner loop is designed from (not read by a point mass)
+  // Made from inner_loop by design_inner_loop(spec): the control law's airframe, trim, gains,
+  // saturation and anti-windup, and the linearization the gains were designed on (the linear
+  // plant flies it).
+  ServoConfig servo;
+  LinearModel linear;
   double duration = 200.0;
   double dt = 0.02;
   int substeps = 1;
@@ -105,22 +123,17 @@ struct ScenarioSpec {
 inline constexpr int kMaxSubsteps = 1000;
 inline constexpr double kMaxSteps = 2147483647.0;
 
-// A scenario field out of range or inconsistent: path() is the key path of the field as a
-// scenario TOML file spells it ("uavs[3].airspeed", "sync.c"), detail() says what is wrong;
-// what() is "path: detail".
-class SpecError : public std::invalid_argument {
- public:
-  SpecError(std::string path, const std::string& detail)
-      : std::invalid_argument(path + ": " + detail), path_(std::move(path)), detail_(detail) {}
-  const std::string& path() const noexcept { return path_; }
-  const std::string& detail() const noexcept { return detail_; }
-
- private:
-  std::string path_;
-  std::string detail_;
-};
-
 // Every range, shape and consistency check of a scenario, in one place. Throws SpecError.
+// The inner-loop design request is checked by design_inner_loop, which makes the design.
 void validate(const ScenarioSpec& s);
+
+// Designs the inner loop s.inner_loop asks for (design_inner_loop of servo.hpp: trim,
+// linearization, gains, in one call) and sets s.servo and s.linear from it. A point-mass
+// plant has no inner loop: nothing is designed. Errors as design_inner_loop's.
+void design_inner_loop(ScenarioSpec& s);
+
+// Sets s.servo and s.linear from a design made earlier from s.inner_loop (the Python package
+// caches designs); a design for another trim than the request's is a SpecError of "servo".
+void set_inner_loop(ScenarioSpec& s, const InnerLoopDesign& d);
 
 }  // namespace uavform

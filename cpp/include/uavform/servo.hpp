@@ -19,6 +19,7 @@
 
 #include "uavform/airframe.hpp"
 #include "uavform/dynamics.hpp"
+#include "uavform/spec_error.hpp"
 #include "uavform/trim.hpp"
 
 namespace uavform {
@@ -61,6 +62,37 @@ ServoGains design_servo_lqr(const LinearModel& m, const Eigen::Ref<const Eigen::
                             const Eigen::Ref<const Eigen::MatrixXd>& Q_lat,
                             const Eigen::Ref<const Eigen::MatrixXd>& R_lat);
 
+// How the gains of a design request are made.
+enum class ServoMethod { kPlace, kLqr, kGiven };
+
+// A design request (docs/inner_loop.md); only the fields of its method are read.
+// place: poles_lon / poles_lat, 8 each (empty: default_poles_lon() / default_poles_lat());
+// lqr: Q_lon, Q_lat (8 × 8) and R_lon, R_lat (2 × 2) (empty: identity);
+// given: the gains K_lon, K_lat (2 × 8 each) as they are.
+struct ServoDesignSpec {
+  ServoMethod method = ServoMethod::kPlace;
+  Eigen::VectorXcd poles_lon, poles_lat;
+  Eigen::MatrixXd Q_lon, R_lon, Q_lat, R_lat;
+  Eigen::MatrixXd K_lon, K_lat;
+};
+
+// The inner loop at one trim: the trim point, the linear model about it and the gains.
+struct InnerLoopDesign {
+  TrimPoint trim;
+  LinearModel linear;  // the full linearization (linearize), the gains' design model
+  ServoGains gains;    // given gains: method "given", poles the achieved ones
+};
+
+// The whole inner-loop design in one call: trim(p, airspeed, altitude) for straight level
+// flight, linearize about it (five-point differences) and the gains the request asks for,
+// the same steps and arithmetic as calling trim, linearize and design_servo_place /
+// design_servo_lqr in turn. Bad input is a SpecError whose path is the scenario key:
+// "airframe", "trim_airspeed", "trim_altitude", "servo.poles_lon", "servo.Q_lat",
+// "servo.K_lon", ...; a trim outside the envelope is TrimError naming the limit, and an
+// airframe whose loop cannot be designed ControllabilityError naming the channel.
+InnerLoopDesign design_inner_loop(const AirframeParams& p, double airspeed, double altitude,
+                                  const ServoDesignSpec& request);
+
 // Everything the control law needs; shared and immutable during a run.
 struct ServoConfig {
   AirframeParams params;
@@ -69,6 +101,10 @@ struct ServoConfig {
   bool saturation = true;   // clip commands to the airframe's limits
   bool anti_windup = true;  // conditional integration while clipped (needs saturation)
 };
+
+// The control law's configuration flying design d with airframe p.
+ServoConfig servo_config(const AirframeParams& p, const InnerLoopDesign& d, bool saturation = true,
+                         bool anti_windup = true);
 
 // Absolute references of the servo outputs.
 struct ServoReference {

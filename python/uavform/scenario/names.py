@@ -3,7 +3,8 @@
 The names are the C++ enums' names as the binding exports them, so the TOML parser, the spec
 builder and the C++ library cannot disagree. The defaults of every field the C++
 ``ScenarioSpec`` holds are that struct's defaults; the few fields it does not hold (the trim
-the inner loop is designed at, the servo design method) have theirs here.
+the inner loop is designed at, the servo design method and switches) are those of its
+``InnerLoopSpec``, the request the inner loop is designed from.
 """
 
 from __future__ import annotations
@@ -21,8 +22,12 @@ NOISE_MODEL: dict[str, Any] = dict(_core.NoiseModel.__members__)
 TURBULENCE_MODEL: dict[str, Any] = dict(_core.TurbulenceModel.__members__)
 TURBULENCE_INTENSITY: dict[str, Any] = dict(_core.TurbulenceIntensity.__members__)
 TURBULENCE_CORRELATION: dict[str, Any] = dict(_core.TurbulenceCorrelation.__members__)
-#: Inner-loop design methods (docs/inner_loop.md); explicit gains need no method.
-SERVO_METHOD: dict[str, str] = {"place": "place", "lqr": "lqr"}
+#: Inner-loop design methods of the ``[servo]`` table (docs/inner_loop.md); explicit gains
+#: need no method (the request's method is then ``SERVO_GIVEN``).
+SERVO_METHOD: dict[str, Any] = {
+    k: v for k, v in _core.ServoMethod.__members__.items() if k != "given"
+}
+SERVO_GIVEN: Any = _core.ServoMethod.given
 
 PLANTS = tuple(PLANT)
 CONVERSIONS = tuple(CONVERSION)
@@ -36,12 +41,12 @@ SERVO_METHODS = tuple(SERVO_METHOD)
 
 #: The C++ defaults, read once.
 SPEC_DEFAULTS = _core.ScenarioSpec()
-SERVO_DEFAULTS = _core.ServoConfig()
+#: The inner loop's: trim, design method, saturation and anti-windup.
+SERVO_DEFAULTS = SPEC_DEFAULTS.inner_loop
 
-#: Defaults of the fields the C++ spec does not hold.
-TRIM_AIRSPEED = 38.0  # m/s
-TRIM_ALTITUDE = 500.0  # m
-SERVO_METHOD_DEFAULT = "place"
+TRIM_AIRSPEED = float(SERVO_DEFAULTS.trim_airspeed)  # m/s
+TRIM_ALTITUDE = float(SERVO_DEFAULTS.trim_altitude)  # m
+SERVO_METHOD_DEFAULT = str(SERVO_DEFAULTS.design.method.name)
 AIRFRAME_DEFAULT = "paper_uav"
 
 
@@ -62,7 +67,8 @@ def name_of(value: Any) -> str:
 
 __all__ = [
     "CONVERSION", "CONVERSIONS", "FRAME", "FRAMES", "NOISE_MODEL", "NOISE_MODELS", "PLANT",
-    "PLANTS", "SERVO_METHOD", "SERVO_METHODS", "SYNC_DEFAULT_GAINS", "SYNC_MODE", "SYNC_MODES",
+    "PLANTS", "SERVO_GIVEN", "SERVO_METHOD", "SERVO_METHODS", "SYNC_DEFAULT_GAINS", "SYNC_MODE",
+    "SYNC_MODES",
     "TURBULENCE_CORRELATION", "TURBULENCE_CORRELATIONS", "TURBULENCE_INTENSITIES",
     "TURBULENCE_INTENSITY", "TURBULENCE_MODEL", "TURBULENCE_MODELS", "name_of",
     "sync_default_gains",

@@ -145,9 +145,9 @@ class Scenario:
 
     # ---------------------------------------------------------------- validation
     def to_spec(self) -> Any:
-        """The C++ ``ScenarioSpec`` of every field, without the inner loop's trim and gains
-        (:func:`uavform.spec.build_spec` adds them). Checks the types only; raises
-        ConfigError naming the key path."""
+        """The C++ ``ScenarioSpec`` of every field, with the inner loop's design request but
+        not its design (:func:`uavform.spec.build_spec` adds the trim, linear model and
+        gains). Checks the types only; raises ConfigError naming the key path."""
         spec = _core.ScenarioSpec()
         uavs_to_spec(self.uavs, spec, "uavs")
         if not isinstance(self.formation, Formation):
@@ -174,11 +174,13 @@ class Scenario:
         self.servo.check()
         if not isinstance(self.airframe, Airframe):
             fail("airframe", f"expected uavform.Airframe, got {type(self.airframe).__name__}")
-        servo = _core.ServoConfig()
-        servo.params = self.airframe.params
-        servo.saturation = bool(self.servo.saturation)
-        servo.anti_windup = bool(self.servo.anti_windup)
-        spec.servo = servo
+        loop = spec.inner_loop  # what the inner loop is designed from (build_spec designs it)
+        loop.airframe = self.airframe.params
+        loop.trim_airspeed = as_float(self.trim_airspeed, "trim_airspeed")
+        loop.trim_altitude = as_float(self.trim_altitude, "trim_altitude")
+        loop.design = self.servo.design_request()
+        loop.saturation = bool(self.servo.saturation)
+        loop.anti_windup = bool(self.servo.anti_windup)
         run_to_spec(self, spec)
         return spec
 

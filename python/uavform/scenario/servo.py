@@ -8,8 +8,9 @@ from typing import Any
 
 import numpy as np
 
+from .. import _core
 from ._parse import FloatArray, as_table, boolean, check_keys, choice, fail, poles, rows
-from .names import SERVO_DEFAULTS, SERVO_METHOD_DEFAULT, SERVO_METHODS
+from .names import SERVO_DEFAULTS, SERVO_GIVEN, SERVO_METHOD, SERVO_METHOD_DEFAULT, SERVO_METHODS
 
 #: Matrix fields and the shape each must have (8 augmented states, 2 inputs per channel).
 MATRICES: dict[str, tuple[int, int]] = {
@@ -90,3 +91,27 @@ class ServoSpec:
             if val is not None:
                 rows(val, f"{where}.{key}", c, r)
         self.check_gains(where)
+
+    def design_request(self) -> Any:
+        """The C++ design request (``ServoDesignSpec``) of the fields as :meth:`check`
+        accepts them: explicit gains if given, else the method's own fields (a field left
+        None takes the C++ default: the default poles, identity weights)."""
+        r = _core.ServoDesignSpec()
+        if self.K_lon is not None:
+            r.method = SERVO_GIVEN
+            r.K_lon = rows(self.K_lon, "servo.K_lon", 8, 2)
+            r.K_lat = rows(self.K_lat, "servo.K_lat", 8, 2)
+            return r
+        r.method = SERVO_METHOD[self.method]
+        if self.method == "place":
+            for key in _POLES:
+                val = getattr(self, key)
+                if val is not None:
+                    setattr(r, key, np.asarray(poles(val, f"servo.{key}"), dtype=np.complex128))
+            return r
+        for key in ("Q_lon", "R_lon", "Q_lat", "R_lat"):
+            val = getattr(self, key)
+            if val is not None:
+                n, m = MATRICES[key]
+                setattr(r, key, rows(val, f"servo.{key}", m, n))
+        return r
