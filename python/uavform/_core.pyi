@@ -1686,14 +1686,19 @@ class InnerLoopSpec:
     def trim_altitude(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class ServoConfig:
+    """
+    The control law's configuration (from the design).
+    """
     anti_windup: bool
     params: AirframeParams
     saturation: bool
-    @typing.overload
     def __init__(self) -> None:
         ...
-    @typing.overload
-    def __init__(self, params: AirframeParams, trim_point: TrimPoint, K_lon: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 8]"], K_lat: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 8]"], saturation: bool = True, anti_windup: bool = True) -> None:
+    @property
+    def gains(self) -> ServoGainsData:
+        ...
+    @property
+    def trim(self) -> TrimPoint:
         ...
 class ScenarioSpec:
     """

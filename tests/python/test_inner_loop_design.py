@@ -178,7 +178,7 @@ def test_a_scenario_reports_design_errors_at_their_keys() -> None:
     sc.trim_altitude = 20000.0
     with pytest.raises(uavform.TrimError, match="outside the envelope"):
         build_spec(sc)
-    sc = _scenario()
+    sc = uavform.Scenario.paper()  # at 38 m/s, 500 m: a transmission zero at the origin
     sc.airframe = uavform.Airframe.paper_uav().replace(Jx=613583387863072.0)
     with pytest.raises(uavform.ConfigError, match=r"^servo: the inner loop cannot be designed"):
         build_spec(sc)
