@@ -431,8 +431,15 @@ void point_mass_step(const SimulationModel& m, const Eigen::Vector3d& a,
     return !why.empty();
   }
   const char* fault = nullptr;
+  // A position beyond kMaxFlightPosition has flown off: its distances would soon overflow
+  // (docs/metrics.md), while every coordinate a scenario may give is within 1e9 m.
+  constexpr double kMaxFlightPosition = 1e12;
   if (m.point_mass) {
-    if (!u.pos.allFinite() || !u.vel.allFinite()) fault = "non-finite state";
+    if (!u.pos.allFinite() || !u.vel.allFinite()) {
+      fault = "non-finite state";
+    } else if (u.pos.cwiseAbs().maxCoeff() > kMaxFlightPosition) {
+      fault = "position beyond +/-1e12 m";
+    }
   } else if (!all_finite(u.lon.head<6>()) || !all_finite(u.lat.head<7>()) || !all_finite(u.pos)) {
     fault = "non-finite state";
   } else if (std::abs(u.lon[0]) > m.max_airspeed_dev) {

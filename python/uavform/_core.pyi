@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AirframeParams', 'BatchControl', 'CONTROL_NAMES', 'CommSpec', 'ControllabilityError', 'ControllabilityReport', 'Conversion', 'DiffMethod', 'EventKind', 'EventSpec', 'FormationFrame', 'GustSpec', 'InnerLoopDesign', 'InnerLoopSpec', 'LaplacianSpectrum', 'LinearModelData', 'LinkOverride', 'LossModel', 'MAX_STEPS', 'MAX_SUBSTEPS', 'ModelOptions', 'NoiseCovariance', 'NoiseCovarianceMethod', 'NoiseModel', 'NoiseSpec', 'NotStableError', 'OnLoss', 'Placement', 'RIGID_MOTION_COUNT', 'STATE_NAMES', 'SampledLinearization', 'ScenarioSpec', 'ServoConditionReport', 'ServoConfig', 'ServoDesignSpec', 'ServoGainsData', 'ServoMethod', 'SimPlant', 'Simulation', 'StabilityMethod', 'StabilityResult', 'SyncMode', 'TopologyData', 'TrimError', 'TrimPoint', 'TurbulenceCorrelation', 'TurbulenceIntensity', 'TurbulenceModel', 'TurbulenceSpec', 'UavInit', 'UavLinearization', 'WindSpec', 'aero_state_derivative', 'airframe_fields', 'analyze_stability', 'augmented_pairs', 'available_memory_bytes', 'check_servo_design', 'consensus_condition', 'consensus_state', 'controllability_report', 'critical_gamma', 'default_poles_lat', 'default_poles_lon', 'derivative', 'design_inner_loop', 'design_servo_lqr', 'design_servo_place', 'dryden_parameters', 'estimator_gains', 'fly_open_loop', 'formation_matrix', 'is_controllable', 'isa_density', 'laplacian_spectrum', 'linear_model', 'linearize', 'linearize_uav', 'lqr', 'noise_covariance', 'output_bytes', 'paper_uav', 'place', 'run_batch', 'sample_uav', 'servo_condition', 'servo_condition_report', 'servo_step_response', 'simulate', 'stability_margins', 'stream_normals', 'sync_default_gains', 'trim', 'trim_residual']
+__all__: list[str] = ['AirframeParams', 'BatchControl', 'CONTROL_NAMES', 'CommSpec', 'ControllabilityError', 'ControllabilityReport', 'Conversion', 'DiffMethod', 'EventKind', 'EventSpec', 'FormationFrame', 'GustSpec', 'InnerLoopDesign', 'InnerLoopSpec', 'LaplacianSpectrum', 'LinearModelData', 'LinkOverride', 'LossModel', 'MAX_AGE_MISS_PROBABILITY', 'MAX_STEPS', 'MAX_SUBSTEPS', 'ModelOptions', 'NoiseCovariance', 'NoiseCovarianceMethod', 'NoiseModel', 'NoiseSpec', 'NotStableError', 'OnLoss', 'Placement', 'RIGID_MOTION_COUNT', 'STATE_NAMES', 'SampledLinearization', 'ScenarioSpec', 'ServoConditionReport', 'ServoConfig', 'ServoDesignSpec', 'ServoGainsData', 'ServoMethod', 'SimPlant', 'Simulation', 'StabilityMethod', 'StabilityResult', 'SyncMode', 'TopologyData', 'TrimError', 'TrimPoint', 'TurbulenceCorrelation', 'TurbulenceIntensity', 'TurbulenceModel', 'TurbulenceSpec', 'UavInit', 'UavLinearization', 'WindSpec', 'aero_state_derivative', 'airframe_fields', 'analyze_stability', 'augmented_pairs', 'available_memory_bytes', 'check_servo_design', 'consensus_condition', 'consensus_state', 'controllability_report', 'critical_gamma', 'default_poles_lat', 'default_poles_lon', 'derivative', 'design_inner_loop', 'design_servo_lqr', 'design_servo_place', 'dryden_parameters', 'effective_max_age', 'estimator_gains', 'fly_open_loop', 'formation_matrix', 'is_controllable', 'isa_density', 'laplacian_spectrum', 'linear_model', 'linearize', 'linearize_uav', 'lqr', 'noise_covariance', 'output_bytes', 'paper_uav', 'place', 'run_batch', 'sample_uav', 'servo_condition', 'servo_condition_report', 'servo_step_response', 'simulate', 'stability_margins', 'stream_normals', 'sync_default_gains', 'trim', 'trim_residual']
 class AirframeParams:
     """
     Airframe parameter set (SI units, radians).
@@ -1381,10 +1381,10 @@ class CommSpec:
     def loss_bad(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
-    def max_age(self) -> float:
+    def max_age(self) -> float | None:
         ...
     @max_age.setter
-    def max_age(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def max_age(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
         ...
     @property
     def p_bad_to_good(self) -> float:
@@ -2215,6 +2215,10 @@ def dryden_parameters(intensity: TurbulenceIntensity, altitude: typing.SupportsF
     """
     (sigma, length) of the Dryden model, each (u, v, w) [m/s], [m]: the light or moderate table at altitude [m], linear between 50 m and 600 m, the end values outside (docs/wind.md).
     """
+def effective_max_age(comm: CommSpec, dt: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    """
+    The age [s] beyond which a receiver forgets a link: comm.max_age, or when it is None the automatic one of docs/network.md.
+    """
 def estimator_gains(pole1: typing.SupportsFloat | typing.SupportsIndex, pole2: typing.SupportsFloat | typing.SupportsIndex) -> tuple[float, float]:
     ...
 def fly_open_loop(params: AirframeParams, x0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[16, 1]"], u_trim: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 1]"], offsets: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 4]", "flags.c_contiguous"], dt: typing.SupportsFloat | typing.SupportsIndex, substeps: typing.SupportsInt | typing.SupportsIndex = 1, options: ModelOptions = ...) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 16]"], bool, float | None, str]:
@@ -2296,6 +2300,7 @@ def trim(params: AirframeParams, airspeed: typing.SupportsFloat | typing.Support
 def trim_residual(params: AirframeParams, trim_point: TrimPoint) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
     ...
 CONTROL_NAMES: tuple = ('elevator', 'aileron', 'rudder', 'throttle')
+MAX_AGE_MISS_PROBABILITY: float = 1e-09
 MAX_STEPS: float = 2147483647.0
 MAX_SUBSTEPS: int = 1000
 RIGID_MOTION_COUNT: int = 6

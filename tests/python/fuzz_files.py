@@ -779,10 +779,21 @@ def stability(sc: Any, index: int = 0) -> str:
     return "stable" if rep.stable else "unstable"
 
 
+def findings(sc: Any, k: int) -> str:
+    """``uavform.check``: its findings are well formed; the codes it found."""
+    import uavform
+    from uavform.findings import CODES, SEVERITIES
+
+    found = uavform.check(sc)
+    for f in found:
+        assert f.code in CODES and f.severity in SEVERITIES and f.message, f
+    return "+".join(sorted({f.code for f in found})) or "none"
+
+
 #: What is done with each parsed scenario, in order: (name, function of the scenario and
-#: the case's number). ``uavform.check`` joins as
-#: ``STAGES.append(("check", lambda sc, k: uavform.check(sc)))``.
+#: the case's number).
 STAGES: list[tuple[str, Callable[[Any, int], str]]] = [
+    ("check", findings),
     ("simulate", lambda sc, k: simulate_briefly(sc)),
     ("stability", stability),
 ]

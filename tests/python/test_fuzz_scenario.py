@@ -416,8 +416,8 @@ def test_a_file_nested_too_deeply_is_a_config_error(tmp_path: Path, nest: tuple[
     assert str(info.value).startswith(f"{p}: invalid TOML: arrays or inline tables nested")
 
 
-# The air (docs/wind.md) is validated in air_spec.cpp, which is being rewritten: a finite but
-# huge wind or turbulence is accepted and gives infinite or NaN series in an "ok" run.
+# A finite but huge wind or turbulence (docs/wind.md) was accepted and gave infinite or NaN
+# series in an "ok" run; winds are now within 1e5 m/s and lengths within 1e9 m.
 _AIR_LEAKS = [
     ("wind", {"steady": [1e308, 0.0, 0.0]}),
     ("wind", {"gusts": [{"start": 0.0, "length": 1.0, "amplitude": [1e308, 0.0, 0.0]}]}),
@@ -426,7 +426,6 @@ _AIR_LEAKS = [
 ]
 
 
-@pytest.mark.xfail(reason="air_spec.cpp accepts a huge wind or turbulence (reported to the lead)")
 @pytest.mark.parametrize("plant", ["linear", "nonlinear", "point_mass"])
 @pytest.mark.parametrize(("section", "table"), _AIR_LEAKS)
 def test_a_huge_wind_is_refused_or_stops_the_run(
@@ -445,12 +444,9 @@ def test_a_huge_wind_is_refused_or_stops_the_run(
     assert np.all(np.isfinite(r.slot_error))
 
 
-@pytest.mark.xfail(
-    reason="the point-mass plant's vehicle check (non-finite state only) lets positions grow "
-    "past 1e154 m, whose slot errors overflow: the diverged run's last record holds inf "
-    "(simulation_phases.cpp; reported to the lead)"
-)
 def test_a_point_mass_run_that_flies_off_ends_without_infinite_slot_errors() -> None:
+    """The point mass's vehicle check tested only for a non-finite state: positions grew past
+    1e154 m, whose slot errors overflow, and the diverged run's last record held inf."""
     d = {**copy.deepcopy(PAPER), "plant": "point_mass", "dt": 1e150, "duration": 8e150}
     r = uavform.simulate(uavform.Scenario.from_dict(d), 0)
     assert r.status == "diverged"

@@ -68,7 +68,10 @@ def run_findings(scenario: Scenario) -> list[Finding]:
     :func:`check`'s, remembered per scenario content (:meth:`Scenario.hash`) so that a sweep
     of seeds pays once, and without the stability analysis beyond
     :data:`RUN_STABILITY_MAX_N` UAVs (an info finding ``stability_not_checked`` says so)."""
-    key = scenario.hash()
+    try:
+        key = scenario.hash()
+    except (TypeError, ValueError, OverflowError):
+        return check(scenario)  # not a valid scenario: check raises its ConfigError
     if key in _RUN_CACHE:
         _RUN_CACHE.move_to_end(key)
         return list(_RUN_CACHE[key])
