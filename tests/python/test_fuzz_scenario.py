@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 import pytest
 import uavform
+from fuzz_files import _paths
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 from uavform._toml import read_toml
@@ -81,17 +82,6 @@ _ODD = st.one_of(
     st.dictionaries(st.text(max_size=4), _SCALARS, max_size=3),
 )  # fmt: skip
 VALUES = st.one_of(_SCALARS, _ODD)
-
-
-def _paths(node: Any, prefix: tuple[Any, ...] = ()) -> list[tuple[Any, ...]]:
-    out = [prefix] if prefix else []
-    if isinstance(node, dict):
-        for k, v in node.items():
-            out += _paths(v, (*prefix, k))
-    elif isinstance(node, list):
-        for k, v in enumerate(node):
-            out += _paths(v, (*prefix, k))
-    return out
 
 
 #: The paper scenario with a radio, per-link overrides and one event of every kind
