@@ -60,40 +60,79 @@ def paper_steps(repeat: int) -> dict:
             "seconds": t, "ns_per_uav_step": t / (steps * sc.n) * 1e9}  # fmt: skip
 
 
-def large_run(n: int, duration: float, repeat: int, plant: str = "linear") -> dict:
+def large_run(
+    n: int, duration: float, repeat: int, plant: str = "linear", air: str = "still"
+) -> dict:
+    """A ring with chords of n UAVs; `air` "still", or "turbulence": a 5 m/s wind and
+    moderate Dryden turbulence, independent per UAV (the series' and the ziggurat's path)."""
     sc = uavform.Scenario.paper()
     sc.sync.mode = "estimator"
     sc.plant = plant
     sc.duration = duration
     sc.record_every = 100
+    # Rows of 10 at 10 m spacing; each UAV starts within a few metres of its slot, so that the
+    # run measures flying the formation for its whole duration (it never diverges).
     rng = np.random.default_rng(0)
     chi = math.radians(55.0)
+    grid = np.array([[-(k // 10) * 10.0, (k % 10) * 10.0 - 45.0, 0.0] for k in range(n)])
+    slots = Formation.axes_to_ground(grid, chi)
     sc.uavs = [
         UavInitial(
-            position=np.array([rng.normal(0, 20), rng.normal(0, 20), 500 + rng.normal(0, 3)]),
+            position=slots[k] + np.array([0.0, 0.0, 500.0]) + rng.normal(0.0, [2.0, 2.0, 0.5]),
             airspeed=38.0 + rng.normal(0, 0.5),
             flight_path_angle=0.0,
-            course=chi + rng.normal(0, 0.05),
+            course=chi + rng.normal(0, 0.02),
         )
-        for _ in range(n)
+        for k in range(n)
     ]
-    grid = np.array([[-(k // 10) * 10.0, (k % 10) * 10.0 - 45.0, 0.0] for k in range(n)])
-    sc.formation = Formation(Formation.axes_to_ground(grid, chi))
+    sc.formation = Formation(slots)
     sc.topology = uavform.Topology.ring(n, weight=0.02, chords=[2])  # 4 neighbours
     sc.max_slot_error = 1e6
+    if air == "turbulence":
+        sc.wind.steady = np.array([5.0, 0.0, 0.0])
+        sc.turbulence.model = "dryden"
+        sc.turbulence.intensity = "moderate"
+        sc.turbulence.correlation = "independent"
     spec = build_spec(sc)
     steps = round(sc.duration / sc.dt)
+    out = _core.simulate(spec, 1, 0)
+    if out["diverged"]:
+        raise RuntimeError(f"the benchmark scenario diverged: {out['reason']}")
     t = best_of(lambda: _core.simulate(spec, 1, 0), repeat)
-    return {"name": f"ring_chords_{plant}", "uavs": n, "steps": steps, "seconds": t,
+    suffix = "" if air == "still" else f"_{air}"
+    return {"name": f"ring_chords_{plant}{suffix}", "uavs": n, "steps": steps, "seconds": t,
             "ns_per_uav_step": t / (steps * n) * 1e9}  # fmt: skip
+
+
+def marginal_run(n: int, duration: float, repeat: int, plant: str, air: str) -> dict:
+    """The cost of a step without the run's setup: a run of `duration` less a 2-step run."""
+    short = large_run(n, 0.04, repeat, plant, air)
+    run = large_run(n, duration, repeat, plant, air)
+    steps = run["steps"] - short["steps"]
+    run["setup_seconds"] = short["seconds"]
+    run["ns_per_uav_step"] = (run["seconds"] - short["seconds"]) / (steps * n) * 1e9
+    return run
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default="bench/results_simulate.json")
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument(
+        "--numerics",
+        action="store_true",
+        help="only the 10,000-UAV runs that decide between libm and hand-written numerics "
+        "(docs/performance.md)",
+    )
     args = ap.parse_args()
-    results = [paper_run(args.repeat), paper_steps(args.repeat), large_run(1000, 20.0, 3)]
+    if args.numerics:
+        results = [
+            marginal_run(10_000, duration, 3, plant, air)
+            for plant, duration in (("linear", 4.0), ("nonlinear", 2.0))
+            for air in ("still", "turbulence")
+        ]
+    else:
+        results = [paper_run(args.repeat), paper_steps(args.repeat), large_run(1000, 20.0, 3)]
     info = {
         "machine": platform.machine(),
         "cpus": os.cpu_count(),

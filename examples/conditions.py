@@ -31,10 +31,10 @@ def across_course(speed: float) -> list[float]:
     return list(speed * w / np.linalg.norm(w))
 
 
-# The paper's law as written: without the reference anti-windup (docs/guidance.md), which
-# turbulence turns on when a scenario leaves it unset (V_ref and γ_ref held while the throttle
-# or the elevator is clipped the way they ask for, χ_ref while the aileron or the rudder is,
-# and V_ref drawn toward the airspeed the idle (or full) throttle cannot correct).
+# The paper's law as written: without the reference anti-windup (docs/guidance.md), which the
+# study's scenario turns on, as the library does by default (V_ref and γ_ref held while the
+# throttle or the elevator is clipped the way they ask for, χ_ref while the aileron or the
+# rudder is, and V_ref drawn toward the airspeed the idle (or full) throttle cannot correct).
 PAPER_LAW = {"guidance.reference_anti_windup": False}
 
 
@@ -68,9 +68,17 @@ def conditions() -> dict[str, dict[str, Any]]:
     return out
 
 
-def study(plant: str, runs: int, workers: int) -> tuple[uavform.MonteCarloResult, float]:
+def base(plant: str) -> uavform.Scenario:
+    """The paper scenario on `plant` with the library's default references (the anti-windup
+    on; the paper scenario's file turns it off)."""
     sc = uavform.Scenario.paper()
     sc.plant = plant
+    sc.guidance.reference_anti_windup = True
+    return sc
+
+
+def study(plant: str, runs: int, workers: int) -> tuple[uavform.MonteCarloResult, float]:
+    sc = base(plant)
     t0 = time.perf_counter()
     mc = uavform.monte_carlo(
         sc, runs=runs, seed=2026, variants=conditions(), workers=workers, progress=False
@@ -114,8 +122,7 @@ def series_figure(plant: str, path: Path) -> None:
         "Gauss-Markov GPS 60 s, c = 0.0",
         "Gauss-Markov GPS 60 s, c = 0.9",
     ]
-    sc = uavform.Scenario.paper()
-    sc.plant = plant
+    sc = base(plant)
     runs_figure(sc, conditions(), picks, f"One run per condition, {plant} plant (seed 0)", path)
 
 

@@ -26,7 +26,7 @@ TURBULENCE = {
 
 # Variants of the paper's guidance: its speed band [32, 46] m/s, weight 0.02 and γ = 6.
 CASES: dict[str, dict] = {
-    "paper settings": {},  # the paper's law (scenario() turns the anti-windup off)
+    "paper settings": {},  # the paper's law (the reference anti-windup off)
     "speed band [26, 50] m/s": {"guidance.speed_min": 26.0, "guidance.speed_max": 50.0},
     "speed band [22, 54] m/s": {"guidance.speed_min": 22.0, "guidance.speed_max": 54.0},
     "weight 0.05, gamma 6": {"weight": 0.05},
@@ -49,8 +49,8 @@ def scenario(plant: str, over: dict) -> uavform.Scenario:
     """The paper scenario on `plant` with the overrides; "weight" sets every link's weight."""
     d = uavform.Scenario.paper().to_dict()
     d["plant"] = plant
-    # The paper's law, without the reference anti-windup that turbulence turns on when the
-    # scenario leaves it unset, except in the cases that name it.
+    # The paper's law (as the paper scenario's file says), without the reference anti-windup,
+    # except in the cases that name it.
     over = {"guidance.reference_anti_windup": False, **over}
     if "weight" in over:
         w = over.pop("weight")

@@ -112,7 +112,7 @@ DrydenStep DrydenStep::make(const Eigen::Vector3d& sigma, const Eigen::Vector3d&
 }
 
 void DrydenState::start(const DrydenStep& d, std::uint64_t key) {
-  rng = ZigguratStream(key);
+  rng = NormalStream(key);
   u = d.p_u * rng.normal();
   const double v1 = rng.normal(), v2 = rng.normal();
   const double w1 = rng.normal(), w2 = rng.normal();
@@ -218,7 +218,6 @@ void allocate(const SimulationModel& m, SimulationWorkspace& w) {
     x.scaled.resize(n, n);
   }
   w.air.gust_path0.resize(m.spec.wind.gusts.size() * static_cast<std::size_t>(m.n));
-  w.air.map.resize(m.linear ? static_cast<std::size_t>(m.n) : 0);
 }
 
 std::uint64_t bytes_per_record(const SimulationModel& m) {
@@ -492,75 +491,33 @@ inline Eigen::Vector3d wind_at(const SimulationModel& m, SimulationWorkspace& w,
 }
 
 // The new wind at every UAV: the ground velocity is kept, the air-relative velocity takes the
-// change. For the linear plant V, α, β follow by the exact map of v_a − Δw at θ and ψ held:
-// V = |v_a|, the flight-path angle atan(v_z / |v_h|) and the course turned from the old one
-// by asin(across / |v_h|), with one division, in one pass over the UAVs whose wind changed
-// (the arithmetic vectorizes); a UAV whose angles are beyond the series' range (or that flies
-// vertically, or turned by more than 90°) takes libm's.
+// change. For the linear plant V, α, β follow by the exact map of v_a − Δw at θ and ψ held
+// (docs/wind.md): V = |v_a|, the flight-path angle atan2(v_z, |v_h|) and the course turned
+// from the old one by the angle of v_a's horizontal part against it.
 void take_winds(const SimulationModel& m, SimulationWorkspace& w, double t,
                 const StepTurbulence& st) {
-  if (!m.linear) {
-    for (int i = 0; i < m.n; ++i)
-      w.uav[static_cast<std::size_t>(i)].air.wind = wind_at(m, w, i, t, st);
-    return;
-  }
-  AirField::MapBatch& b = w.air.map;
-  int count = 0;
+  const TrimPoint& tp = m.spec.servo.trim;
   for (int i = 0; i < m.n; ++i) {
     UavWork& u = w.uav[static_cast<std::size_t>(i)];
     const Eigen::Vector3d wind = wind_at(m, w, i, t, st);
-    if (wind != u.air.wind) {
-      const auto k = static_cast<std::size_t>(count++);
-      b.uav[k] = i;
-      b.vx[k] = u.vel.x() - wind.x();
-      b.vy[k] = u.vel.y() - wind.y();
-      b.vz[k] = u.vel.z() - wind.z();
-      b.c[k] = u.cos_chi;
-      b.s[k] = u.sin_chi;
+    if (m.linear && wind != u.air.wind) {
+      const Eigen::Vector3d va = u.vel - wind;
+      const VelocityAngles a = velocity_angles(va, u.cos_course, u.sin_course);
+      u.lon[0] = va.norm() - tp.airspeed;
+      u.lon[1] = (tp.theta + u.lon[2]) - a.flight_path - tp.alpha;
+      u.lat[0] = (u.course + a.turn) - u.lat[2] - tp.beta;
+      // The new course's cos/sin from v_a itself (its horizontal direction).
+      const double h = std::sqrt(va.x() * va.x() + va.y() * va.y());
+      if (h > 0.0) {
+        u.course = u.lat[2] + (tp.beta + u.lat[0]);
+        u.cos_course = va.x() / h;
+        u.sin_course = va.y() / h;
+        u.course_rotations = 0;
+      } else {
+        u.set_course(u.lat[2] + (tp.beta + u.lat[0]));
+      }
     }
     u.air.wind = wind;
-  }
-  const auto n = static_cast<std::size_t>(count);
-  for (std::size_t k = 0; k < n; ++k) {
-    const double vx = b.vx[k], vy = b.vy[k], vz = b.vz[k];
-    const double h2 = vx * vx + vy * vy;
-    const double r = 1.0 / std::sqrt(h2);
-    b.along[k] = vx * b.c[k] + vy * b.s[k];
-    b.turn[k] = asin_series5((vy * b.c[k] - vx * b.s[k]) * r);
-    b.path_angle[k] = atan_series(vz * r);
-    b.inv_h[k] = r;
-    b.speed[k] = std::sqrt(h2 + vz * vz);
-  }
-  const TrimPoint& tp = m.spec.servo.trim;
-  for (std::size_t k = 0; k < n; ++k) {
-    UavWork& u = w.uav[static_cast<std::size_t>(b.uav[k])];
-    const double r = b.inv_h[k];
-    double turn = b.turn[k], gamma = b.path_angle[k];
-    const double across = (b.vy[k] * b.c[k] - b.vx[k] * b.s[k]) * r, up = b.vz[k] * r;
-    if (!(r < std::numeric_limits<double>::infinity()) || !(b.along[k] > 0.0) ||
-        !(std::abs(across) <= 0x1p-5) || !(std::abs(up) <= 0.125)) {
-      // Rare: a turn beyond the short series (a gust front, a step of the wind), a steep
-      // flight path, a vertical or reversed velocity.
-      if (std::abs(across) <= 0.125 && b.along[k] > 0.0) {
-        turn = asin_series(across);
-      } else {
-        turn = std::atan2(b.vy[k] * b.c[k] - b.vx[k] * b.s[k], b.along[k]);
-      }
-      if (!(std::abs(up) <= 0.125)) {
-        gamma = std::atan2(b.vz[k], std::sqrt(b.vx[k] * b.vx[k] + b.vy[k] * b.vy[k]));
-      }
-    }
-    const double chi = (u.lat[2] + tp.beta + u.lat[0]) + turn;
-    u.lon[0] = b.speed[k] - tp.airspeed;
-    u.lon[1] = (tp.theta + u.lon[2]) - gamma - tp.alpha;
-    u.lat[0] = chi - u.lat[2] - tp.beta;
-    u.chi = u.lat[2] + tp.beta + u.lat[0];
-    // The course's cos/sin from v_a itself; the ground velocity u.vel is kept as it is.
-    if (r < std::numeric_limits<double>::infinity()) {
-      u.cos_chi = b.vx[k] * r;
-      u.sin_chi = b.vy[k] * r;
-    }
-    u.course_rotations = 0;
   }
 }
 

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "small_angle.hpp"
 #include "uavform/air.hpp"
 #include "uavform/air_spec.hpp"
 #include "uavform/noise.hpp"
@@ -24,63 +25,15 @@ struct UavWork;
 
 namespace air {
 
-// atan(x) and asin(x) by their series through x^15, for |x| <= 1/8 (truncation below
-// 2.1e-16 of |x|, about one ulp, for atan, whose first omitted term is x^17/17, and below
-// 5e-17 for asin): the angles the wind changes per step, the crab and the flight-path angle
-// are mostly that small. Branch-free, so that a loop over the UAVs vectorizes, and evaluated
-// by Estrin's scheme (powers of x² in parallel) for a short dependency chain.
-// a0 + a1 z + … + a7 z⁷ by Estrin's scheme (also the moving-air plant step's sine and cosine,
-// simulation_plant.cpp).
-inline double estrin8(double z, const double (&a)[8]) {
-  const double z2 = z * z, z4 = z2 * z2;
-  return ((a[0] + a[1] * z) + z2 * (a[2] + a[3] * z)) +
-         z4 * ((a[4] + a[5] * z) + z2 * (a[6] + a[7] * z));
-}
-
-inline double series8(double x, const double (&a)[8]) { return x * estrin8(x * x, a); }
-
-inline double atan_series(double x) {
-  static constexpr double a[8] = {1.0,     -1.0 / 3,  1.0 / 5,  -1.0 / 7,
-                                  1.0 / 9, -1.0 / 11, 1.0 / 13, -1.0 / 15};
-  return series8(x, a);
-}
-
-inline double asin_series(double x) {
-  static constexpr double a[8] = {1.0,         1.0 / 6,     3.0 / 40,      5.0 / 112,
-                                  35.0 / 1152, 63.0 / 2816, 231.0 / 13312, 143.0 / 10240};
-  return series8(x, a);
-}
-
-// asin(x) through x^9 for |x| <= 1/32 (truncation below 2e-17 of |x|): the turn of the
-// air-relative velocity over one step, which the change of the wind keeps that small.
-inline double asin_series5(double x) {
-  const double z = x * x;
-  return x * (1.0 + z * (1.0 / 6 + z * (3.0 / 40 + z * (5.0 / 112 + z * (35.0 / 1152)))));
-}
-
-// The series within |x| <= 1/8, libm beyond. One branch, on the rare large argument:
-// turbulent angles straddle any finer threshold at random.
-inline double atan_small(double x) { return std::abs(x) <= 0.125 ? atan_series(x) : std::atan(x); }
-inline double asin_small(double x) { return std::abs(x) <= 0.125 ? asin_series(x) : std::asin(x); }
-
-// A horizontal velocity's angles against a reference direction (c, s) and the vertical, by
-// one division: its turn from the direction (along > 0: asin of across / |v_h|, else atan2)
-// and its flight-path angle atan(v_z / |v_h|), with 1 / |v_h| (0 when |v_h| = 0).
+// A velocity's angles against a course whose cos and sin are (c, s): its turn from the course
+// (within ±π) and its flight-path angle (docs/wind.md).
 struct VelocityAngles {
-  double turn = 0.0, flight_path = 0.0, inv_horizontal = 0.0;
+  double turn = 0.0, flight_path = 0.0;
 };
 inline VelocityAngles velocity_angles(const Eigen::Vector3d& v, double c, double s) {
-  VelocityAngles a;
   const double along = v.x() * c + v.y() * s, across = v.y() * c - v.x() * s;
-  const double hv = std::sqrt(v.x() * v.x() + v.y() * v.y());
-  if (!(hv > 0.0)) {
-    a.flight_path = std::atan2(v.z(), hv);
-    return a;
-  }
-  a.inv_horizontal = 1.0 / hv;
-  a.turn = along > 0.0 ? asin_small(across * a.inv_horizontal) : std::atan2(across, along);
-  a.flight_path = atan_small(v.z() * a.inv_horizontal);
-  return a;
+  return {small_angle::atan2(across, along),
+          small_angle::atan2(v.z(), std::sqrt(v.x() * v.x() + v.y() * v.y()))};
 }
 
 // G (north, east, up) to NED.
@@ -106,7 +59,7 @@ struct DrydenStep {
 struct DrydenState {
   double u = 0.0;
   Eigen::Vector2d v = Eigen::Vector2d::Zero(), w = Eigen::Vector2d::Zero();
-  ZigguratStream rng;
+  NormalStream rng;
 
   // A draw from the stationary distribution (normals in the order u, v1, v2, w1, w2).
   void start(const DrydenStep& d, std::uint64_t key);
@@ -179,20 +132,6 @@ struct AirField {
   Eigen::Vector2d direction{1.0, 0.0};  // formation's mean air-relative horizontal course
   double path = 0.0;                    // `frozen`: the centre's path along it [m]
   std::vector<double> gust_path0;       // per (gust, UAV): path at the gust's start, NaN before
-  // The linear plant's wind map over the UAVs whose wind changed this step, one array per
-  // quantity so that the map's arithmetic vectorizes (air.cpp): the UAV, its new air-relative
-  // velocity and old course's cos/sin, then the map's along-track speed, turn, flight-path
-  // angle, 1/|v_h| and airspeed.
-  struct MapBatch {
-    std::vector<int> uav;
-    std::vector<double> vx, vy, vz, c, s, along, turn, path_angle, inv_h, speed;
-    void resize(std::size_t n) {
-      uav.resize(n);
-      for (auto* v : {&vx, &vy, &vz, &c, &s, &along, &turn, &path_angle, &inv_h, &speed}) {
-        v->resize(n);
-      }
-    }
-  } map;
 };
 
 // Whether the scenario's air moves (a steady wind, a gust or turbulence): the plants then

@@ -97,11 +97,17 @@ struct UavWork {
   NormalStream rng;
   // The position error's own part (docs/sensors.md).
   Eigen::Vector3d position_error = Eigen::Vector3d::Zero();
-  // Linear plant: course χ = ψ + β at the last step end and its cos/sin, from which the
-  // mid-step and the next step end's are obtained by small rotations; the steps since
-  // cos/sin last came from libm.
-  double chi = 0.0, cos_chi = 1.0, sin_chi = 0.0;
+  // Linear plant: the course χ = ψ + β at the last step end and its cos/sin, which the plant
+  // step turns by the small change of χ (docs/performance.md, "Hand-written numerics"), and the
+  // steps since they last came from libm.
+  double course = 0.0, cos_course = 1.0, sin_course = 0.0;
   int course_rotations = 0;
+  void set_course(double chi) {
+    course = chi;
+    cos_course = std::cos(chi);
+    sin_course = std::sin(chi);
+    course_rotations = 0;
+  }
   // This step's observation: measured position and velocity, the own coordination
   // variable p_i in the own formation axes, and the cross-coupled error e*.
   Eigen::Vector3d meas_p = Eigen::Vector3d::Zero();
@@ -209,8 +215,8 @@ inline FlightVariables flight_variables(const SimulationModel& m, const UavWork&
     f.course = u.lat[2] + trim.beta + u.lat[0];
     f.bank = u.lat[1];
     if ((C && m.air.on)) {  // flight-path angle and course of the ground velocity (docs/wind.md)
-      // The crab: the ground course from the air-relative one, whose cos/sin the plant keeps.
-      const air::VelocityAngles a = air::velocity_angles(u.vel, u.cos_chi, u.sin_chi);
+      // The crab: the ground course from the air-relative one.
+      const air::VelocityAngles a = air::velocity_angles(u.vel, u.cos_course, u.sin_course);
       f.flight_path_angle = a.flight_path;
       f.course += a.turn;
     }
@@ -245,7 +251,6 @@ inline FlightVariables flight_variables(const SimulationModel& m, const UavWork&
 Eigen::Vector3d linear_velocity(const LonAug& lon, const LatAug& lat, const TrimPoint& t);
 Eigen::Vector3d nonlinear_velocity(const State& x);
 void advance_linear(const LinearStep& ls, const TrimPoint& trim, double h, int sub, UavWork& u);
-void advance_linear_air(const LinearStep& ls, const TrimPoint& trim, double h, int sub, UavWork& u);
 
 }  // namespace loop
 }  // namespace uavform

@@ -98,8 +98,7 @@ std::shared_ptr<const SimulationModel> make_simulation_model(const ScenarioSpec&
   m.estimator = s.sync.mode == SyncMode::kEstimator;
   m.acceleration_sync = s.sync.mode == SyncMode::kAcceleration;
   m.kinematic = s.conversion == Conversion::kKinematic;
-  m.reference_anti_windup =
-      s.reference_anti_windup.value_or(s.turbulence.model == TurbulenceModel::kDryden);
+  m.reference_anti_windup = s.reference_anti_windup;
   m.flight_path_limited = s.flight_path_max < std::numeric_limits<double>::infinity();
   m.protect_references = m.reference_anti_windup || m.flight_path_limited;
   m.velocity_frame = s.frame == FormationFrame::kVelocity;
@@ -183,9 +182,7 @@ void start_uav(const SimulationModel& m, const UavInit& in, UavWork& u) {
     u.lon[0] = in.airspeed - trim.airspeed;
     u.lon[2] = in.flight_path_angle + trim.alpha - trim.theta;
     u.lat[2] = in.course;
-    u.chi = in.course + trim.beta;
-    u.cos_chi = std::cos(u.chi);
-    u.sin_chi = std::sin(u.chi);
+    u.set_course(u.lat[2] + (trim.beta + u.lat[0]));
     u.vel = linear_velocity(u.lon, u.lat, trim);
   } else if (m.nonlinear) {
     TrimPoint t0 = trim;

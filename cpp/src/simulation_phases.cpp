@@ -395,7 +395,7 @@ void plant_step(const SimulationModel& m, const ServoCommand& cmd, const AirMoti
       return;
     }
     u.vel -= air.wind;
-    advance_linear_air(m.zoh, trim, m.h, m.substeps, u);
+    advance_linear(m.zoh, trim, m.h, m.substeps, u);
     u.vel += air.wind;
     u.pos += m.dt * air.wind;
     return;

@@ -105,6 +105,7 @@ uavform::ScenarioSpec paper_scenario() {
   s.conversion = uavform::Conversion::kKinematic;
   s.speed_min = 32.0;
   s.speed_max = 46.0;
+  s.reference_anti_windup = false;  // the paper's references, Eq. (14)
   s.noise.position_std = 1.0;
   s.noise.velocity_std = 0.0;
   s.sync.mode = uavform::SyncMode::kOff;

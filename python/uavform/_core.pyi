@@ -1711,7 +1711,7 @@ class ScenarioSpec:
     linear: LinearModelData
     noise: NoiseSpec
     plant: SimPlant
-    reference_anti_windup: bool | None
+    reference_anti_windup: bool
     servo: ServoConfig
     topology: TopologyData
     turbulence: TurbulenceSpec

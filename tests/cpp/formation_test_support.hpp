@@ -68,6 +68,7 @@ inline ScenarioSpec paper_formation() {
       0, 2, -2, 4, -4,                             //
       0, -4, -4, -8, -8;
   s.offsets = in_ground(f);
+  s.reference_anti_windup = false;  // paper.toml: the paper's references, Eq. (14)
   s.topology = Topology(5, {{0, 1, 0.02},
                             {0, 2, 0.02},
                             {1, 0, 0.02},

@@ -1,7 +1,6 @@
-// The random streams (docs/montecarlo.md, docs/synchronization.md): the measurement noise's polar
-// normals and the turbulence's ziggurat normals against the closed forms of the standard normal
-// (the ziggurat's layers, the CDF by Kolmogorov–Smirnov, the moments, the tail beyond the base
-// strip), and the streams' determinism.
+// The random streams (docs/montecarlo.md, docs/synchronization.md): the polar method's normals,
+// which every stream draws, against the closed forms of the standard normal (the CDF by
+// Kolmogorov–Smirnov, the moments, the tails), and the streams' determinism.
 #include "uavform/noise.hpp"
 
 #include <gtest/gtest.h>
@@ -15,7 +14,6 @@
 namespace {
 using uavform::NormalStream;
 using uavform::stream_key;
-using uavform::ZigguratStream;
 
 double normal_cdf(double x) { return 0.5 * std::erfc(-x / std::numbers::sqrt2); }
 
@@ -68,26 +66,9 @@ TEST(Noise, NormalMomentsAreStandard) {
   EXPECT_NEAR(m.m4, 3.0, 0.08);
 }
 
-// Every layer has the area v of the base strip (which includes the tail beyond r), the top one
-// included: with r and v to the published 13 digits the recursion closes at x = 0 within
-// 1.2e-9 of v (a distortion of the top layer's share far below anything a sample can show).
-TEST(Ziggurat, LayersHaveEqualAreas) {
-  const auto& t = ZigguratStream::tables();
-  const double r = t.x[1];
-  const double tail = std::sqrt(std::numbers::pi / 2) * std::erfc(r / std::numbers::sqrt2);
-  const double v = r * t.f[1] + tail;  // the base strip: the box under f(r) plus the tail
-  EXPECT_NEAR(t.x[0] * t.f[1], v, 1e-12);
-  for (int i = 1; i < 128; ++i) {
-    EXPECT_NEAR(t.x[i] * (t.f[i + 1] - t.f[i]), v, i < 127 ? 1e-15 : 2e-11) << "layer " << i;
-    EXPECT_GT(t.x[i], t.x[i + 1]);
-  }
-  EXPECT_EQ(t.x[128], 0.0);
-  // The whole ziggurat covers the half normal's area √(π/2) with its overhangs.
-  EXPECT_GT(128 * v, std::sqrt(std::numbers::pi / 2));
-}
-
-TEST(Ziggurat, DrawsAreStandardNormal) {
-  ZigguratStream s(0x5eed);
+// A million draws against the standard normal: moments, Kolmogorov–Smirnov, and the tails.
+TEST(Noise, DrawsAreStandardNormal) {
+  NormalStream s(0x5eed);
   const int n = 1 << 20;
   std::vector<double> x = draws(s, n);
   const Moments m = moments(x);
@@ -103,22 +84,10 @@ TEST(Ziggurat, DrawsAreStandardNormal) {
   }
   // The 99.9 % quantile of √n D is 1.95.
   EXPECT_LT(std::sqrt(static_cast<double>(n)) * ks, 1.95);
-  // The tail beyond the base strip's r (drawn by its own method): P(|x| > r) = erfc(r/√2).
-  const double r = ZigguratStream::tables().x[1];
-  const double p = std::erfc(r / std::numbers::sqrt2);
+  // The tails: P(|x| > 3.5) = erfc(3.5/√2).
+  const double r = 3.5, p = std::erfc(r / std::numbers::sqrt2);
   const auto beyond = std::count_if(x.begin(), x.end(), [r](double v) { return std::abs(v) > r; });
   EXPECT_LT(std::abs(static_cast<double>(beyond) / n - p), 5.0 * std::sqrt(p / n));
-}
-
-TEST(Ziggurat, SameKeySameDraws) {
-  ZigguratStream a(42), b(42), c(43);
-  bool differs = false;
-  for (int i = 0; i < 1000; ++i) {
-    const double x = a.normal();
-    EXPECT_EQ(x, b.normal());
-    differs = differs || x != c.normal();
-  }
-  EXPECT_TRUE(differs);
 }
 
 }  // namespace

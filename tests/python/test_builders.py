@@ -397,8 +397,9 @@ def test_chain_amplifies_what_the_star_does_not() -> None:
     """The chain's Laplacian is one Jordan block: a start error grows along it before it
     decays, more with every UAV; the star (same eigenvalues) never grows (docs/scenarios.md)."""
 
-    def fly(topology: str, n: int) -> uavform.SimulationResult:
+    def fly(topology: str, n: int, paper_law: bool = False) -> uavform.SimulationResult:
         sc = Scenario.build("column", n, topology=topology, perturb=1.0, seed=1, duration=600.0)
+        sc.guidance.reference_anti_windup = not paper_law
         return uavform.simulate(sc, seed=1)
 
     short, long_ = fly("chain", 5), fly("chain", 10)
@@ -406,7 +407,12 @@ def test_chain_amplifies_what_the_star_does_not() -> None:
     amp5 = short.formation_error.max() / short.formation_error[0]
     amp10 = long_.formation_error.max() / long_.formation_error[0]
     assert 1.0 < amp5 < 2.0 and amp10 > 5.0
-    assert fly("chain", 12).status == "diverged"
+    # The anti-windup (the default) carries 12 UAVs through the amplification; the paper's
+    # law loses the last one, and the default too loses one of 17.
+    twelve = fly("chain", 12)
+    assert twelve.status == "ok" and twelve.formation_error.max() > 20 * twelve.formation_error[0]
+    assert fly("chain", 12, paper_law=True).status == "diverged"
+    assert fly("chain", 17).status == "diverged"
     star = fly("star", 12)
     assert star.status == "ok" and star.formation_error.max() <= star.formation_error[0] * (
         1 + 1e-9

@@ -55,9 +55,11 @@ def test_the_paper_scenario_has_still_air_and_white_noise() -> None:
     assert "wind" not in d and "turbulence" not in d
     assert set(d["noise"]) == {"position_std", "velocity_std"}
     assert set(d) == set(PAPER)
-    # The paper scenario's hash as the code before these sections wrote it (checkpoints and
-    # result files of studies of the paper system stay valid).
-    assert sc.hash() == "0eaecf6224cd332009b7cc79134325df582ca67642afb5638e4621a15e3410f3"
+    assert d["guidance"]["reference_anti_windup"] is False
+    # The paper scenario's hash: checkpoints and result files of studies of the paper system
+    # stay valid while it holds (it changed when the file began to state the paper's law,
+    # reference_anti_windup = false).
+    assert sc.hash() == "dae6552533ec9cf2105d28919c36355d3fed8f77a353aacebe536d53a524748a"
 
 
 def test_defaults_are_the_cpp_defaults() -> None:

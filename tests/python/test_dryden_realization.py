@@ -13,7 +13,7 @@ import math
 import numpy as np
 import pytest
 import uavform
-from documented_streams import domain_key, ziggurat_normals
+from documented_streams import domain_key, normals
 from scipy import signal
 
 DT_RECORD = 0.4  # s (record_every = 20 at dt = 0.02 s)
@@ -130,7 +130,7 @@ TURBULENCE_DOMAIN = 0x5475726275  # "Turbu" (docs/montecarlo.md)
 
 def test_per_uav_turbulence_starts_from_its_documented_stream() -> None:
     """The wind at t = 0 of `independent` turbulence, from docs/montecarlo.md's stream of UAV i
-    (its key mixed with the turbulence's domain, normals by the ziggurat) and docs/wind.md's
+    (its key mixed with the turbulence's domain, normals by the polar method) and docs/wind.md's
     stationary start in closed form: u = σ_u ξ_0 along the UAV's course, and for the
     second-order filters P = diag(π/(4a³), π/(4a)), C = K a² (1, √3/a) give
     v = σ_v (ξ_1 + √3 ξ_2)/2 to the right of it and w = σ_w (ξ_3 + √3 ξ_4)/2 up."""
@@ -139,7 +139,7 @@ def test_per_uav_turbulence_starts_from_its_documented_stream() -> None:
     seed, root3 = 5, math.sqrt(3.0)
     r = uavform.simulate(sc, seed=seed)
     for i, uav in enumerate(sc.uavs):
-        xi = ziggurat_normals(domain_key(TURBULENCE_DOMAIN, seed, 0, i), 5)
+        xi = normals(domain_key(TURBULENCE_DOMAIN, seed, 0, i), 5)
         u = sigma[0] * xi[0]
         v = sigma[1] * (xi[1] + root3 * xi[2]) / 2.0
         w = sigma[2] * (xi[3] + root3 * xi[4]) / 2.0

@@ -91,11 +91,11 @@ struct ScenarioSpec {
   // below flight_path_max [rad] (no limit by default); and, with reference_anti_windup, V_ref
   // and γ_ref held while the throttle or the elevator is clipped the way they ask for, χ_ref
   // while the aileron or the rudder is, and V_ref drawn toward the airspeed after a lasting
-  // throttle clip. Unset (the default), the anti-windup is on in turbulence and off otherwise:
-  // the paper's references in still air and in a steady wind, protected ones where the air
-  // pushes the aircraft into its actuators' limits.
+  // throttle clip. On by default, whatever the air (an aircraft cannot know which air a
+  // simulation gives it); false flies the paper's references, Eq. (14), as the paper's
+  // built-in scenarios state.
   double flight_path_max = std::numeric_limits<double>::infinity();
-  std::optional<bool> reference_anti_windup;
+  bool reference_anti_windup = true;
   LeaderSpec leader;
   NoiseSpec noise;
   SyncSpec sync;

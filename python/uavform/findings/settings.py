@@ -119,16 +119,6 @@ def _setting_findings(sc: Scenario) -> list[Finding]:
                 "give a weight > 0 to the UAVs that should follow it, or remove the leader",
             )
         )
-    if g.reference_anti_windup is True and not sv.saturation:
-        found.append(
-            _warning(
-                "no_effect",
-                "guidance.reference_anti_windup",
-                "guidance.reference_anti_windup = true has no effect with servo.saturation = "
-                "false (nothing is clipped); set servo.saturation = true to use it, or "
-                "remove it",
-            )
-        )
     found += _after_the_end(sc)
     return found
 

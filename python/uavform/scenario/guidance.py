@@ -75,10 +75,10 @@ class Guidance(Strict):
     #: |γ_ref| ≤ flight_path_max [rad] (None: no limit); with reference_anti_windup, V_ref and
     #: γ_ref held while the throttle or the elevator is clipped the way they ask for, χ_ref
     #: while the aileron or the rudder is, and V_ref drawn toward the airspeed after a lasting
-    #: throttle clip. None (the default): on in turbulence, off otherwise, so that still air
-    #: and a steady wind fly the paper's references bit for bit.
+    #: throttle clip. On by default, whatever the air; false flies the paper's references
+    #: (Eq. 14), as the paper's built-in scenarios state.
     flight_path_max: float | None = None
-    reference_anti_windup: bool | None = None
+    reference_anti_windup: bool = SPEC_DEFAULTS.reference_anti_windup
 
     @classmethod
     def from_dict(cls, table: Mapping[str, Any], where: str) -> Guidance:
@@ -96,10 +96,9 @@ class Guidance(Strict):
             speed_max=as_float(t.get("speed_max", cls.speed_max), f"{where}.speed_max"),
             leader=Leader.from_dict(t["leader"], f"{where}.leader") if "leader" in t else None,
             flight_path_max=angle(t, "flight_path_max", where, None) if limited else None,
-            reference_anti_windup=(
-                boolean(t["reference_anti_windup"], f"{where}.reference_anti_windup")
-                if "reference_anti_windup" in t
-                else None
+            reference_anti_windup=boolean(
+                t.get("reference_anti_windup", cls.reference_anti_windup),
+                f"{where}.reference_anti_windup",
             ),
         )
 
@@ -110,13 +109,11 @@ class Guidance(Strict):
             "speed_min": float(self.speed_min),
             "speed_max": float(self.speed_max),
         }
-        # Written only when set, so that a scenario without them keeps its hash().
         if self.flight_path_max is not None:
             d["flight_path_max"] = float(self.flight_path_max)
-        if self.reference_anti_windup is not None:
-            d["reference_anti_windup"] = boolean(
-                self.reference_anti_windup, "guidance.reference_anti_windup"
-            )
+        d["reference_anti_windup"] = boolean(
+            self.reference_anti_windup, "guidance.reference_anti_windup"
+        )
         if self.leader is not None:
             d["leader"] = self.leader.to_dict()
         return d
@@ -128,9 +125,8 @@ class Guidance(Strict):
         spec.speed_max = as_float(self.speed_max, f"{where}.speed_max")
         if self.flight_path_max is not None:
             spec.flight_path_max = as_float(self.flight_path_max, f"{where}.flight_path_max")
-        if self.reference_anti_windup is not None:  # unset: the C++ model decides
-            spec.reference_anti_windup = boolean(
-                self.reference_anti_windup, f"{where}.reference_anti_windup"
-            )
+        spec.reference_anti_windup = boolean(
+            self.reference_anti_windup, f"{where}.reference_anti_windup"
+        )
         if self.leader is not None:
             self.leader.to_spec(spec, f"{where}.leader")
