@@ -10,7 +10,6 @@
 
 #include "formation_test_support.hpp"
 #include "uavform/simulation.hpp"
-#include "uavform/simulator.hpp"
 
 namespace {
 using namespace uavform;

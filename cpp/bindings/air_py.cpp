@@ -3,7 +3,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
-#include "uavform/air.hpp"
+#include "uavform/dryden.hpp"
 
 namespace py = pybind11;
 

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "small_angle.hpp"
-#include "uavform/air.hpp"
 #include "uavform/air_spec.hpp"
+#include "uavform/dryden.hpp"
 #include "uavform/noise.hpp"
 
 namespace uavform {

@@ -13,7 +13,7 @@
 #include "uavform/guidance.hpp"
 #include "uavform/network_spec.hpp"
 #include "uavform/noise.hpp"
-#include "uavform/simulator.hpp"
+#include "uavform/simulation.hpp"
 
 namespace uavform {
 

@@ -25,7 +25,7 @@
 #include "uavform/airframe.hpp"
 #include "uavform/scenario_spec.hpp"
 #include "uavform/servo.hpp"
-#include "uavform/simulator.hpp"
+#include "uavform/simulation.hpp"
 #include "uavform/topology.hpp"
 #include "uavform/trim.hpp"
 

@@ -14,7 +14,15 @@ from .covariance import NotStableError, consensus_state, noise_covariance
 from .dryden import dryden_psd
 from .errors import ConfigError, TrimError
 from .findings import Finding, UavformWarning, check
-from .flight import LinearModel, Mode, OpenLoopResult, TrimPoint, fly_open_loop, linearize, trim
+from .linearization import (
+    LinearModel,
+    Mode,
+    OpenLoopResult,
+    TrimPoint,
+    fly_open_loop,
+    linearize,
+    trim,
+)
 from .montecarlo import MonteCarloResult, monte_carlo
 from .scenario import Scenario
 from .servo import ServoGains, ServoStepResponse, design_servo, servo_step_response

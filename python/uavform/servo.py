@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 
 from . import _core
 from .airframe import Airframe
-from .flight import LinearModel, _finite
+from .linearization import LinearModel, _finite
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]

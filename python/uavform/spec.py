@@ -17,7 +17,7 @@ from . import _core
 from .airframe import Airframe
 from .control import ControllabilityError
 from .errors import ConfigError, TrimError
-from .flight import LinearModel, TrimPoint
+from .linearization import LinearModel, TrimPoint
 from .scenario import Scenario
 from .scenario._parse import as_float
 from .scenario.servo import ServoSpec

@@ -15,9 +15,8 @@
 
 #include "../../cpp/src/simulation_loop.hpp"
 #include "formation_test_support.hpp"
-#include "uavform/air.hpp"
+#include "uavform/dryden.hpp"
 #include "uavform/simulation.hpp"
-#include "uavform/simulator.hpp"
 
 namespace uavform {
 namespace {

@@ -10,7 +10,7 @@
 #include <cmath>
 
 #include "formation_test_support.hpp"
-#include "uavform/simulator.hpp"
+#include "uavform/simulation.hpp"
 
 using namespace uavform;
 

@@ -16,7 +16,6 @@
 #include "../../cpp/src/simulation_loop.hpp"
 #include "formation_test_support.hpp"
 #include "uavform/simulation.hpp"
-#include "uavform/simulator.hpp"
 
 using namespace uavform;
 

@@ -8,7 +8,7 @@
 
 #include "formation_test_support.hpp"
 #include "uavform/noise_covariance.hpp"
-#include "uavform/simulator.hpp"
+#include "uavform/simulation.hpp"
 
 using namespace uavform;
 

@@ -8,7 +8,7 @@
 
 #include "uavform/noise.hpp"
 #include "uavform/servo.hpp"
-#include "uavform/simulator.hpp"
+#include "uavform/simulation.hpp"
 
 using namespace uavform;
 

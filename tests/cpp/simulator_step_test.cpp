@@ -12,7 +12,6 @@
 
 #include "formation_test_support.hpp"
 #include "uavform/simulation.hpp"
-#include "uavform/simulator.hpp"
 
 using namespace uavform;
 

@@ -1,13 +1,12 @@
 // Simulator step invariants: a hand-computed point-mass step, determinism, recording
 // stride, divergence reporting (docs/guidance.md, docs/synchronization.md,
 // docs/metrics.md).
-#include "uavform/simulator.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "formation_test_support.hpp"
+#include "uavform/simulation.hpp"
 
 using namespace uavform;
 

@@ -13,7 +13,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "uavform/simulator.hpp"
+#include "uavform/simulation.hpp"
 
 namespace uavform {
 

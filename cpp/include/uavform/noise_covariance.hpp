@@ -24,7 +24,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "uavform/simulator.hpp"
+#include "uavform/simulation.hpp"
 
 namespace uavform {
 

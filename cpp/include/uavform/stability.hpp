@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "uavform/simulator.hpp"
+#include "uavform/simulation.hpp"
 #include "uavform/topology.hpp"
 
 namespace uavform {

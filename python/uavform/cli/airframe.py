@@ -7,7 +7,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from ..flight import fly_open_loop, linearize, trim
+from ..linearization import fly_open_loop, linearize, trim
 from .common import load_airframe, use_file_backend
 
 

@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from ..flight import OpenLoopResult
+from ..linearization import OpenLoopResult
 from ._pyplot import pyplot as _pyplot
 
 _SERIES = {

@@ -9,7 +9,7 @@ import pytest
 import scipy.linalg
 import uavform
 from uavform import _core
-from uavform.flight import AERO_STATE_NAMES, STATE_NAMES_LAT, STATE_NAMES_LON
+from uavform.linearization import AERO_STATE_NAMES, STATE_NAMES_LAT, STATE_NAMES_LON
 
 
 def test_trim_38_matches_spec(trim38: uavform.TrimPoint) -> None:

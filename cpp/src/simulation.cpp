@@ -1,7 +1,8 @@
 // The formation simulator's run (docs/architecture.md): a Simulation owns one run's
 // workspace over a shared model and steps it through the phases of simulation_phases.cpp;
 // simulate() is a Simulation run to its end.
-#include "uavform/simulator.hpp"
+
+#include "uavform/simulation.hpp"
 
 #include <cmath>
 #include <stdexcept>
@@ -9,7 +10,6 @@
 #include <utility>
 
 #include "simulation_loop.hpp"
-#include "uavform/simulation.hpp"
 
 namespace uavform {
 

@@ -1,4 +1,4 @@
-// Bindings for simulator.hpp and simulation.hpp: one run, at once or step by step.
+// Bindings for simulation.hpp: one run, at once or step by step.
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
@@ -8,7 +8,6 @@
 #include "bindings.hpp"
 #include "uavform/noise.hpp"
 #include "uavform/simulation.hpp"
-#include "uavform/simulator.hpp"
 
 namespace py = pybind11;
 
