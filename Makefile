@@ -99,8 +99,11 @@ cpp-consumer: apt-test install-test
 	cmake --build build/consumer -j $(JOBS)
 	$(PY) examples/cpp/check_against_python.py build/consumer/paper_formation 0
 
-# The format, lint and type checks first (a minute), then the suites.
-test: static-checks cpp-test cpp-asan pytest cpp-consumer
+# The format, lint and type checks first (a minute), then the suites. The C++ tests run once,
+# under the sanitizers (`cpp-test` runs them in the optimized build, for developers); the
+# optimized library is built and installed by `cpp-consumer`, whose program must agree with
+# the Python package's result.
+test: static-checks cpp-asan pytest cpp-consumer
 
 # Regenerate the committed type stubs of the extension module.
 stubs: install-test
