@@ -20,7 +20,7 @@ import sys
 import warnings
 from collections import OrderedDict
 from collections.abc import Iterable
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from .finding import CODES, SEVERITIES, Finding, UavformWarning, duration_text
 from .graph import _ghost_findings, _graph_findings, _radio_findings
@@ -46,13 +46,19 @@ def check(scenario: Scenario, *, stability: bool = True) -> list[Finding]:
     The stability analysis runs only where it applies (an ideal radio, no events, no
     leader), and not at all with ``stability=False``; it solves the Laplacian's dense
     eigenproblem, O(n³): milliseconds for tens of UAVs, about a second for 2,000."""
+    return _check(scenario, None, stability)
+
+
+def _check(scenario: Scenario, spec: Any, stability: bool) -> list[Finding]:
+    """:func:`check` with the scenario's :func:`~uavform.spec.build_spec` when the caller
+    has built it already (None: built here)."""
     from ..scenario import Scenario
     from ..spec import build_spec
 
     if not isinstance(scenario, Scenario):
         raise TypeError(f"scenario: expected uavform.Scenario, got {type(scenario).__name__}")
     # ConfigError with the key path, TrimError naming the limit, as simulate gives them.
-    build_spec(scenario).validate()
+    (build_spec(scenario) if spec is None else spec).validate()
     found = _graph_findings(scenario)
     found += _ghost_findings(scenario)
     found += _radio_findings(scenario)
@@ -63,20 +69,22 @@ def check(scenario: Scenario, *, stability: bool = True) -> list[Finding]:
     return found
 
 
-def run_findings(scenario: Scenario) -> list[Finding]:
+def run_findings(scenario: Scenario, spec: Any = None) -> list[Finding]:
     """The findings ``simulate``, ``Simulation`` and ``monte_carlo`` compute before a run:
     :func:`check`'s, remembered per scenario content (:meth:`Scenario.hash`) so that a sweep
     of seeds pays once, and without the stability analysis beyond
-    :data:`RUN_STABILITY_MAX_N` UAVs (an info finding ``stability_not_checked`` says so)."""
+    :data:`RUN_STABILITY_MAX_N` UAVs (an info finding ``stability_not_checked`` says so).
+    ``spec``: the scenario's :func:`~uavform.spec.build_spec` if the caller has it, so that
+    the scenario is not built again to be validated."""
     try:
         key = scenario.hash()
     except (TypeError, ValueError, OverflowError):
-        return check(scenario)  # not a valid scenario: check raises its ConfigError
+        return _check(scenario, spec, True)  # not a valid scenario: raises its ConfigError
     if key in _RUN_CACHE:
         _RUN_CACHE.move_to_end(key)
         return list(_RUN_CACHE[key])
     large = scenario.n > RUN_STABILITY_MAX_N
-    found = check(scenario, stability=not large)
+    found = _check(scenario, spec, not large)
     if large:
         found.append(
             Finding(

@@ -98,13 +98,14 @@ def _check_reproduced(
                 )
 
 
-def _variant_findings(names: list[str], scs: list[Scenario]) -> list[Finding]:
-    """The findings of every variant (:func:`uavform.check`): a finding all variants share
-    once, as it is; one that only some have with their names in front of its message."""
+def _variant_findings(names: list[str], scs: list[Scenario], specs: list[Any]) -> list[Finding]:
+    """The findings of every variant (:func:`uavform.check`), from the specs built already:
+    a finding all variants share once, as it is; one that only some have with their names
+    in front of its message."""
     per = []
-    for v, sc in zip(names, scs, strict=True):
+    for v, sc, spec in zip(names, scs, specs, strict=True):
         try:
-            per.append(run_findings(sc))
+            per.append(run_findings(sc, spec))
         except (ValueError, TypeError) as exc:
             raise ValueError(f"variant {v!r} makes the scenario invalid: {exc}") from None
     out: list[Finding] = []
@@ -123,6 +124,139 @@ def _default_workers() -> int:
         return max(1, len(os.sched_getaffinity(0)))
     except AttributeError:  # pragma: no cover - not on Linux
         return max(1, os.cpu_count() or 1)
+
+
+def _check_arguments(
+    scenario: Any,
+    runs: Any,
+    seed: Any,
+    workers: Any,
+    executor: Any,
+    variants: Any,
+) -> tuple[int, int, int | None, Mapping[str, Mapping[str, Any]]]:
+    """The arguments of :func:`monte_carlo` checked (types and ranges), with the default
+    variant filled in."""
+    if not isinstance(scenario, Scenario):
+        raise TypeError(f"scenario: expected uavform.Scenario, got {type(scenario).__name__}")
+    runs = _check_int(runs, "runs", 1)
+    seed = _check_int(seed, "seed", 0, 2**64 - 1)
+    if workers is not None:
+        workers = _check_int(workers, "workers", 1)
+    if executor is not None and not (is_dask_client(executor) or isinstance(executor, Executor)):
+        raise TypeError(
+            "executor: expected a dask.distributed.Client or a concurrent.futures.Executor, "
+            f"got {type(executor).__name__}"
+        )
+    if variants is None:
+        variants = {"baseline": {}}
+    if not isinstance(variants, Mapping) or not variants:
+        raise ValueError("variants: expected a non-empty mapping of names to overrides")
+    for name in variants:
+        if not isinstance(name, str) or not name:
+            raise ValueError(f"variants: names must be non-empty strings, got {name!r}")
+    return runs, seed, workers, variants
+
+
+class _Variants:
+    """The variants of a study, each parsed once (apply_overrides) and built once into its
+    C++ spec (build_spec), which the findings validate and the local runs fly; plain
+    dictionaries are made only to ship the variants to remote workers."""
+
+    def __init__(
+        self, scenario: Scenario, variants: Mapping[str, Mapping[str, Any]], remote: bool
+    ) -> None:
+        self.base = scenario.copy()
+        self.names = list(variants)
+        self.scenarios = [apply_overrides(self.base, variants[v], v) for v in self.names]
+        self.dicts = [sc.to_dict() for sc in self.scenarios] if remote else []
+        self.specs: list[Any] = []
+        for v, sc in zip(self.names, self.scenarios, strict=True):
+            try:
+                self.specs.append(build_spec(sc))
+            except (ValueError, TypeError) as exc:
+                raise ValueError(f"variant {v!r} makes the scenario invalid: {exc}") from None
+        for v, sc in zip(self.names, self.scenarios, strict=True):
+            if sc.n != self.base.n:
+                raise ValueError(
+                    f"variant {v!r}: has {sc.n} UAVs but the scenario has {self.base.n}"
+                )
+
+
+def _series_time(stride: int, names: list[str], scs: list[Scenario]) -> FloatArray | None:
+    """The times of the kept series samples (None without ``keep_series``); every variant
+    must record on the same grid."""
+    if not stride:
+        return None
+    grid = (scs[0].duration, scs[0].dt, scs[0].record_every)
+    for v, sc in zip(names, scs, strict=True):
+        if (sc.duration, sc.dt, sc.record_every) != grid:
+            raise ValueError(
+                f"variant {v!r}: keep_series needs the same duration, dt and record_every "
+                "in every variant"
+            )
+    steps = round(scs[0].duration / scs[0].dt)
+    records = steps // scs[0].record_every + 1
+    q = np.arange(0, records, stride, dtype=np.int64)
+    return (q * scs[0].record_every).astype(float) * scs[0].dt
+
+
+def _open_checkpoint(
+    path: str | os.PathLike[str],
+    v: _Variants,
+    variants: Mapping[str, Mapping[str, Any]],
+    hashes: list[str],
+    seed: int,
+    runs: int,
+    stride: int,
+) -> Checkpoint:
+    """The checkpoint directory of this study, its manifest pinning the study."""
+    manifest = {
+        "format": FORMAT,
+        "version": 1,
+        "scenario_hash": v.base.hash(),
+        "variants": [{"name": n, "hash": h} for n, h in zip(v.names, hashes, strict=True)],
+        "overrides": jsonable(dict(variants)),
+        "seed": seed,
+        "runs": runs,
+        "uavs": v.base.n,
+        "series_stride": stride,
+        "uavform_version": _core.__version__,
+    }
+    return Checkpoint(path, manifest)
+
+
+def _resume(
+    ckpt: Checkpoint | None,
+    v: _Variants,
+    runs: int,
+    seed: int,
+    stride: int,
+    series_time: FloatArray | None,
+) -> tuple[list[dict[str, np.ndarray]], int, list[NDArray[np.int64]]]:
+    """The runs a checkpoint holds (checked to be this code's), how many, and the run
+    indices each variant still misses."""
+    loaded: list[dict[str, np.ndarray]] = []
+    if ckpt is not None:
+        samples = 0 if series_time is None else series_time.size
+        loaded = ckpt.load(v.base.n, len(v.names), samples)
+        _check_reproduced(loaded, v.specs, v.names, seed, stride, ckpt)
+    index, data, _, _ = assemble(loaded, len(v.names), runs, v.base.n, None)
+    done_mask = np.zeros((len(v.names), runs), dtype=bool)
+    done_mask[:, index] = data["status"] >= 0
+    missing = [np.flatnonzero(~done_mask[k]).astype(np.int64) for k in range(len(v.names))]
+    return loaded, int(done_mask.sum()), missing
+
+
+def _chunk_runs(runs: int, n_variants: int, executor: Any, checkpointed: bool) -> int:
+    """Runs per chunk: about four chunks per executor slot; about _CHECKPOINT_CHUNKS chunks
+    per variant with a checkpoint; otherwise one chunk of all runs."""
+    if executor is not None:
+        slots = executor_slots(executor)
+        per = max(1, math.ceil(runs / max(1, math.ceil(4 * slots / n_variants))))
+        if checkpointed:
+            per = min(per, max(1, math.ceil(runs / _CHECKPOINT_CHUNKS)))
+        return per
+    return runs if not checkpointed else max(1, math.ceil(runs / _CHECKPOINT_CHUNKS))
 
 
 def monte_carlo(
@@ -152,95 +286,23 @@ def monte_carlo(
     warning-level findings of the variants (:func:`uavform.check`) are issued once, as
     :class:`~uavform.UavformWarning`, before the runs, and kept in ``warnings``.
     """
-    if not isinstance(scenario, Scenario):
-        raise TypeError(f"scenario: expected uavform.Scenario, got {type(scenario).__name__}")
-    runs = _check_int(runs, "runs", 1)
-    seed = _check_int(seed, "seed", 0, 2**64 - 1)
-    if workers is not None:
-        workers = _check_int(workers, "workers", 1)
-    if executor is not None and not (is_dask_client(executor) or isinstance(executor, Executor)):
-        raise TypeError(
-            "executor: expected a dask.distributed.Client or a concurrent.futures.Executor, "
-            f"got {type(executor).__name__}"
-        )
-    if variants is None:
-        variants = {"baseline": {}}
-    if not isinstance(variants, Mapping) or not variants:
-        raise ValueError("variants: expected a non-empty mapping of names to overrides")
-    for name in variants:
-        if not isinstance(name, str) or not name:
-            raise ValueError(f"variants: names must be non-empty strings, got {name!r}")
-
-    # Each variant is parsed once (apply_overrides) and checked once in C++ (build_spec);
-    # plain dictionaries are made only to ship the variants to remote workers.
-    base = scenario.copy()
-    names = list(variants)
-    scs = [apply_overrides(base, variants[v], v) for v in names]
-    dicts = [sc.to_dict() for sc in scs] if executor is not None else []
-    specs = []
-    for v, sc in zip(names, scs, strict=True):
-        try:
-            specs.append(build_spec(sc))
-        except (ValueError, TypeError) as exc:
-            raise ValueError(f"variant {v!r} makes the scenario invalid: {exc}") from None
-    n = base.n
-    for v, sc in zip(names, scs, strict=True):
-        if sc.n != n:
-            raise ValueError(f"variant {v!r}: has {sc.n} UAVs but the scenario has {n}")
-    found = issue(_variant_findings(names, scs))
-    stride = _series_stride(keep_series, scs[0])
-    series_time: FloatArray | None = None
-    if stride:
-        grid = (scs[0].duration, scs[0].dt, scs[0].record_every)
-        for v, sc in zip(names, scs, strict=True):
-            if (sc.duration, sc.dt, sc.record_every) != grid:
-                raise ValueError(
-                    f"variant {v!r}: keep_series needs the same duration, dt and record_every "
-                    "in every variant"
-                )
-        steps = round(scs[0].duration / scs[0].dt)
-        records = steps // scs[0].record_every + 1
-        q = np.arange(0, records, stride, dtype=np.int64)
-        series_time = (q * scs[0].record_every).astype(float) * scs[0].dt
-    hashes = [sc.hash() for sc in scs]
-
-    ckpt: Checkpoint | None = None
-    loaded: list[dict[str, np.ndarray]] = []
+    runs, seed, workers, variants = _check_arguments(
+        scenario, runs, seed, workers, executor, variants
+    )
+    v = _Variants(scenario, variants, executor is not None)
+    found = issue(_variant_findings(v.names, v.scenarios, v.specs))
+    stride = _series_stride(keep_series, v.scenarios[0])
+    series_time = _series_time(stride, v.names, v.scenarios)
+    hashes = [sc.hash() for sc in v.scenarios]
+    ckpt = None
     if checkpoint is not None:
-        manifest = {
-            "format": FORMAT,
-            "version": 1,
-            "scenario_hash": base.hash(),
-            "variants": [{"name": v, "hash": h} for v, h in zip(names, hashes, strict=True)],
-            "overrides": jsonable(dict(variants)),
-            "seed": seed,
-            "runs": runs,
-            "uavs": n,
-            "series_stride": stride,
-            "uavform_version": _core.__version__,
-        }
-        ckpt = Checkpoint(checkpoint, manifest)
+        ckpt = _open_checkpoint(checkpoint, v, variants, hashes, seed, runs, stride)
     try:
-        if ckpt is not None:
-            loaded = ckpt.load(n, len(names), 0 if series_time is None else series_time.size)
-            _check_reproduced(loaded, specs, names, seed, stride, ckpt)
-        index, data, _, _ = assemble(loaded, len(names), runs, n, None)
-        done_mask = np.zeros((len(names), runs), dtype=bool)
-        done_mask[:, index] = data["status"] >= 0
-        resumed = int(done_mask.sum())
-        missing = [np.flatnonzero(~done_mask[v]).astype(np.int64) for v in range(len(names))]
-
-        if executor is not None:
-            slots = executor_slots(executor)
-            per = max(1, math.ceil(runs / max(1, math.ceil(4 * slots / len(names)))))
-            if ckpt is not None:
-                per = min(per, max(1, math.ceil(runs / _CHECKPOINT_CHUNKS)))
-        else:
-            per = runs if ckpt is None else max(1, math.ceil(runs / _CHECKPOINT_CHUNKS))
+        loaded, resumed, missing = _resume(ckpt, v, runs, seed, stride, series_time)
+        per = _chunk_runs(runs, len(v.names), executor, ckpt is not None)
         chunks = plan(missing, per, split_variants=executor is not None)
-
-        bar = Progress(progress, len(names) * runs, resumed)
-        study = Study(names, dicts, specs, seed, stride, ckpt, bar, resumed)
+        bar = Progress(progress, len(v.names) * runs, resumed)
+        study = Study(v.names, v.dicts, v.specs, seed, stride, ckpt, bar, resumed)
         study.payloads.extend(loaded)
         try:
             with Interrupt() as stop:
@@ -254,10 +316,10 @@ def monte_carlo(
         if ckpt is not None:
             ckpt.close()
 
-    index, data, fe, sl = assemble(study.payloads, len(names), runs, n, series_time)
+    index, data, fe, sl = assemble(study.payloads, len(v.names), runs, v.base.n, series_time)
     result = MonteCarloResult(
-        scenario=base,
-        variants={v: variants[v] for v in names},
+        scenario=v.base,
+        variants={name: variants[name] for name in v.names},
         variant_hashes=hashes,
         seed=seed,
         requested_runs=runs,
@@ -273,7 +335,7 @@ def monte_carlo(
     if interrupted:
         where = f"; the checkpoint {checkpoint} holds them" if checkpoint is not None else ""
         warnings.warn(
-            f"Monte Carlo study interrupted: {result.finished} of {len(names) * runs} runs "
+            f"Monte Carlo study interrupted: {result.finished} of {len(v.names) * runs} runs "
             f"finished{where}",
             RuntimeWarning,
             stacklevel=2,

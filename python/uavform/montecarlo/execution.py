@@ -5,10 +5,10 @@ workers, the progress bar and Ctrl-C (docs/montecarlo.md)."""
 from __future__ import annotations
 
 import contextlib
+import queue
 import signal
 import sys
 import threading
-import time
 import warnings
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
@@ -23,6 +23,7 @@ from .checkpoint import Checkpoint
 from .schema import METRICS, Chunk
 
 MAX_ATTEMPTS = 4  # a chunk whose worker died is tried at most this often
+_STOP_POLL = 0.1  # seconds: how soon a study on an executor notices Ctrl-C
 
 
 def plan(
@@ -118,10 +119,15 @@ def is_dask_client(obj: Any) -> bool:
 
 
 def executor_slots(executor: Any) -> int:
+    """How many chunks ``executor`` runs at once: a Dask client's worker threads; a
+    concurrent.futures pool's ``max_workers``. concurrent.futures has no public way to ask a
+    pool its size, so the attribute its pools keep (``_max_workers``, set by both
+    ThreadPoolExecutor and ProcessPoolExecutor) is read where it exists; any other executor
+    counts as 4. The count only sizes the chunks and the submission window: the runs are the
+    same whatever it is."""
     if is_dask_client(executor):
         with contextlib.suppress(Exception):
-            workers = executor.scheduler_info()["workers"].values()
-            return max(1, sum(int(w.get("nthreads", 1)) for w in workers))
+            return max(1, sum(int(t) for t in executor.nthreads().values()))
     slots = getattr(executor, "_max_workers", None)
     return int(slots) if isinstance(slots, int) and slots > 0 else 4
 
@@ -217,9 +223,15 @@ class Study:
             return executor.submit(_run_chunk, self.task(chunk, threads))
 
         window = max(2, 2 * executor_slots(executor))
-        queue = list(chunks)
+        todo = list(chunks)
         pending: dict[Any, tuple[Chunk, int]] = {}
         attempts: dict[Chunk, list[str]] = {}
+        finished = _Finished()
+
+        def cancel() -> None:
+            for fut in pending:
+                with contextlib.suppress(Exception):
+                    fut.cancel()
 
         def launch(chunk: Chunk) -> None:
             try:
@@ -233,20 +245,17 @@ class Study:
                     "workers"
                 ) from exc
             pending[fut] = (chunk, len(attempts.setdefault(chunk, [])) + 1)
+            finished.watch(fut)
 
         try:
-            while queue or pending:
+            while todo or pending:
                 if stop.requested:
-                    for fut in pending:
-                        with contextlib.suppress(Exception):
-                            fut.cancel()
+                    cancel()
                     return True
-                while queue and len(pending) < window:
-                    launch(queue.pop(0))
-                ready = [f for f in pending if f.done()]
-                if not ready:
-                    time.sleep(0.02)
-                    continue
+                while todo and len(pending) < window:
+                    launch(todo.pop(0))
+                # A finished future, or none after _STOP_POLL seconds to look at Ctrl-C.
+                ready = finished.wait(pending, _STOP_POLL)
                 for fut in ready:
                     chunk, attempt = pending.pop(fut)
                     try:
@@ -267,15 +276,40 @@ class Study:
                             RuntimeWarning,
                             stacklevel=4,
                         )
-                        queue.insert(0, chunk)
+                        todo.insert(0, chunk)
                         continue
                     self.finish(chunk, payload)
         except BaseException:
-            for fut in pending:
-                with contextlib.suppress(Exception):
-                    fut.cancel()
+            cancel()
             raise
         return False
+
+
+class _Finished:
+    """The futures of a study as they finish. Each future reports itself through
+    ``add_done_callback``, which both concurrent.futures and dask.distributed futures have
+    (a Dask future calls it from another thread): ``concurrent.futures.wait`` accepts only
+    concurrent.futures futures, and an Executor may hand out Dask futures
+    (``Client.get_executor``); ``distributed.wait`` waits through the default client,
+    which need not be the one given."""
+
+    def __init__(self) -> None:
+        self._queue: queue.SimpleQueue[Any] = queue.SimpleQueue()
+
+    def watch(self, fut: Any) -> None:
+        fut.add_done_callback(self._queue.put)
+
+    def wait(self, pending: Mapping[Any, Any], timeout: float) -> list[Any]:
+        """The pending futures that finished, in submission order; waits at most
+        ``timeout`` seconds for the first one."""
+        try:
+            done = {id(self._queue.get(timeout=timeout))}
+        except queue.Empty:
+            return []
+        with contextlib.suppress(queue.Empty):
+            while True:
+                done.add(id(self._queue.get_nowait()))
+        return [f for f in pending if id(f) in done]
 
 
 class Interrupt:
