@@ -276,6 +276,69 @@ def test_ctrl_c_returns_and_checkpoints_what_finished(tmp_path) -> None:
     _assert_no_run_lost_or_duplicated(resumed, runs)
 
 
+HUNG_STUDY = """
+import concurrent.futures as cf, signal, sys, time, warnings
+signal.signal(signal.SIGINT, signal.default_int_handler)  # as in an interactive session
+import uavform
+from uavform.montecarlo import monte_carlo
+
+class Hangs(cf.Executor):
+    # Runs the first chunk; every later one goes to a worker that never answers.
+    def __init__(self):
+        self.pool, self.n = cf.ThreadPoolExecutor(1), 0
+    def submit(self, fn, /, *args, **kwargs):
+        self.n += 1
+        return self.pool.submit(fn, *args, **kwargs) if self.n == 1 else cf.Future()
+
+sc = uavform.Scenario.paper()
+sc.duration, sc.record_every, sc.settle_threshold = 30.0, 10, 6.0
+warnings.simplefilter("ignore")
+mc = monte_carlo(sc, 40, seed=9, executor=Hangs(), checkpoint=sys.argv[1], progress=False)
+print("finished", mc.finished, "interrupted", mc.interrupted, "at", time.monotonic(), flush=True)
+"""
+
+
+def test_ctrl_c_stops_a_study_on_an_executor_at_once(tmp_path) -> None:
+    """The futures of the hung worker never finish: the study must still notice Ctrl-C
+    (it waits on its futures with a timeout) and return the finished chunk."""
+    ckpt = tmp_path / "study.ckpt"
+    cmd, env = _python()
+    proc = subprocess.Popen([*cmd, "-c", HUNG_STUDY, str(ckpt)], env=env, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)  # fmt: skip
+    _wait_for_chunks(proc, ckpt, 1)
+    time.sleep(0.3)  # the study is now waiting on futures that never finish
+    sent = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 0, err
+    words = out.split()
+    assert words[words.index("interrupted") + 1] == "True"
+    finished = int(words[words.index("finished") + 1])
+    assert finished == len(list(ckpt.glob("chunk-*.npz"))) * 2  # chunks of 2 runs here
+    # Noticed within the wait's timeout (0.1 s), with room for a loaded machine.
+    assert float(words[words.index("at") + 1]) - sent < 2.0
+
+
+def test_each_variant_is_built_into_a_spec_once(monkeypatch) -> None:
+    """monte_carlo builds each variant's spec once; the findings validate that spec
+    instead of building their own (the findings' cache is emptied so that they run)."""
+    from uavform import findings, spec
+    from uavform.montecarlo import api
+
+    built: list[str] = []
+
+    def counting(sc: uavform.Scenario):
+        built.append(sc.hash())
+        return build_spec(sc)
+
+    monkeypatch.setattr(findings, "_RUN_CACHE", type(findings._RUN_CACHE)())
+    monkeypatch.setattr(spec, "build_spec", counting)
+    monkeypatch.setattr(api, "build_spec", counting)
+    mc = monte_carlo(short(), 2, seed=3, variants=SYNC, workers=1, progress=False)
+    assert sorted(built) == sorted(mc.variant_hashes)
+    assert len(set(built)) == 2
+
+
 def test_checkpoint_of_another_study_is_refused(tmp_path) -> None:
     ckpt = tmp_path / "c"
     monte_carlo(short(), 2, seed=1, checkpoint=ckpt, progress=False)

@@ -79,12 +79,12 @@ def run_findings(scenario: Scenario, spec: Any = None) -> list[Finding]:
     try:
         key = scenario.hash()
     except (TypeError, ValueError, OverflowError):
-        return _check(scenario, spec, True)  # not a valid scenario: raises its ConfigError
+        return _checked(scenario, spec, True)  # not a valid scenario: raises its ConfigError
     if key in _RUN_CACHE:
         _RUN_CACHE.move_to_end(key)
         return list(_RUN_CACHE[key])
     large = scenario.n > RUN_STABILITY_MAX_N
-    found = _check(scenario, spec, not large)
+    found = _checked(scenario, spec, not large)
     if large:
         found.append(
             Finding(
@@ -100,6 +100,13 @@ def run_findings(scenario: Scenario, spec: Any = None) -> list[Finding]:
     if len(_RUN_CACHE) > _RUN_CACHE_SIZE:
         _RUN_CACHE.popitem(last=False)
     return found
+
+
+def _checked(scenario: Scenario, spec: Any, stability: bool) -> list[Finding]:
+    """:func:`check`'s findings; given the scenario's spec, without building it again."""
+    if spec is None:
+        return check(scenario, stability=stability)
+    return _check(scenario, spec, stability)
 
 
 def warnings_of(findings: Iterable[Finding]) -> tuple[Finding, ...]:
