@@ -305,11 +305,15 @@ def test_ctrl_c_stops_a_study_on_an_executor_at_once(tmp_path) -> None:
     cmd, env = _python()
     proc = subprocess.Popen([*cmd, "-c", HUNG_STUDY, str(ckpt)], env=env, text=True,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)  # fmt: skip
-    _wait_for_chunks(proc, ckpt, 1)
-    time.sleep(0.3)  # the study is now waiting on futures that never finish
-    sent = time.monotonic()
-    proc.send_signal(signal.SIGINT)
-    out, err = proc.communicate(timeout=60)
+    try:
+        _wait_for_chunks(proc, ckpt, 1)
+        time.sleep(0.3)  # the study is now waiting on futures that never finish
+        sent = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()  # a study that missed Ctrl-C would wait forever
+        proc.wait()
     assert proc.returncode == 0, err
     words = out.split()
     assert words[words.index("interrupted") + 1] == "True"
