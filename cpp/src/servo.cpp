@@ -173,6 +173,26 @@ void check_servo_design(const LinearModel& m) {
   }
 }
 
+// The poles a placement obtained against those it was asked for: each requested pole within
+// 1e-6 of its magnitude (at least 1) of an obtained one. Farther means the channel is so weakly
+// controlled (an elevator that barely pitches the aircraft, say) that the gains' size drowns the
+// placement in rounding: its closed loop is not the one designed (docs/inner_loop.md).
+void check_placed(const Eigen::VectorXcd& requested, const Eigen::VectorXcd& obtained,
+                  const char* name, const ServoGain& K) {
+  for (Eigen::Index i = 0; i < requested.size(); ++i) {
+    const double miss = (obtained.array() - requested[i]).abs().minCoeff();
+    if (!(miss <= 1e-6 * std::max(1.0, std::abs(requested[i])))) {
+      std::ostringstream os;
+      os << "the placement is lost in rounding for this airframe: pole (" << requested[i].real()
+         << ", " << requested[i].imag() << ") came out " << miss << " away, with gains up to "
+         << K.cwiseAbs().maxCoeff()
+         << "; the channel's controls barely move the aircraft (check its inertia and control "
+            "derivatives), or ask for slower poles";
+      throw SpecError(name, os.str());
+    }
+  }
+}
+
 ServoGains design_servo_place(const LinearModel& m,
                               const Eigen::Ref<const Eigen::VectorXcd>& poles_lon,
                               const Eigen::Ref<const Eigen::VectorXcd>& poles_lat) {
@@ -187,6 +207,8 @@ ServoGains design_servo_place(const LinearModel& m,
       channel_gain("lat", "poles_lat", [&] { return ServoGain(place(lat.A, lat.B, poles_lat)); });
   g.poles_lon = closed_loop_poles(lon, g.K_lon);
   g.poles_lat = closed_loop_poles(lat, g.K_lat);
+  check_placed(poles_lon, g.poles_lon, "poles_lon", g.K_lon);
+  check_placed(poles_lat, g.poles_lat, "poles_lat", g.K_lat);
   g.method = "place";
   return g;
 }

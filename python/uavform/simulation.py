@@ -301,7 +301,7 @@ class Simulation:
         # arrive as ConfigError with their key path.
         self._sim = _core.Simulation(spec, self._seed, 0, limit)
         # The scenario's warning-level findings, each issued once, pointing at the caller.
-        self._warnings = issue(run_findings(scenario))
+        self._warnings = issue(run_findings(scenario, spec))
 
     def step(self, k: int = 1) -> bool:
         """Advance ``k`` steps (fewer at the end or a divergence); False once finished."""

@@ -443,19 +443,13 @@ def test_a_point_mass_run_that_flies_off_ends_without_infinite_slot_errors() -> 
     assert np.all(np.isfinite(r.slot_error)) and np.all(np.isfinite(r.formation_error))
 
 
-@pytest.mark.xfail(
-    reason="the inner-loop design accepts an airframe with Jy = 2**31 - 1 kg m^2 and returns "
-    "gains whose closed loop has a pole at 0: the scenario simulates, but analyze_stability "
-    "raises a bare ValueError (servo design, not scenario validation; reported to the lead)"
-)
 def test_an_airframe_the_inner_loop_cannot_hold_is_refused_or_analysed() -> None:
     d = copy.deepcopy(PAPER)
     airframe = uavform.Airframe.paper_uav().to_dict()
     airframe["inertia"]["Jy"] = 2**31 - 1
     d["airframe"] = airframe
-    try:
-        sc = uavform.Scenario.from_dict(d)
-        report = uavform.analyze_stability(sc)
-    except (uavform.ConfigError, uavform.TrimError):
-        return
-    assert math.isfinite(report.max_real_part)
+    # The elevator barely pitches it: the placement is lost in rounding and refused.
+    with pytest.raises(uavform.ConfigError) as exc:
+        uavform.analyze_stability(uavform.Scenario.from_dict(d))
+    assert exc.value.path.endswith("servo.poles_lon"), str(exc.value)
+    assert "lost in rounding" in str(exc.value)
