@@ -64,7 +64,7 @@ def large_run(
     n: int, duration: float, repeat: int, plant: str = "linear", air: str = "still"
 ) -> dict:
     """A ring with chords of n UAVs; `air` "still", or "turbulence": a 5 m/s wind and
-    moderate Dryden turbulence, independent per UAV (the series' and the ziggurat's path)."""
+    moderate Dryden turbulence, independent per UAV (the wind's angles and the normals' path)."""
     sc = uavform.Scenario.paper()
     sc.sync.mode = "estimator"
     sc.plant = plant
