@@ -6,7 +6,7 @@ PY := $(VENV)/bin/python
 PIP := $(PY) -m pip
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_COMMON := -DPython_EXECUTABLE=$(abspath $(PY)) -DCMAKE_EXPORT_COMPILE_COMMANDS=ON
-APT_TEST_PKGS := libgtest-dev ccache
+APT_TEST_PKGS := libgtest-dev ccache chromium-headless-shell
 # Every build of `make test` compiles through ccache with one compiler name (g++, the one the
 # Python build takes from sysconfig), so the Python module's build reuses the C++ library's
 # objects that the C++ tests' build compiled with the same flags (docs/performance.md, "CI").
@@ -40,6 +40,7 @@ demo: $(PY)
 	$(PIP) install -q ".[all]"
 	$(VENV)/bin/uavform airframe
 	$(VENV)/bin/uavform run paper --out out/paper.nc --plots out/
+	$(VENV)/bin/uavform run mission --html out/mission.html
 
 # Debian packages the C++ tests need (installed only when missing; CI runs as root).
 apt-test:

@@ -111,6 +111,13 @@ void bind_conditions(py::module_& m) {
       .def_readwrite("offsets", &EventSpec::offsets)
       .def_readwrite("transition", &EventSpec::transition)
       .def_readwrite("gamma", &EventSpec::gamma);
+  py::class_<EventCut>(m, "EventCut")
+      .def_readonly("event", &EventCut::event)
+      .def_readonly("uavs", &EventCut::uavs);
+  m.def("cut_off_after_events", &cut_off_after_events, py::arg("topology"), py::arg("events"),
+        py::arg("pinned"),
+        "Per event after which the flying UAVs have no directed spanning tree: its index and "
+        "the UAVs cut off (docs/network.md).");
 }
 
 }  // namespace uavform::bindings

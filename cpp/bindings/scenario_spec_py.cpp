@@ -59,7 +59,53 @@ void bind_scenario_spec(py::module_& m) {
       .value("acceleration", SyncMode::kAcceleration);
   py::enum_<FormationFrame>(m, "FormationFrame")
       .value("ground", FormationFrame::kGround)
-      .value("velocity", FormationFrame::kVelocity);
+      .value("velocity", FormationFrame::kVelocity)
+      .value("leader", FormationFrame::kLeader);
+  py::enum_<SegmentKind>(m, "SegmentKind")
+      .value("straight", SegmentKind::kStraight)
+      .value("turn", SegmentKind::kTurn)
+      .value("climb", SegmentKind::kClimb)
+      .value("speed", SegmentKind::kSpeed);
+  py::class_<LeaderSegment>(m, "LeaderSegment")
+      .def(py::init<>())
+      .def_readwrite("kind", &LeaderSegment::kind)
+      .def_readwrite("duration", &LeaderSegment::duration)
+      .def_readwrite("rate", &LeaderSegment::rate)
+      .def_readwrite("target", &LeaderSegment::target)
+      .def_readwrite("accel", &LeaderSegment::accel);
+  py::class_<LeaderPath>(m, "LeaderPath", "The virtual leader's planned path (docs/missions.md).")
+      .def(py::init<const Eigen::Vector3d&, const Eigen::Vector3d&,
+                    const std::vector<LeaderSegment>&, bool>(),
+           py::arg("position"), py::arg("velocity"), py::arg("segments"),
+           py::arg("needs_course") = false)
+      .def_property_readonly("end_time", &LeaderPath::end_time)
+      .def(
+          "at",
+          [](const LeaderPath& p, const Eigen::Ref<const Eigen::VectorXd>& t) {
+            const Eigen::Index N = t.size();
+            Eigen::MatrixX3d pos(N, 3), vel(N, 3), acc(N, 3);
+            Eigen::VectorXd course(N), rate(N);
+            for (Eigen::Index k = 0; k < N; ++k) {
+              const LeaderState s = p.at(t[k]);
+              pos.row(k) = s.position.transpose();
+              vel.row(k) = s.velocity.transpose();
+              acc.row(k) = s.acceleration.transpose();
+              course[k] = s.course;
+              rate[k] = s.course_rate;
+            }
+            py::dict d;
+            d["position"] = pos;
+            d["velocity"] = vel;
+            d["acceleration"] = acc;
+            d["course"] = course;
+            d["course_rate"] = rate;
+            return d;
+          },
+          py::arg("t"), "The leader at the times t: a dict of (N, 3) and (N) arrays.");
+  py::class_<AvoidanceSpec>(m, "AvoidanceSpec")
+      .def(py::init<>())
+      .def_readwrite("radius", &AvoidanceSpec::radius)
+      .def_readwrite("gain", &AvoidanceSpec::gain);
   m.def("sync_default_gains", &sync_default_gains, py::arg("mode"),
         "(K3, K4) a scenario uses when it does not set them.");
 
@@ -99,14 +145,22 @@ void bind_scenario_spec(py::module_& m) {
       .def_readwrite("speed_max", &ScenarioSpec::speed_max)
       .def_readwrite("flight_path_max", &ScenarioSpec::flight_path_max)
       .def_readwrite("reference_anti_windup", &ScenarioSpec::reference_anti_windup)
-      .def("set_leader",
-           [](ScenarioSpec& s, const Eigen::Vector3d& p0, const Eigen::Vector3d& v,
-              const std::vector<double>& weights) {
-             s.leader.enabled = true;
-             s.leader.position0 = p0;
-             s.leader.velocity = v;
-             s.leader.weights = weights;
-           })
+      .def(
+          "set_leader",
+          [](ScenarioSpec& s, const Eigen::Vector3d& p0, const Eigen::Vector3d& v,
+             const std::vector<double>& weights, const std::vector<LeaderSegment>& trajectory,
+             bool feedforward) {
+            s.leader.enabled = true;
+            s.leader.position0 = p0;
+            s.leader.velocity = v;
+            s.leader.weights = weights;
+            s.leader.trajectory = trajectory;
+            s.leader.feedforward = feedforward;
+          },
+          py::arg("position"), py::arg("velocity"), py::arg("weights"),
+          py::arg("trajectory") = std::vector<LeaderSegment>{}, py::arg("feedforward") = false)
+      .def_readwrite("bank_max", &ScenarioSpec::bank_max)
+      .def_readwrite("avoidance", &ScenarioSpec::avoidance)
       .def("set_noise",
            [](ScenarioSpec& s, double sp, double sv, const Eigen::Matrix3Xd& bias) {
              s.noise.position_std = sp;

@@ -44,6 +44,11 @@ py::dict output_dict(std::unique_ptr<SimulationOutput> owned) {
   d["bank"] = view(o->bank.data(), {N, n}, owner);
   d["slot_error"] = view(o->slot_error.data(), {N, n}, owner);
   d["formation_error"] = view(o->formation_error.data(), {N}, owner);
+  d["min_separation"] = view(o->min_separation.data(), {N}, owner);
+  d["closest_pair"] = view(o->closest_pair.data(), {N, 2}, owner);
+  d["leader_position"] = o->leader_position.size() == 0
+                             ? py::object(py::none())
+                             : py::object(view(o->leader_position.data(), {N, 3}, owner));
   // The series of features that are off are None.
   const auto optional = [&](const SimulationOutput::Series& s, py::ssize_t per_uav) {
     if (s.size() == 0) return py::object(py::none());

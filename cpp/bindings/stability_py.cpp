@@ -173,6 +173,20 @@ void bind_stability(py::module_& m) {
       py::arg("xtol") = 1e-6, py::arg("course") = 0.0, py::arg("tolerance") = 1e-9,
       py::arg("sampled") = false);
   m.def(
+      "critical_leader_gain",
+      [](const ScenarioSpec& s, double high, int samples, double xtol, double tolerance,
+         bool sampled) {
+        CriticalGammaOptions o;
+        o.samples = samples;
+        o.xtol = xtol;
+        o.stability.tolerance = tolerance;
+        o.stability.sampled = sampled;
+        py::gil_scoped_release release;
+        return critical_leader_gain(s, high, o);
+      },
+      py::arg("spec"), py::arg("high"), py::arg("samples") = 201, py::arg("xtol") = 1e-6,
+      py::arg("tolerance") = 1e-9, py::arg("sampled") = false);
+  m.def(
       "consensus_condition",
       [](const Topology& g) {
         const DenseEigenvalues solver = lapack_solver(true);

@@ -30,7 +30,14 @@ void bind_topology(py::module_& m) {
       .def("laplacian", &Topology::laplacian)
       .def("scaled", &Topology::scaled, py::arg("factor"))
       .def("spanning_tree_roots", &Topology::spanning_tree_roots)
-      .def("has_spanning_tree", &Topology::has_spanning_tree);
+      .def("has_spanning_tree", &Topology::has_spanning_tree)
+      .def("source_components", &Topology::source_components)
+      .def(
+          "reached_from",
+          [](const Topology& t, const std::vector<int>& sources) {
+            return t.reached_from(sources);
+          },
+          py::arg("sources"));
 }
 
 }  // namespace uavform::bindings

@@ -81,7 +81,7 @@ NetworkModel make_network_model(const ScenarioSpec& s, const std::vector<int>& l
                                           : std::max<std::int64_t>(1, std::llround(period));
   net.gilbert_elliott = c.loss_model == LossModel::kGilbertElliott;
   net.radio = non_ideal_radio(c, dt).has_value();
-  net.events = !s.events.empty();
+  net.events = !s.events.empty() || s.frame == FormationFrame::kLeader;
   net.on = net.radio || net.events;
   net.jitter = c.jitter > 0.0;
   net.jitter_s = c.jitter;
@@ -167,6 +167,9 @@ void allocate_network(const SimulationModel& m, SimulationWorkspace& w) {
   net.active.resize(n);
   for (auto* x : {&net.offsets, &net.from, &net.to}) x->resize(3, m.n);  // no allocation later
   for (auto* x : {&net.sdot, &net.sddot, &net.sdot_g, &net.sddot_g}) x->setZero(3, m.n);
+  for (auto* x : {&net.shape, &net.shape_rate, &net.shape_accel}) {
+    x->setZero(3, m.leader_frame ? m.n : 0);
+  }
   net.tally.resize(links);
   // The links' identities once per run; link_stats fills in their counts.
   SimulationOutput::LinkStats& st = out.links;
@@ -204,6 +207,11 @@ void start_network(const SimulationModel& m, std::uint64_t seed, std::uint64_t r
   net.offsets = m.spec.offsets;
   net.sdot.setZero();
   net.sddot.setZero();
+  if (m.leader_frame) {
+    net.shape = m.spec.offsets;
+    net.shape_rate.setZero();
+    net.shape_accel.setZero();
+  }
   net.sdot_g.setZero();
   net.sddot_g.setZero();
   net.moving = false;
@@ -212,8 +220,35 @@ void start_network(const SimulationModel& m, std::uint64_t seed, std::uint64_t r
   finish_link_stats(m, w);
 }
 
-void apply_events(const SimulationModel& m, SimulationWorkspace& w) {
+namespace {
+
+// The slots in G at t_k in the leader's axes (docs/missions.md): s_G = R_L s, and the rates
+// of R_L(t) s(t) with the leader's course rate ω (R_L turns about z; J s = (s_y, −s_x, 0) is
+// R_L's derivative in its axes, J² s = (−s_x, −s_y, 0)): ṡ_G = R_L (ṡ + ω J s) and, fed
+// forward, s̈_G = R_L s̈ (feedforward "none": the shape's own acceleration) or R_L (s̈ + 2ω J ṡ
+// + ω² J² s) ("full").
+void turn_with_leader(const SimulationModel& m, SimulationWorkspace& w) {
   NetworkWork& net = w.net;
+  const double c = std::cos(w.leader.course), s = std::sin(w.leader.course);
+  const double om = w.leader.course_rate;
+  const auto R = [c, s](const Eigen::Vector3d& x) { return rotate_offset(x, c, s); };
+  const auto J = [](const Eigen::Vector3d& x) -> Eigen::Vector3d { return {x.y(), -x.x(), 0.0}; };
+  for (int i = 0; i < m.n; ++i) {
+    const Eigen::Vector3d sh = net.shape.col(i), sr = net.shape_rate.col(i);
+    const Eigen::Vector3d sa = net.shape_accel.col(i);
+    net.offsets.col(i) = R(sh);
+    net.sdot.col(i) = R(sr + om * J(sh));
+    net.sddot.col(i) = m.leader_feedforward ? R(sa + 2.0 * om * J(sr) + om * om * J(J(sh))) : R(sa);
+  }
+}
+
+// The events due at this step, and the set_offsets blend at it.
+void apply_scheduled(const SimulationModel& m, SimulationWorkspace& w) {
+  NetworkWork& net = w.net;
+  // The blend of set_offsets: of the phases' offsets, or of the leader frame's shape.
+  Eigen::Matrix3Xd& offsets = m.leader_frame ? net.shape : net.offsets;
+  Eigen::Matrix3Xd& sdot = m.leader_frame ? net.shape_rate : net.sdot;
+  Eigen::Matrix3Xd& sddot = m.leader_frame ? net.shape_accel : net.sddot;
   const std::vector<EventSpec>& events = m.spec.events;
   const double t = static_cast<double>(w.k) * m.dt;
   while (net.next_event < events.size() && m.net.event_step[net.next_event] <= w.k) {
@@ -236,21 +271,21 @@ void apply_events(const SimulationModel& m, SimulationWorkspace& w) {
         net.active[e.uav] = 0;
         break;
       case EventKind::kSetOffsets:
-        // From where a transition under way is now, not at the step before (net.offsets is
+        // From where a transition under way is now, not at the step before (offsets is
         // that step's until the blend below).
         if (net.moving) {
           const double tau = std::min((t - net.t_from) / net.t_len, 1.0);
-          net.offsets = net.from + quintic(tau).s * (net.to - net.from);
+          offsets = net.from + quintic(tau).s * (net.to - net.from);
         }
-        net.from = net.offsets;
+        net.from = offsets;
         net.to = e.offsets;
         net.t_from = t;
         net.t_len = e.transition;
         net.moving = e.transition > 0.0;
         if (!net.moving) {
-          net.offsets = e.offsets;
-          net.sdot.setZero();
-          net.sddot.setZero();
+          offsets = e.offsets;
+          sdot.setZero();
+          sddot.setZero();
         }
         break;
       case EventKind::kSetGamma:
@@ -261,16 +296,23 @@ void apply_events(const SimulationModel& m, SimulationWorkspace& w) {
   if (!net.moving) return;
   const double tau = (t - net.t_from) / net.t_len;
   if (tau >= 1.0) {
-    net.offsets = net.to;
-    net.sdot.setZero();
-    net.sddot.setZero();
+    offsets = net.to;
+    sdot.setZero();
+    sddot.setZero();
     net.moving = false;
     return;
   }
   const Blend b = quintic(tau);
-  net.offsets = net.from + b.s * (net.to - net.from);
-  net.sdot = (b.ds / net.t_len) * (net.to - net.from);
-  net.sddot = (b.dds / (net.t_len * net.t_len)) * (net.to - net.from);
+  offsets = net.from + b.s * (net.to - net.from);
+  sdot = (b.ds / net.t_len) * (net.to - net.from);
+  sddot = (b.dds / (net.t_len * net.t_len)) * (net.to - net.from);
+}
+
+}  // namespace
+
+void apply_events(const SimulationModel& m, SimulationWorkspace& w) {
+  apply_scheduled(m, w);
+  if (m.leader_frame) turn_with_leader(m, w);
 }
 
 namespace {

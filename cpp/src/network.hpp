@@ -25,9 +25,11 @@ namespace loop {
 
 // What the whole run shares: the per-link parameters and the event schedule in steps.
 struct NetworkModel {
-  bool on = false;      // radio or events: the ideal network's path is not taken
-  bool radio = false;   // a non-ideal radio
-  bool events = false;  // a schedule of events
+  bool on = false;     // radio or events: the ideal network's path is not taken
+  bool radio = false;  // a non-ideal radio
+  // A schedule of events, or slots that move with the leader (formation.frame = "leader"):
+  // the slots and the UAVs in the formation may change during the run.
+  bool events = false;
   std::int64_t period_steps = 1;
   bool jitter = false;  // arrivals can overtake each other on a link
   bool gilbert_elliott = false;
@@ -115,7 +117,11 @@ struct NetworkWork {
   std::vector<double> age_now;  // per UAV: mean age of the data used this step (NaN: none)
   // Events: the UAVs still in the formation, the current offsets and their rates.
   std::vector<std::uint8_t> active;
+  // The offsets the phases read and their rates, in G (the ground and leader frames) or in
+  // the formation axes (the velocity frame); the leader frame's blend of set_offsets, in the
+  // leader's axes, is in `shape` and its rates, turned into `offsets` at every step.
   Eigen::Matrix3Xd offsets, sdot, sddot, from, to;
+  Eigen::Matrix3Xd shape, shape_rate, shape_accel;
   // Per UAV: its own slot velocity and acceleration in G (its formation axes turned).
   Eigen::Matrix3Xd sdot_g, sddot_g;
   double t_from = 0.0, t_len = 0.0;

@@ -258,4 +258,102 @@ double effective_max_age(const CommSpec& c, double dt) {
   return std::max(kMaxAgeFloor, (arrival + (run + 1.0) * period) * dt);
 }
 
+namespace {
+
+// The flying UAVs that hear none of `sources` (all flying), sorted.
+std::vector<int> not_reached(const Topology& g, const std::vector<char>& flying,
+                             const std::vector<int>& sources) {
+  const std::vector<int> reach = g.reached_from(sources);
+  std::vector<char> in(flying.size(), 0);
+  for (const int i : reach) in[i] = 1;
+  std::vector<int> cut;
+  for (std::size_t i = 0; i < flying.size(); ++i) {
+    if (flying[i] && !in[i]) cut.push_back(static_cast<int>(i));
+  }
+  return cut;
+}
+
+}  // namespace
+
+std::vector<EventCut> cut_off_after_events(const Topology& topology,
+                                           const std::vector<EventSpec>& events,
+                                           const std::vector<int>& pinned) {
+  const int n = topology.n();
+  std::vector<Edge> edges = topology.edges();
+  std::vector<std::pair<int, int>> pairs;  // (sender, receiver), sorted, to find an edge
+  for (const Edge& e : edges) pairs.emplace_back(e.from, e.to);
+  std::vector<std::size_t> order(edges.size());
+  for (std::size_t q = 0; q < order.size(); ++q) order[q] = q;
+  std::sort(order.begin(), order.end(), [&](auto a, auto b) { return pairs[a] < pairs[b]; });
+  auto find = [&](const std::pair<int, int>& p) -> std::ptrdiff_t {
+    auto it = std::lower_bound(order.begin(), order.end(), p,
+                               [&](std::size_t q, const auto& x) { return pairs[q] < x; });
+    return (it != order.end() && pairs[*it] == p) ? static_cast<std::ptrdiff_t>(*it) : -1;
+  };
+  const std::vector<int> roots = topology.spanning_tree_roots();
+  std::vector<char> up(edges.size(), 1), flying(static_cast<std::size_t>(n), 1);
+  std::vector<EventCut> out;
+  std::vector<int> previous;
+  for (std::size_t k = 0; k < events.size(); ++k) {
+    const EventSpec& e = events[k];
+    if (e.kind == EventKind::kLinkDown || e.kind == EventKind::kLinkUp) {
+      for (const auto& p : e.edges) {
+        const std::ptrdiff_t q = find(p);
+        if (q >= 0) up[q] = e.kind == EventKind::kLinkUp;
+      }
+    } else if (e.kind == EventKind::kUavLost && e.uav >= 0 && e.uav < n) {
+      flying[e.uav] = 0;
+    } else {
+      continue;
+    }
+    // The graph left: lost UAVs stay as isolated vertices, so indices need no mapping.
+    std::vector<Edge> left;
+    for (std::size_t q = 0; q < edges.size(); ++q) {
+      if (up[q] && flying[edges[q].from] && flying[edges[q].to]) {
+        left.push_back({edges[q].from, edges[q].to, 1.0});
+      }
+    }
+    const Topology g(n, left);
+    std::vector<int> cut;
+    if (!pinned.empty()) {
+      std::vector<int> sources;
+      for (const int p : pinned) {
+        if (p >= 0 && p < n && flying[p]) sources.push_back(p);
+      }
+      cut = not_reached(g, flying, sources);
+    } else {
+      // A spanning tree of the flying UAVs: exactly one source component holds flying UAVs
+      // (each lost UAV is a source component of its own).
+      int sources = 0;
+      for (const std::vector<int>& c : g.source_components()) sources += flying[c[0]] ? 1 : 0;
+      if (sources > 1) {
+        std::vector<int> from;
+        for (const int r : roots) {
+          if (flying[r]) from.push_back(r);
+        }
+        if (from.empty()) {
+          for (int i = 0; i < n; ++i) {
+            if (flying[i]) from.push_back(i);
+          }
+        }
+        // One walk per strongly connected component among the candidates: its members
+        // reach the same UAVs.
+        const Topology::Components comp = g.strong_components();
+        std::vector<char> walked(static_cast<std::size_t>(comp.count), 0);
+        bool first = true;
+        for (const int u : from) {
+          if (walked[comp.of[u]]) continue;
+          walked[comp.of[u]] = 1;
+          std::vector<int> c = not_reached(g, flying, {u});
+          if (first || c.size() < cut.size()) cut = std::move(c);
+          first = false;
+        }
+      }
+    }
+    if (!cut.empty() && cut != previous) out.push_back({static_cast<int>(k), cut});
+    previous = std::move(cut);
+  }
+  return out;
+}
+
 }  // namespace uavform

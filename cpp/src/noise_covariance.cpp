@@ -209,6 +209,12 @@ NoiseCovariance noise_covariance(const ScenarioSpec& s, const NoiseCovarianceOpt
                      "noise covariance: the wind estimate's low-pass of the velocity noise is "
                      "not in the analysed loop; use guidance.conversion = 'kinematic'");
   }
+  if (s.leader.enabled) {
+    spec_checks::bad("guidance.leader",
+                     "a virtual leader is not covered by the noise covariance yet (its term "
+                     "pins the formation's mean, which the covariance takes as free); the "
+                     "stability analysis covers it");
+  }
   // The verdict of the loop the simulator runs (validates the scenario and names the
   // field of an unsupported one).
   StabilityOptions so;

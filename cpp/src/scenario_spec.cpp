@@ -59,7 +59,20 @@ void validate_guidance(const ScenarioSpec& s, int n) {
   if (!(s.speed_max > s.speed_min)) {
     bad("guidance.speed_max", num(s.speed_max) + " must be > speed_min = " + num(s.speed_min));
   }
-  if (!s.leader.enabled) return;
+  if (s.bank_max != std::numeric_limits<double>::infinity() &&
+      !(s.bank_max > 0.0 && s.bank_max < std::numbers::pi / 2)) {
+    bad("guidance.bank_max", num(s.bank_max) + " must lie in (0, pi/2) rad");
+  }
+  require_non_negative(s.avoidance.radius, "avoidance.radius");
+  if (!std::isfinite(s.avoidance.radius)) bad("avoidance.radius", "must be finite");
+  require_non_negative(s.avoidance.gain, "avoidance.gain");
+  if (!std::isfinite(s.avoidance.gain)) bad("avoidance.gain", "must be finite");
+  if (!s.leader.enabled) {
+    if (s.frame == FormationFrame::kLeader) {
+      bad("formation.frame", "\"leader\" needs a virtual leader (guidance.leader)");
+    }
+    return;
+  }
   const std::string w = "guidance.leader.";
   if (static_cast<int>(s.leader.weights.size()) != n) {
     bad(w + "weights", "expected " + std::to_string(n) + " numbers (one per UAV), got " +
@@ -70,6 +83,14 @@ void validate_guidance(const ScenarioSpec& s, int n) {
   }
   require_coordinates(s.leader.position0, w + "position");
   require_vector(s.leader.velocity, w + "velocity");
+  try {
+    (void)LeaderPath(s.leader.position0, s.leader.velocity, s.leader.trajectory,
+                     s.frame == FormationFrame::kLeader);
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    const auto colon = what.find(": ");
+    bad(w + what.substr(0, colon), what.substr(colon + 2));
+  }
 }
 
 void validate_noise(const ScenarioSpec& s, int n) {

@@ -93,6 +93,8 @@ SimulationOutput Simulation::result() const {
   r.records = N;
   r.time = o.time.head(N);
   r.formation_error = o.formation_error.head(N);
+  r.min_separation = o.min_separation.head(N);
+  r.closest_pair = o.closest_pair.topRows(N);
   r.position = o.position.topRows(N);
   r.cross_coupled = o.cross_coupled.topRows(N);
   r.airspeed = o.airspeed.topRows(N);
@@ -104,7 +106,8 @@ SimulationOutput Simulation::result() const {
   r.slot_error = o.slot_error.topRows(N);
   for (auto [from, to] :
        {std::pair{&o.wind, &r.wind}, std::pair{&o.ground_speed, &r.ground_speed},
-        std::pair{&o.active, &r.active}, std::pair{&o.message_age, &r.message_age}}) {
+        std::pair{&o.active, &r.active}, std::pair{&o.message_age, &r.message_age},
+        std::pair{&o.leader_position, &r.leader_position}}) {
     if (from->size() != 0) *to = from->topRows(N);
   }
   r.links = o.links;
@@ -127,9 +130,11 @@ SimulationOutput Simulation::take_result() {
   if (N < out.time.size()) {
     out.time.conservativeResize(N);
     out.formation_error.conservativeResize(N);
-    for (auto* s : {&out.airspeed, &out.flight_path_angle, &out.course, &out.pitch, &out.heading,
-                    &out.bank, &out.slot_error, &out.position, &out.cross_coupled, &out.wind,
-                    &out.ground_speed, &out.active, &out.message_age}) {
+    out.min_separation.conservativeResize(N);
+    for (auto* s :
+         {&out.closest_pair, &out.leader_position, &out.airspeed, &out.flight_path_angle,
+          &out.course, &out.pitch, &out.heading, &out.bank, &out.slot_error, &out.position,
+          &out.cross_coupled, &out.wind, &out.ground_speed, &out.active, &out.message_age}) {
       if (s->size() != 0) s->conservativeResize(N, Eigen::NoChange);
     }
   }

@@ -34,6 +34,13 @@ namespace uavform {
 
 namespace loop {
 
+// Offset s in G, given in formation axes whose forward axis has the heading psi (x fwd,
+// y left, z up): the velocity frame's and the leader's axes (docs/guidance.md,
+// docs/missions.md).
+inline Eigen::Vector3d rotate_offset(const Eigen::Vector3d& s, double cpsi, double spsi) {
+  return {s.x() * cpsi + s.y() * spsi, s.x() * spsi - s.y() * cpsi, s.z()};
+}
+
 // Zero-order-hold step of the block-diagonal linear plant over h, one matrix per channel
 // acting on the channel's state with its held inputs appended, [x; u] (u the (δt, δe) or
 // (δa, δr) deviations): the first rows give the state at the step end (Φ x + Γ u), the next
@@ -142,6 +149,13 @@ struct SimulationModel {
   bool protect_references = false;     // a flight-path limit or the reference anti-windup
   bool reference_anti_windup = false;  // as set, or on in turbulence when unset
   bool flight_path_limited = false;    // a finite flight_path_max
+  bool bank_limited = false;           // a finite bank_max
+  double lateral_max = 0.0;            // g tan(bank_max) [m/s²]
+  bool leader = false;                 // a virtual leader
+  bool leader_frame = false;           // formation.frame = "leader": slots turn with it
+  bool leader_feedforward = false;     // the slots' planned accelerations fed forward
+  bool avoidance = false;              // avoidance.radius > 0
+  LeaderPath leader_path;              // the leader's planned path (docs/missions.md)
   // The receivers read the senders' broadcasts in place (ideal network, ground frame).
   bool messages_shared = false;
   // Some real-world condition is on (air, radio or events, a shaped position error): the
@@ -179,7 +193,8 @@ struct SimulationWorkspace {
   bool finished = false;
   // The common part of the formation's position error (docs/sensors.md).
   loop::CommonPositionError common_error;
-  air::AirField air;  // the run's turbulence field and gust bookkeeping
+  air::AirField air;   // the run's turbulence field and gust bookkeeping
+  LeaderState leader;  // the virtual leader at t_k (docs/missions.md)
 };
 
 namespace loop {

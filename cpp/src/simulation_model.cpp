@@ -11,6 +11,7 @@
 #include <string>
 
 #include "simulation_loop.hpp"
+#include "uavform/atmosphere.hpp"
 
 namespace uavform {
 namespace {
@@ -18,10 +19,10 @@ namespace {
 // Steps beyond 2^53 cannot be counted exactly in the double time t = k dt.
 constexpr double kMaxSteps = 9007199254740992.0;
 
-// Entries of one record row: time, formation error, positions and e* (3 per UAV), the six
-// flight variables and the slot error (1 per UAV each).
+// Entries of one record row: time, formation error, minimum separation and its pair,
+// positions and e* (3 per UAV), the six flight variables and the slot error (1 per UAV each).
 std::uint64_t bytes_per_record(int n) {
-  return sizeof(double) * (2 + 13 * static_cast<std::uint64_t>(n));
+  return sizeof(double) * (5 + 13 * static_cast<std::uint64_t>(n));
 }
 
 Eigen::Index step_count(const ScenarioSpec& s) {
@@ -102,6 +103,16 @@ std::shared_ptr<const SimulationModel> make_simulation_model(const ScenarioSpec&
   m.flight_path_limited = s.flight_path_max < std::numeric_limits<double>::infinity();
   m.protect_references = m.reference_anti_windup || m.flight_path_limited;
   m.velocity_frame = s.frame == FormationFrame::kVelocity;
+  m.bank_limited = s.bank_max < std::numeric_limits<double>::infinity();
+  m.lateral_max = m.bank_limited ? kGravity * std::tan(s.bank_max) : 0.0;
+  m.leader = s.leader.enabled;
+  m.leader_frame = s.frame == FormationFrame::kLeader;
+  m.leader_feedforward = m.leader && s.leader.feedforward;
+  m.avoidance = s.avoidance.radius > 0.0 && s.avoidance.gain > 0.0;
+  if (m.leader) {
+    m.leader_path =
+        LeaderPath(s.leader.position0, s.leader.velocity, s.leader.trajectory, m.leader_frame);
+  }
   m.has_bias = s.noise.bias.size() != 0;
   m.position_error = loop::PositionErrorModel::make(s.noise, s.dt);
   m.max_airspeed_dev = 9.0 * s.servo.trim.airspeed;
@@ -119,8 +130,9 @@ std::shared_ptr<const SimulationModel> make_simulation_model(const ScenarioSpec&
   // One record row: the series every run records, and those of the features that are on
   // (wind and ground speed; message ages; the UAVs still in the formation).
   const auto n = static_cast<std::uint64_t>(m.n);
-  m.record_row_bytes = bytes_per_record(m.n) + air::bytes_per_record(m) +
-                       sizeof(double) * ((m.net.on ? n : 0) + (m.net.events ? n : 0));
+  m.record_row_bytes =
+      bytes_per_record(m.n) + air::bytes_per_record(m) +
+      sizeof(double) * ((m.net.on ? n : 0) + (m.net.events ? n : 0) + (m.leader ? 3 : 0));
   m.output_bytes = record_bytes(m.records, m.record_row_bytes);
   return model;
 }
@@ -162,6 +174,9 @@ void allocate(const SimulationModel& m, SimulationWorkspace& w) {
     s->resize(N, m.n);
   }
   out.formation_error.resize(N);
+  out.min_separation.resize(N);
+  out.closest_pair.resize(N, 2);
+  out.leader_position.resize(m.leader ? N : 0, 3);
   air::allocate(m, w);
   allocate_network(m, w);
 }

@@ -32,11 +32,6 @@ inline bool all_finite(const Eigen::MatrixBase<V>& v) {
   return (v.array() * 0.0).sum() == 0.0;
 }
 
-// Offset of slot j in G as seen with formation-axes heading psi (x fwd, y left, z up).
-inline Eigen::Vector3d rotate_offset(const Eigen::Vector3d& s, double cpsi, double spsi) {
-  return {s.x() * cpsi + s.y() * spsi, s.x() * spsi - s.y() * cpsi, s.z()};
-}
-
 // ---- Observation -------------------------------------------------------------------------
 
 // Truth plus noise (Eqs. 27–28). Per UAV the stream gives the position noise (x, y, z),
@@ -240,6 +235,8 @@ double* row(SimulationOutput::Series& s, Eigen::Index r) { return s.data() + r *
 // between two slot positions) into row r, over every UAV or, with events, over the UAVs
 // still in the formation (docs/metrics.md; a lost UAV's slot error is NaN). Returns the
 // largest slot error. Compiled apart for the two cases, so the paper's runs test nothing.
+// Also the smallest distance between two UAVs of the formation and the pair (lowest i, then
+// j, on a tie) into the row's min_separation and closest_pair (+inf and −1 below two UAVs).
 template <bool Events>
 [[gnu::always_inline]] inline double slot_errors(const SimulationModel& m, SimulationWorkspace& w,
                                                  Eigen::Index r, double& fe) {
@@ -252,6 +249,8 @@ template <bool Events>
   double* slot_r = row(out.slot_error, r);
   double worst_slot = 0.0;
   fe = 0.0;
+  double closest = std::numeric_limits<double>::infinity();
+  int pair_i = -1, pair_j = -1;
   for (int i = 0; i < m.n; ++i) {
     const UavWork& u = w.uav[i];
     for (int a = 0; a < 3; ++a) pos_r[3 * i + a] = u.pos[a];
@@ -265,8 +264,17 @@ template <bool Events>
     for (int j = i + 1; j < m.n; ++j) {
       if (Events && !act[j]) continue;
       fe = std::max(fe, (si - w.slot.col(j)).squaredNorm());
+      const double d2 = (u.pos - w.uav[j].pos).squaredNorm();
+      if (d2 < closest) {
+        closest = d2;
+        pair_i = i;
+        pair_j = j;
+      }
     }
   }
+  out.min_separation[r] = std::sqrt(closest);
+  out.closest_pair(r, 0) = pair_i;
+  out.closest_pair(r, 1) = pair_j;
   return worst_slot;
 }
 
@@ -305,6 +313,9 @@ template <bool C>
       estar_r[3 * i + c] = lost ? std::numeric_limits<double>::quiet_NaN() : w.uav[i].estar[c];
     }
   }
+  if (m.leader) {
+    for (int a = 0; a < 3; ++a) out.leader_position(r, a) = w.leader.position[a];
+  }
   if ((C && m.air.on)) air::record(m, w, r);
   if ((C && m.net.on)) record_network(m, w, r);
   out.records = r + 1;
@@ -323,24 +334,66 @@ template <bool C>
 
 // ---- Move to t_k+1 ------------------------------------------------------------------------
 
+template <bool C>
+Eigen::Vector3d avoidance(const SimulationModel& m, const SimulationWorkspace& w, int i);
+
 // The desired acceleration of UAV i (Eq. 2, +γ): the consensus sum formed at t_k, the
 // virtual leader's term, and with acceleration sync −K3 e* − K4 ∫e*.
 template <bool C>
-Eigen::Vector3d guidance(const SimulationModel& m, const SimulationWorkspace& w, int i, double t) {
+Eigen::Vector3d guidance(const SimulationModel& m, const SimulationWorkspace& w, int i) {
   const ScenarioSpec& s = m.spec;
   const UavWork& u = w.uav[i];
   // A lost UAV flies its last commands (docs/network.md).
   if ((C && m.net.events) && !w.net.active[i]) return Eigen::Vector3d::Zero();
   Eigen::Vector3d a = u.consensus;
-  if (s.leader.enabled && s.leader.weights[i] > 0.0) {
+  if (m.leader && s.leader.weights[i] > 0.0) {
     const Eigen::Vector3d v_i = own_velocity<C>(m, w, i);
     const double gamma = (C && m.net.events) ? w.net.gamma : s.gamma;
-    a += leader_acceleration(s.leader.weights[i], u.p_f, v_i,
-                             s.leader.position0 + s.leader.velocity * t, s.leader.velocity, gamma);
+    a += leader_acceleration(s.leader.weights[i], u.p_f, v_i, w.leader.position, w.leader.velocity,
+                             gamma);
   }
   if (m.acceleration_sync) a -= s.sync.K3 * u.estar + s.sync.K4 * u.e_int;
-  if ((C && m.net.events)) a += w.net.sddot_g.col(i);  // the slot acceleration, fed forward
+  if ((C && m.net.events)) a += w.net.sddot_g.col(i);    // the slot acceleration, fed forward
+  if (m.leader_feedforward) a += w.leader.acceleration;  // the leader's, planned
+  if (m.avoidance) a += avoidance<C>(m, w, i);
   return a;
+}
+
+// The avoidance of docs/missions.md from every UAV in the formation and in radio range closer
+// than the radius R, by the measured positions of t_k: gain · Σ (R − d)/d · (u + r), u =
+// (ρ_i − ρ_j)/d away from j and r = (u_y, −u_x, 0) to the right of the way to j. All pairs,
+// in UAV order.
+template <bool C>
+Eigen::Vector3d avoidance(const SimulationModel& m, const SimulationWorkspace& w, int i) {
+  const AvoidanceSpec& av = m.spec.avoidance;
+  const double R = av.radius, range2 = m.net.range2;
+  const std::uint8_t* act = (C && m.net.events) ? w.net.active.data() : nullptr;
+  const Eigen::Vector3d& p = w.uav[i].meas_p;
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();
+  for (int j = 0; j < m.n; ++j) {
+    if (j == i || (act && !act[j])) continue;
+    const Eigen::Vector3d d = p - w.uav[j].meas_p;
+    const double d2 = d.squaredNorm();
+    if (!(d2 < R * R) || d2 > range2 || d2 == 0.0) continue;
+    const double dist = std::sqrt(d2);
+    // Away from j, and as much to the right of the way to j, so that two UAVs that meet
+    // head on pass each other (each keeping right) instead of blocking each other.
+    a += ((R - dist) / d2) * Eigen::Vector3d(d.x() + d.y(), d.y() - d.x(), d.z());
+  }
+  return av.gain * a;
+}
+
+// The guidance's acceleration across the velocity `v` (horizontal, to the right of it) held
+// within g tan(bank_max), the lateral acceleration of a level coordinated turn at that bank
+// (docs/guidance.md): the turn an autopilot allows.
+Eigen::Vector3d bank_limited(const SimulationModel& m, const Eigen::Vector3d& a,
+                             const Eigen::Vector3d& v) {
+  const double h = std::hypot(v.x(), v.y());
+  if (!(h > 0.0)) return a;
+  const Eigen::Vector3d right{-v.y() / h, v.x() / h, 0.0};
+  const double across = a.dot(right);
+  const double held = std::clamp(across, -m.lateral_max, m.lateral_max);
+  return held == across ? a : Eigen::Vector3d(a + (held - across) * right);
 }
 
 // The sync integrators over the step: ξ̇ = v̂ + K3 e* + K4 ∫e* (estimator), and ∫e*.
@@ -456,6 +509,7 @@ void point_mass_step(const SimulationModel& m, const Eigen::Vector3d& a,
 
 template <bool C>
 void observe_steps(const SimulationModel& m, SimulationWorkspace& w) {
+  if (m.leader) w.leader = m.leader_path.at(static_cast<double>(w.k) * m.dt);
   if ((C && m.net.events)) apply_events(m, w);
   if ((C && m.position_error.active)) advance_common_error(m.position_error, w.k, w.common_error);
   for (int i = 0; i < m.n; ++i) {
@@ -485,7 +539,7 @@ void advance_steps(const SimulationModel& m, SimulationWorkspace& w) {
   std::string why;
   for (int i = 0; i < m.n; ++i) {
     UavWork& u = w.uav[i];
-    const Eigen::Vector3d a = guidance<C>(m, w, i, t);
+    Eigen::Vector3d a = guidance<C>(m, w, i);
     advance_sync(m, u);
     if ((C && m.air.on)) {
       air.wind = u.air.wind;
@@ -494,6 +548,7 @@ void advance_steps(const SimulationModel& m, SimulationWorkspace& w) {
     if (m.point_mass) {
       point_mass_step(m, a, air, u);
     } else {
+      if (m.bank_limited) a = bank_limited(m, a, m.kinematic ? u.meas_v : u.v_desired);
       const RateCommand rc = conversion<C>(m, a, u);
       const ServoCommand cmd = servo<C>(m, u);
       plant_step<C>(m, cmd, air, u);

@@ -74,6 +74,20 @@ Eigen::VectorXcd reduced_eigenvalues(const Eigen::MatrixXd& A, const Eigen::Matr
   return eig_real(t.bottomRightCorner(nx - kRigidMotionCount, nx - kRigidMotionCount));
 }
 
+// The eigenvalues of scale · L + diag(b) (dense): with a virtual leader the formation's
+// blocks are A − λ M over them; none is zero when every UAV hears the leader, directly or
+// through others.
+LaplacianSpectrum pinned_spectrum(const Topology& g, const Eigen::VectorXd& b, double scale,
+                                  const DenseEigenvalues& solver) {
+  Eigen::MatrixXd Lb = scale * g.laplacian();
+  Lb.diagonal() += b;
+  LaplacianSpectrum out;
+  out.symmetric = Lb.isApprox(Lb.transpose(), 0.0);
+  out.eigenvalues = solver ? solver(Lb, out.symmetric) : dense_eigenvalues(Lb, out.symmetric);
+  out.zero_count = 0;
+  return out;
+}
+
 // Everything an analysis needs: the per-UAV matrices of the continuous or the sampled
 // loop (A − λM blocks either way), the Laplacian spectrum, the λ = 0 block's eigenvalues.
 struct Prepared {
@@ -82,6 +96,47 @@ struct Prepared {
   LaplacianSpectrum lap;
   Eigen::VectorXcd reduced0;  // spec of the λ = 0 block outside the rigid motion (rates)
   std::vector<int> roots;
+  // With a virtual leader (docs/stability.md, "A virtual leader"): the pinning gains b_i,
+  // and whether the blocks decompose over the eigenvalues of L + diag(b) (they do unless
+  // the estimator's sync error, which the leader does not enter, makes M differ from the
+  // guidance's part B_a K).
+  bool leader = false;
+  Eigen::VectorXd pinning;
+  bool leader_blocks = false;
+  std::vector<int> unreached;  // UAVs that hear neither the leader nor anyone who does
+  const Topology* topology = nullptr;
+  [[nodiscard]] int rigid() const { return leader ? 0 : kRigidMotionCount; }
+  // The guidance's part of M, B_a (C_g + γ C_v): the leader's term enters the guidance only.
+  [[nodiscard]] Eigen::MatrixXd M_guidance(double gamma) const {
+    const Eigen::MatrixXd& Ba = sampled ? sampled->B_a : model.B_a;
+    return Ba * (model.C_g + gamma * model.C_v);
+  }
+  // With a leader, every eigenvalue of the formation (rates), and for each the index into
+  // the eigenvalues of scale · L + diag(b) of its block (−1: computed densely), the pinning
+  // gains multiplied by `pin`.
+  void leader_spectrum(double gamma, double scale, double pin, const DenseEigenvalues& solver,
+                       Eigen::VectorXcd& eig, Eigen::VectorXi& index, Eigen::VectorXcd& lam) const {
+    const int n = topology->n(), nx = model.states();
+    const Eigen::VectorXd b = pin * pinning;
+    lam = pinned_spectrum(*topology, b, scale, solver).eigenvalues;
+    eig.resize(static_cast<Eigen::Index>(n) * nx);
+    index.resize(eig.size());
+    if (leader_blocks) {
+      const Eigen::MatrixXd M_ = M(gamma);
+      for (int k = 0; k < n; ++k) {
+        eig.segment(static_cast<Eigen::Index>(k) * nx, nx) = block(lam[k], M_);
+        index.segment(static_cast<Eigen::Index>(k) * nx, nx).setConstant(k);
+      }
+      return;
+    }
+    const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
+    const Eigen::MatrixXd A_all =
+        Eigen::kroneckerProduct(I, A()).eval() -
+        Eigen::kroneckerProduct((scale * topology->laplacian()).eval(), M(gamma)).eval() -
+        Eigen::kroneckerProduct(Eigen::MatrixXd(b.asDiagonal()), M_guidance(gamma)).eval();
+    eig = rates(solver ? solver(A_all, false) : dense_eigenvalues(A_all, false));
+    index.setConstant(-1);
+  }
 
   [[nodiscard]] const Eigen::MatrixXd& A() const { return sampled ? sampled->F : model.A; }
   [[nodiscard]] Eigen::MatrixXd M(double gamma) const {
@@ -105,12 +160,29 @@ struct Prepared {
 Prepared prepare(const ScenarioSpec& s, const StabilityOptions& opt) {
   if (!std::isfinite(opt.course)) bad("course must be finite");
   if (!(opt.tolerance >= 0.0) || !std::isfinite(opt.tolerance)) bad("tolerance must be >= 0");
-  Prepared p{linearize_uav(s, opt.course),
-             std::nullopt,
-             laplacian_spectrum(s.topology, opt.dense_solver),
-             {},
-             {}};
+  Prepared p{linearize_uav(s, opt.course), std::nullopt, {}, {}, {}};
+  p.topology = &s.topology;
+  if (!s.leader.enabled) p.lap = laplacian_spectrum(s.topology, opt.dense_solver);
   if (opt.sampled) p.sampled = sample_uav(p.model, s);
+  if (s.leader.enabled) {
+    p.leader = true;
+    p.pinning = Eigen::Map<const Eigen::VectorXd>(
+        s.leader.weights.data(), static_cast<Eigen::Index>(s.leader.weights.size()));
+    p.leader_blocks = s.sync.mode == SyncMode::kOff;
+    std::vector<int> pinned;
+    for (int i = 0; i < s.topology.n(); ++i) {
+      if (p.pinning[i] > 0.0) pinned.push_back(i);
+    }
+    const std::vector<int> reach = s.topology.reached_from(pinned);
+    std::vector<char> in(static_cast<std::size_t>(s.topology.n()), 0);
+    for (const int i : reach) in[i] = 1;
+    for (int i = 0; i < s.topology.n(); ++i) {
+      if (!in[i]) p.unreached.push_back(i);
+    }
+    if (p.unreached.empty()) p.roots = pinned;
+    p.lap = pinned_spectrum(s.topology, p.pinning, 1.0, opt.dense_solver);
+    return p;
+  }
   p.reduced0 = p.rates(reduced_eigenvalues(p.A(), p.model.rigid_basis));
   p.roots = s.topology.spanning_tree_roots();
   return p;
@@ -123,7 +195,13 @@ struct Sweep {
 
 // Margin and spectral radius at (γ, weight scale), one block per Laplacian eigenvalue with
 // Im λ >= 0 (a conjugate block has the conjugate spectrum).
-Sweep sweep_point(const Prepared& p, double gamma, double scale) {
+Sweep sweep_point(const Prepared& p, double gamma, double scale, double pin = 1.0) {
+  if (p.leader) {
+    Eigen::VectorXcd e, lam;
+    Eigen::VectorXi idx;
+    p.leader_spectrum(gamma, scale, pin, {}, e, idx, lam);
+    return {max_real(e), max_abs(e)};
+  }
   const Eigen::MatrixXd M = p.M(gamma);
   Sweep out{max_real(p.reduced0), max_abs(p.reduced0)};
   if (p.lap.zero_count > 1) out.margin = std::max(out.margin, 0.0);
@@ -148,12 +226,13 @@ void finish(StabilityResult& r, const Prepared& p, const StabilityOptions& opt) 
   r.laplacian_eigenvalues = p.lap.eigenvalues;
   r.laplacian_zero_count = p.lap.zero_count;
   r.states_per_uav = p.model.states();
-  r.rigid_motion_eigenvalues = r.eigenvalues.head(kRigidMotionCount);
+  const int rigid = p.rigid();
+  r.rigid_motion_eigenvalues = r.eigenvalues.head(rigid);
   r.spectral_radius = max_abs(r.eigenvalues);
   r.tolerance = opt.tolerance * std::max(1.0, r.spectral_radius);
   r.max_real_part = -std::numeric_limits<double>::infinity();
   Eigen::Index crit = -1;
-  for (Eigen::Index i = kRigidMotionCount; i < N; ++i) {
+  for (Eigen::Index i = rigid; i < N; ++i) {
     const double re = r.eigenvalues[i].real();
     // Ties: prefer the eigenvalue with Im >= 0 of a conjugate pair.
     if (re > r.max_real_part || (re == r.max_real_part && crit >= 0 &&
@@ -169,13 +248,20 @@ void finish(StabilityResult& r, const Prepared& p, const StabilityOptions& opt) 
   r.marginal = crit >= 0 && std::abs(r.max_real_part) <= r.tolerance;
   r.stable = r.has_spanning_tree && r.max_real_part < -r.tolerance;
 
-  const std::string where = r.critical_laplacian_index >= 0
-                                ? " (block of Laplacian eigenvalue " +
-                                      cnum(r.laplacian_eigenvalues[r.critical_laplacian_index], 6) +
-                                      ")"
-                                : "";
+  const std::string of = p.leader ? " (block of eigenvalue " : " (block of Laplacian eigenvalue ";
+  const std::string where =
+      r.critical_laplacian_index >= 0
+          ? of + cnum(r.laplacian_eigenvalues[r.critical_laplacian_index], 6) + ")"
+          : "";
   std::string reason;
-  if (!r.has_spanning_tree) {
+  const std::string outside =
+      p.leader ? std::string("eigenvalues (the virtual leader leaves no rigid motion)")
+               : "eigenvalues outside the " + std::to_string(rigid) + " rigid-motion ones";
+  if (p.leader && !r.has_spanning_tree) {
+    reason = "Not stable: UAVs " + uav_list(p.unreached) +
+             " hear neither the virtual leader nor anyone who does, directly or through "
+             "others, so they cannot follow it.";
+  } else if (!r.has_spanning_tree) {
     std::string groups;
     for (std::size_t k = 0; k < p.lap.source_components.size(); ++k) {
       groups += (k ? "; " : "") + std::string("{") + uav_list(p.lap.source_components[k]) + "}";
@@ -188,16 +274,13 @@ void finish(StabilityResult& r, const Prepared& p, const StabilityOptions& opt) 
   } else if (crit < 0) {
     reason = "Stable: a single UAV with an ideal inner loop has only its rigid motion.";
   } else if (r.marginal) {
-    reason = "Not asymptotically stable: the largest real part outside the " +
-             std::to_string(kRigidMotionCount) + " rigid-motion eigenvalues, " +
+    reason = "Not asymptotically stable: the largest real part of the " + outside + ", " +
              num(r.max_real_part, 3) + " at " + cnum(r.critical_eigenvalue) + where +
              ", is zero within the numerical tolerance " + num(r.tolerance, 2) + ".";
   } else if (r.stable) {
-    reason = "Stable: all " + std::to_string(N - kRigidMotionCount) + " eigenvalues outside the " +
-             std::to_string(kRigidMotionCount) +
-             " rigid-motion ones have negative real part; the slowest, " +
-             cnum(r.critical_eigenvalue) + where + ", decays at " + num(-r.max_real_part, 4) +
-             " 1/s.";
+    reason = "Stable: all " + std::to_string(N - rigid) + " " + outside +
+             " have negative real part; the slowest, " + cnum(r.critical_eigenvalue) + where +
+             ", decays at " + num(-r.max_real_part, 4) + " 1/s.";
   } else {
     reason = "Not stable: eigenvalue " + cnum(r.critical_eigenvalue) + where +
              " has positive real part " + num(r.max_real_part, 4) +
@@ -223,6 +306,15 @@ StabilityResult analyze_stability(const ScenarioSpec& s, StabilityMethod method,
   r.method = method;
   r.sampled = p.sampled.has_value();
   r.dt = r.sampled ? p.sampled->dt : 0.0;
+  if (p.leader) {
+    // No rigid motion is left: every block A − λ M, λ over L + diag(b), or the dense matrix
+    // with the estimator (docs/stability.md, "A virtual leader").
+    Eigen::VectorXcd lam;
+    p.leader_spectrum(s.gamma, 1.0, 1.0, opt.dense_solver, r.eigenvalues, r.laplacian_index, lam);
+    if (method == StabilityMethod::kDirect) r.laplacian_index.setConstant(-1);
+    finish(r, p, opt);
+    return r;
+  }
   r.eigenvalues.resize(N);
   r.laplacian_index = Eigen::VectorXi::Constant(N, -1);
   r.eigenvalues.head(R).setZero();  // the rigid motion: structural zeros
@@ -327,6 +419,40 @@ std::optional<double> critical_gamma(const ScenarioSpec& s, double low, double h
       return hi;
     }
     prev = g;
+  }
+  return std::nullopt;
+}
+
+std::optional<double> critical_leader_gain(const ScenarioSpec& s, double high,
+                                           const CriticalGammaOptions& opt) {
+  if (!s.leader.enabled) bad("critical_leader_gain: the scenario has no virtual leader");
+  if (!std::isfinite(high) || !(high > 0.0)) {
+    bad("critical_leader_gain: need a finite high > 0, got " + num(high));
+  }
+  if (opt.samples < 2) bad("critical_leader_gain: samples must be >= 2");
+  if (!(opt.xtol > 0.0)) bad("critical_leader_gain: xtol must be > 0");
+  const Prepared p = prepare(s, opt.stability);
+  const double largest = p.pinning.maxCoeff();
+  if (!(largest > 0.0)) bad("critical_leader_gain: guidance.leader.weights are all zero");
+  if (!p.unreached.empty()) return 0.0;  // not stable at any gain
+  // The gain b of the largest weight: the weights scaled by b / largest.
+  auto stable_at = [&](double b) {
+    return verdict(p, sweep_point(p, s.gamma, 1.0, b / largest), opt.stability.tolerance);
+  };
+  double prev = 0.0;
+  for (int k = 1; k <= opt.samples; ++k) {
+    const double b = high * k / opt.samples;
+    if (!stable_at(b)) {
+      if (k == 1) return 0.0;    // unstable already at the smallest gain scanned
+      double lo = prev, hi = b;  // stable at lo, unstable at hi
+      const double tol = opt.xtol * std::max(1.0, high);
+      while (hi - lo > tol) {
+        const double mid = 0.5 * (lo + hi);
+        (stable_at(mid) ? lo : hi) = mid;
+      }
+      return lo;
+    }
+    prev = b;
   }
   return std::nullopt;
 }

@@ -35,8 +35,13 @@ void check_supported(const ScenarioSpec& s) {
         "course add coupling that depends on the offsets, not of Laplacian form; use "
         "formation.frame = 'ground'");
   }
-  if (s.leader.enabled) {
-    bad("guidance.leader is not supported: the analysis covers leaderless consensus");
+  if (s.leader.enabled && !s.leader.trajectory.empty()) {
+    bad("guidance.leader.trajectory is not supported: the analysis linearizes about straight "
+        "flight; a planned path's turns and climbs need a simulation (docs/missions.md)");
+  }
+  if (s.leader.enabled && s.frame == FormationFrame::kLeader) {
+    bad("formation.frame = 'leader' is not supported: use formation.frame = 'ground' (the "
+        "same slots on a straight path)");
   }
   // The loop analysed is the simulator's on the ideal network (every message at once, never
   // lost) with no event: the radio and the events change it, in time or at random.

@@ -182,4 +182,53 @@ std::vector<int> Topology::spanning_tree_roots() const {
   return roots;
 }
 
+std::vector<std::vector<int>> Topology::source_components() const {
+  const Components c = strong_components();
+  std::vector<std::vector<int>> groups(static_cast<std::size_t>(c.count));
+  for (int i = 0; i < n_; ++i) groups[c.of[i]].push_back(i);  // each sorted: i ascends
+  std::vector<std::vector<int>> out;
+  for (int k = 0; k < c.count; ++k) {
+    if (c.source[k]) out.push_back(std::move(groups[k]));
+  }
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a[0] < b[0]; });
+  return out;
+}
+
+std::vector<int> Topology::reached_from(std::span<const int> sources) const {
+  // Breadth first along j -> i: the CSR rows list who each UAV hears, so walk the
+  // transposed rows (who hears each UAV), built once here.
+  std::vector<int> start(static_cast<std::size_t>(n_) + 1, 0), hearers(col_.size());
+  for (const int j : col_) ++start[j + 1];
+  for (int j = 0; j < n_; ++j) start[j + 1] += start[j];
+  std::vector<int> fill(start.begin(), start.end() - 1);
+  for (int i = 0; i < n_; ++i) {
+    for (int k = row_[i]; k < row_[i + 1]; ++k) hearers[fill[col_[k]]++] = i;
+  }
+  std::vector<char> seen(static_cast<std::size_t>(n_), 0);
+  std::vector<int> todo;
+  for (const int s : sources) {
+    if (s < 0 || s >= n_) {
+      throw std::invalid_argument("topology: source UAV " + std::to_string(s) + " must be in [0, " +
+                                  std::to_string(n_) + ")");
+    }
+    if (!seen[s]) todo.push_back(s);
+    seen[s] = 1;
+  }
+  while (!todo.empty()) {
+    const int j = todo.back();
+    todo.pop_back();
+    for (int k = start[j]; k < start[j + 1]; ++k) {
+      if (!seen[hearers[k]]) {
+        seen[hearers[k]] = 1;
+        todo.push_back(hearers[k]);
+      }
+    }
+  }
+  std::vector<int> out;
+  for (int i = 0; i < n_; ++i) {
+    if (seen[i]) out.push_back(i);
+  }
+  return out;
+}
+
 }  // namespace uavform

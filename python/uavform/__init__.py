@@ -11,6 +11,7 @@ from ._files import load_result
 from .airframe import Airframe
 from .control import ControllabilityError, controllability_report, is_controllable, lqr, place
 from .covariance import NotStableError, consensus_state, noise_covariance
+from .delay import DelayMargin, delay_margin
 from .dryden import dryden_psd
 from .errors import ConfigError, TrimError
 from .findings import Finding, UavformWarning, check
@@ -23,11 +24,18 @@ from .linearization import (
     linearize,
     trim,
 )
+from .loss import MeanSquareStability, mean_square_stability
 from .montecarlo import MonteCarloResult, monte_carlo
 from .scenario import Scenario
 from .servo import ServoGains, ServoStepResponse, design_servo, servo_step_response
-from .simulation import Simulation, SimulationResult, simulate
-from .stability import StabilityReport, analyze_stability, consensus_condition, critical_gamma
+from .simulation import SafetyReport, Simulation, SimulationResult, simulate
+from .stability import (
+    StabilityReport,
+    analyze_stability,
+    consensus_condition,
+    critical_gamma,
+    critical_leader_gain,
+)
 from .topology import Topology
 
 __version__: str = _core.__version__
@@ -39,16 +47,22 @@ __all__ = [
     "Finding",
     "MonteCarloResult",
     "NotStableError",
+    "DelayMargin",
+    "delay_margin",
+    "MeanSquareStability",
+    "mean_square_stability",
     "Scenario",
     "ServoGains",
     "ServoStepResponse",
     "Simulation",
+    "SafetyReport",
     "SimulationResult",
     "StabilityReport",
     "analyze_stability",
     "consensus_condition",
     "consensus_state",
     "critical_gamma",
+    "critical_leader_gain",
     "Topology",
     "UavformWarning",
     "check",

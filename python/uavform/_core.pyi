@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AirframeParams', 'BatchControl', 'CONTROL_NAMES', 'CommSpec', 'ControllabilityError', 'ControllabilityReport', 'Conversion', 'DiffMethod', 'EventKind', 'EventSpec', 'FormationFrame', 'GustSpec', 'InnerLoopDesign', 'InnerLoopSpec', 'LaplacianSpectrum', 'LinearModelData', 'LinkOverride', 'LossModel', 'MAX_AGE_MISS_PROBABILITY', 'MAX_STEPS', 'MAX_SUBSTEPS', 'ModelOptions', 'NoiseCovariance', 'NoiseCovarianceMethod', 'NoiseModel', 'NoiseSpec', 'NotStableError', 'OnLoss', 'Placement', 'RIGID_MOTION_COUNT', 'STATE_NAMES', 'SampledLinearization', 'ScenarioSpec', 'ServoConditionReport', 'ServoConfig', 'ServoDesignSpec', 'ServoGainsData', 'ServoMethod', 'SimPlant', 'Simulation', 'StabilityMethod', 'StabilityResult', 'SyncMode', 'TopologyData', 'TrimError', 'TrimPoint', 'TurbulenceCorrelation', 'TurbulenceIntensity', 'TurbulenceModel', 'TurbulenceSpec', 'UavInit', 'UavLinearization', 'WindSpec', 'aero_state_derivative', 'airframe_fields', 'analyze_stability', 'augmented_pairs', 'available_memory_bytes', 'check_servo_design', 'consensus_condition', 'consensus_state', 'controllability_report', 'critical_gamma', 'default_poles_lat', 'default_poles_lon', 'derivative', 'design_inner_loop', 'design_servo_lqr', 'design_servo_place', 'dryden_parameters', 'effective_max_age', 'estimator_gains', 'fly_open_loop', 'formation_matrix', 'is_controllable', 'isa_density', 'laplacian_spectrum', 'linear_model', 'linearize', 'linearize_uav', 'lqr', 'noise_covariance', 'output_bytes', 'paper_uav', 'place', 'run_batch', 'sample_uav', 'servo_condition', 'servo_condition_report', 'servo_step_response', 'simulate', 'stability_margins', 'stream_normals', 'sync_default_gains', 'trim', 'trim_residual']
+__all__: list[str] = ['AirframeParams', 'AvoidanceSpec', 'BatchControl', 'CONTROL_NAMES', 'CommSpec', 'ControllabilityError', 'ControllabilityReport', 'Conversion', 'DiffMethod', 'EventCut', 'EventKind', 'EventSpec', 'FormationFrame', 'GustSpec', 'InnerLoopDesign', 'InnerLoopSpec', 'LaplacianSpectrum', 'LeaderPath', 'LeaderSegment', 'LinearModelData', 'LinkOverride', 'LossModel', 'MAX_AGE_MISS_PROBABILITY', 'MAX_STEPS', 'MAX_SUBSTEPS', 'ModelOptions', 'NoiseCovariance', 'NoiseCovarianceMethod', 'NoiseModel', 'NoiseSpec', 'NotStableError', 'OnLoss', 'Placement', 'RIGID_MOTION_COUNT', 'STATE_NAMES', 'SampledLinearization', 'ScenarioSpec', 'SegmentKind', 'ServoConditionReport', 'ServoConfig', 'ServoDesignSpec', 'ServoGainsData', 'ServoMethod', 'SimPlant', 'Simulation', 'StabilityMethod', 'StabilityResult', 'SyncMode', 'TopologyData', 'TrimError', 'TrimPoint', 'TurbulenceCorrelation', 'TurbulenceIntensity', 'TurbulenceModel', 'TurbulenceSpec', 'UavInit', 'UavLinearization', 'WindSpec', 'aero_state_derivative', 'airframe_fields', 'analyze_stability', 'augmented_pairs', 'available_memory_bytes', 'check_servo_design', 'consensus_condition', 'consensus_state', 'controllability_report', 'critical_gamma', 'critical_leader_gain', 'cut_off_after_events', 'default_poles_lat', 'default_poles_lon', 'derivative', 'design_inner_loop', 'design_servo_lqr', 'design_servo_place', 'dryden_parameters', 'effective_max_age', 'estimator_gains', 'fly_open_loop', 'formation_matrix', 'is_controllable', 'isa_density', 'laplacian_spectrum', 'linear_model', 'linearize', 'linearize_uav', 'lqr', 'noise_covariance', 'output_bytes', 'paper_uav', 'place', 'run_batch', 'sample_uav', 'servo_condition', 'servo_condition_report', 'servo_step_response', 'simulate', 'stability_margins', 'stream_normals', 'sync_default_gains', 'trim', 'trim_residual']
 class AirframeParams:
     """
     Airframe parameter set (SI units, radians).
@@ -826,7 +826,11 @@ class TopologyData:
         ...
     def laplacian(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
         ...
+    def reached_from(self, sources: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> list[int]:
+        ...
     def scaled(self, factor: typing.SupportsFloat | typing.SupportsIndex) -> TopologyData:
+        ...
+    def source_components(self) -> list[list[int]]:
         ...
     def spanning_tree_roots(self) -> list[int]:
         ...
@@ -1450,6 +1454,13 @@ class EventSpec:
     @uav.setter
     def uav(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
+class EventCut:
+    @property
+    def event(self) -> int:
+        ...
+    @property
+    def uavs(self) -> list[int]:
+        ...
 class SimPlant:
     """
     Members:
@@ -1598,9 +1609,12 @@ class FormationFrame:
       ground
     
       velocity
+    
+      leader
     """
     __members__: typing.ClassVar[dict[str, FormationFrame]]
     ground: typing.ClassVar[FormationFrame]
+    leader: typing.ClassVar[FormationFrame]
     velocity: typing.ClassVar[FormationFrame]
     @typing.overload
     def __eq__(self, other: FormationFrame) -> bool:
@@ -1635,6 +1649,113 @@ class FormationFrame:
         ...
     @property
     def value(self) -> int:
+        ...
+class SegmentKind:
+    """
+    Members:
+    
+      straight
+    
+      turn
+    
+      climb
+    
+      speed
+    """
+    __members__: typing.ClassVar[dict[str, SegmentKind]]
+    climb: typing.ClassVar[SegmentKind]
+    speed: typing.ClassVar[SegmentKind]
+    straight: typing.ClassVar[SegmentKind]
+    turn: typing.ClassVar[SegmentKind]
+    @typing.overload
+    def __eq__(self, other: SegmentKind) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: SegmentKind) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class LeaderSegment:
+    kind: SegmentKind
+    def __init__(self) -> None:
+        ...
+    @property
+    def accel(self) -> float:
+        ...
+    @accel.setter
+    def accel(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def duration(self) -> float:
+        ...
+    @duration.setter
+    def duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rate(self) -> float:
+        ...
+    @rate.setter
+    def rate(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def target(self) -> float:
+        ...
+    @target.setter
+    def target(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class LeaderPath:
+    """
+    The virtual leader's planned path (docs/missions.md).
+    """
+    def __init__(self, position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], velocity: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], segments: collections.abc.Sequence[LeaderSegment], needs_course: bool = False) -> None:
+        ...
+    def at(self, t: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> dict:
+        """
+        The leader at the times t: a dict of (N, 3) and (N) arrays.
+        """
+    @property
+    def end_time(self) -> float:
+        ...
+class AvoidanceSpec:
+    def __init__(self) -> None:
+        ...
+    @property
+    def gain(self) -> float:
+        ...
+    @gain.setter
+    def gain(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def radius(self) -> float:
+        ...
+    @radius.setter
+    def radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class UavInit:
     def __init__(self) -> None:
@@ -1704,6 +1825,7 @@ class ScenarioSpec:
     """
     Validated run parameters (see uavform.Scenario).
     """
+    avoidance: AvoidanceSpec
     comm: CommSpec
     conversion: Conversion
     frame: FormationFrame
@@ -1726,7 +1848,7 @@ class ScenarioSpec:
         """
         Set servo and linear from a design made from inner_loop.
         """
-    def set_leader(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], arg2: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
+    def set_leader(self, position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], velocity: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], weights: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], trajectory: collections.abc.Sequence[LeaderSegment] = [], feedforward: bool = False) -> None:
         ...
     def set_noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex, arg1: typing.SupportsFloat | typing.SupportsIndex, arg2: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, n]"]) -> None:
         ...
@@ -1736,6 +1858,12 @@ class ScenarioSpec:
         """
         Check every range, shape and consistency rule; raises ConfigError naming the key path.
         """
+    @property
+    def bank_max(self) -> float:
+        ...
+    @bank_max.setter
+    def bank_max(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
     @property
     def dt(self) -> float:
         ...
@@ -2195,6 +2323,12 @@ def controllability_report(A: typing.Annotated[numpy.typing.ArrayLike, numpy.flo
     ...
 def critical_gamma(spec: ScenarioSpec, low: typing.SupportsFloat | typing.SupportsIndex, high: typing.SupportsFloat | typing.SupportsIndex, samples: typing.SupportsInt | typing.SupportsIndex = 201, xtol: typing.SupportsFloat | typing.SupportsIndex = 1e-06, course: typing.SupportsFloat | typing.SupportsIndex = 0.0, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-09, sampled: bool = False) -> float | None:
     ...
+def critical_leader_gain(spec: ScenarioSpec, high: typing.SupportsFloat | typing.SupportsIndex, samples: typing.SupportsInt | typing.SupportsIndex = 201, xtol: typing.SupportsFloat | typing.SupportsIndex = 1e-06, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-09, sampled: bool = False) -> float | None:
+    ...
+def cut_off_after_events(topology: TopologyData, events: collections.abc.Sequence[EventSpec], pinned: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> list[EventCut]:
+    """
+    Per event after which the flying UAVs have no directed spanning tree: its index and the UAVs cut off (docs/network.md).
+    """
 def default_poles_lat() -> typing.Annotated[numpy.typing.NDArray[numpy.complex128], "[m, 1]"]:
     ...
 def default_poles_lon() -> typing.Annotated[numpy.typing.NDArray[numpy.complex128], "[m, 1]"]:

@@ -14,6 +14,7 @@ EXTRAS = {
     "control": "python-control",
     "graph": "networkx",
     "progress": "tqdm",
+    "replay": "plotly",
 }
 
 

@@ -53,6 +53,9 @@ _DESCRIPTIONS = {
     "cross_coupled_error": "cross-coupled error of each UAV",
     "wind": "total wind at each UAV (steady, gusts, turbulence), G frame",
     "ground_speed": "norm of the ground velocity",
+    "min_separation": "smallest distance between two UAVs in the formation (docs/missions.md)",
+    "closest_pair": "the two UAVs at min_separation (-1: fewer than two)",
+    "leader_position": "the virtual leader's reference point, G frame",
 }
 
 
@@ -87,6 +90,12 @@ class SimulationResult:
     active: BoolArray = field(repr=False)  # (N, n)
     message_age: FloatArray = field(repr=False)  # (N, n) [s]
     link_stats: Any = field(repr=False)  # pandas DataFrame, or a dict of arrays
+    # Safety and the mission (docs/missions.md): the smallest distance between two UAVs in
+    # the formation [m] (inf below two) and that pair (i < j; -1 below two); the virtual
+    # leader's reference point in G, None without a leader.
+    min_separation: FloatArray = field(repr=False)  # (N,)
+    closest_pair: NDArray[np.int64] = field(repr=False)  # (N, 2)
+    leader_position: FloatArray | None = field(repr=False)  # (N, 3)
     #: The warning-level findings of the scenario (uavform.check), issued when it was built.
     warnings: tuple[Finding, ...] = field(default=(), repr=False)
 
@@ -104,6 +113,32 @@ class SimulationResult:
             - self.flight_path_angle.mean(axis=1, keepdims=True),
             "course": np.angle(np.exp(1j * (chi - mean_chi[:, None]))),
         }
+
+    def safety(self, radius: float) -> SafetyReport:
+        """How close the UAVs came, against ``radius`` [m] (docs/missions.md): the time the
+        minimum separation spent below it (each record counts for the interval up to the
+        next), how often it went below it (a run that starts below counts once), and the
+        closest approach of the run: the pair, when and how close."""
+        r = _positive_radius(radius)
+        sep = self.min_separation
+        below = sep < r
+        steps = np.diff(self.time)
+        width = np.append(steps, steps[-1] if steps.size else 0.0)
+        entries = (
+            int(below[0]) + int(np.count_nonzero(below[1:] & ~below[:-1])) if below.size else 0
+        )
+        if sep.size == 0 or not np.isfinite(sep).any():
+            return SafetyReport(r, 0.0, 0, None, None, math.inf)
+        k = int(np.argmin(sep))
+        pair = (int(self.closest_pair[k, 0]), int(self.closest_pair[k, 1]))
+        return SafetyReport(
+            radius=r,
+            time_below=float(np.sum(width[below])),
+            entries=entries,
+            closest_pair=pair,
+            closest_time=float(self.time[k]),
+            closest_distance=float(sep[k]),
+        )
 
     def plot(self, kind: str = "formation_error", ax: Any = None) -> Any:
         """Draw ``kind`` of this run (see :func:`uavform.plots.plot_simulation`); needs the
@@ -128,6 +163,10 @@ class SimulationResult:
         for name in _SERIES_2D:
             data[name] = (("time", "uav"), getattr(self, name))
         data["active"] = (("time", "uav"), self.active)
+        data["min_separation"] = (("time",), self.min_separation)
+        data["closest_pair"] = (("time", "pair"), self.closest_pair)
+        if self.leader_position is not None:
+            data["leader_position"] = (("time", "axis"), self.leader_position)
         data["message_age"] = (("time", "uav"), self.message_age)
         ds = xr.Dataset(data, coords=coords)
         ds["active"].attrs.update(units="1", description="1: the UAV is in the formation")
@@ -140,11 +179,14 @@ class SimulationResult:
         units = {"position": "m", "airspeed": "m/s", "slot_error": "m", "formation_error": "m",
                  "cross_coupled_error": "m", "flight_path_angle": "rad", "course": "rad",
                  "pitch": "rad", "heading": "rad", "bank": "rad", "time": "s",
-                 "wind": "m/s", "ground_speed": "m/s"}  # fmt: skip
+                 "wind": "m/s", "ground_speed": "m/s", "min_separation": "m",
+                 "closest_pair": "1", "leader_position": "m"}  # fmt: skip
         for k, u in units.items():
-            ds[k].attrs["units"] = u
+            if k in ds:
+                ds[k].attrs["units"] = u
         for k, text in _DESCRIPTIONS.items():
-            ds[k].attrs["description"] = text
+            if k in ds:
+                ds[k].attrs["description"] = text
         ds["position"].attrs["frame"] = "G: x north, y east, z up"
         ds["wind"].attrs["frame"] = "G: x north, y east, z up"
         ds.attrs.update(
@@ -177,6 +219,13 @@ class SimulationResult:
         ds = self.to_xarray()
         write_atomically(path, ds.to_netcdf)
 
+    def to_html(self, path: str | os.PathLike[str], **options: Any) -> None:
+        """Write an interactive 3-D replay of this run as one HTML file that opens without
+        a network (docs/replay.md), atomically; ``options`` are those of
+        :func:`uavform.replay.write_html` (``max_frames``, ``trail``, ...). Needs the
+        ``[replay]`` extra."""
+        importlib.import_module("uavform.replay").write_html(self, path, **options)
+
     @classmethod
     def from_netcdf(cls, path: str | os.PathLike[str]) -> SimulationResult:
         """The run saved by :meth:`to_netcdf` at ``path``, equal to it (every array bit for
@@ -199,12 +248,18 @@ class SimulationResult:
         a = ds.attrs
         if a["status"] not in ("ok", "diverged"):
             raise ValueError(f"{name}: status = {a['status']!r} must be 'ok' or 'diverged'")
-        floats = (k for k in _FILE_DIMS if k not in ("time", "active"))
+        floats = (k for k in _FILE_DIMS if k not in ("time", "active", "closest_pair"))
         arrays = {k: np.asarray(ds[k].values, dtype=np.float64) for k in floats}
+        leader = None
+        if "leader_position" in ds.variables:
+            require_variables(ds, name, {"leader_position": ("time", "axis")})
+            leader = np.asarray(ds["leader_position"].values, dtype=np.float64)
         return cls(
             time=np.asarray(ds["time"].values, dtype=np.float64),
             **arrays,
             active=np.asarray(ds["active"].values, dtype=bool),
+            closest_pair=np.asarray(ds["closest_pair"].values, dtype=np.int64),
+            leader_position=leader,
             status=str(a["status"]),
             diverged_at=_optional(a["diverged_at"], float),
             diverged_uav=_optional(a["diverged_uav"], int),
@@ -231,6 +286,8 @@ _FILE_DIMS = {
     "cross_coupled_error": ("time", "uav", "axis"),
     "wind": ("time", "uav", "axis"),
     "formation_error": ("time",),
+    "min_separation": ("time",),
+    "closest_pair": ("time", "pair"),
     **{k: ("time", "uav") for k in (*_SERIES_2D, "ground_speed", "active", "message_age")},
 }
 #: The attributes of a run's file that hold its scalars; a None is stored as -1.
@@ -241,6 +298,40 @@ _SCALAR_ATTRS = ("status", "diverged_at", "diverged_uav", "reason", "settling_ti
 def _optional(value: Any, kind: type[float] | type[int]) -> Any:
     """A stored scalar: -1 (times, errors and UAV indices are never negative) is None."""
     return None if value == -1 else kind(value)
+
+
+@dataclass(frozen=True)
+class SafetyReport:
+    """:meth:`SimulationResult.safety`: the time [s] the minimum separation spent below
+    ``radius`` [m], the number of times it went below, and the closest approach: the pair
+    (0-based; None when the run has fewer than two UAVs), its time [s] and distance [m]."""
+
+    radius: float
+    time_below: float
+    entries: int
+    closest_pair: tuple[int, int] | None
+    closest_time: float | None
+    closest_distance: float
+
+    def summary(self) -> str:
+        """One line: ``below 5 m for 3.2 s (2 entries); closest U2–U3 1.84 m at 161.4 s``."""
+        if self.closest_pair is None:
+            return f"below {self.radius:g} m: no pair of UAVs"
+        i, j = self.closest_pair
+        return (
+            f"below {self.radius:g} m for {self.time_below:.3g} s ({self.entries} "
+            f"entr{'y' if self.entries == 1 else 'ies'}); closest U{i + 1}–U{j + 1} "
+            f"{self.closest_distance:.3g} m at {self.closest_time:.6g} s"
+        )
+
+
+def _positive_radius(radius: Any) -> float:
+    if isinstance(radius, bool) or not isinstance(radius, (int, float, np.integer, np.floating)):
+        raise TypeError(f"radius: expected a number [m], got {type(radius).__name__}")
+    r = float(radius)
+    if not (math.isfinite(r) and r > 0.0):
+        raise ValueError(f"radius = {r!r} must be finite and > 0 [m]")
+    return r
 
 
 @dataclass(frozen=True)
@@ -422,6 +513,11 @@ def _result(
         seed=seed,
         scenario=scenario,
         **_network(out, (slot.shape[0], slot.shape[1])),
+        min_separation=np.asarray(out["min_separation"]),
+        closest_pair=np.asarray(out["closest_pair"]).astype(np.int64),
+        leader_position=None
+        if out["leader_position"] is None
+        else np.asarray(out["leader_position"]),
         warnings=found,
     )
 
@@ -436,6 +532,7 @@ def _steady_state_error(out: dict[str, Any]) -> float | None:
 __all__ = [
     "InnerLoop",
     "Simulation",
+    "SafetyReport",
     "SimulationResult",
     "SimulationState",
     "build_spec",

@@ -358,6 +358,37 @@ def critical_gamma(
     return None if out is None else float(out)
 
 
+def critical_leader_gain(
+    scenario: Scenario,
+    high: float = 2.0,
+    *,
+    samples: int = 201,
+    xtol: float = 1e-6,
+    sampled: bool = False,
+) -> float | None:
+    """The largest pinning gain of the virtual leader for which the formation is stable
+    (docs/stability.md, "A virtual leader"): the leader's weights scaled so that the largest
+    is b, ``samples`` gains scanned over (0, ``high``] and the first stable→unstable change
+    bisected to ``xtol · max(1, high)``. None: stable up to ``high`` (the point mass is
+    never limited); 0: not stable at the smallest gain scanned, or some UAV hears neither
+    the leader nor anyone who does. The linear plant's limit is its inner loop's: the
+    leader's velocity gain γ b asks for more than the loop can follow. ValueError without a
+    leader."""
+    high = _finite(high, "high")
+    if not high > 0:
+        raise ValueError(f"critical_leader_gain: high = {high} must be > 0")
+    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 2:
+        raise ValueError(f"samples = {samples!r} must be an integer >= 2")
+    xtol = _finite(xtol, "xtol")
+    if xtol <= 0:
+        raise ValueError(f"xtol = {xtol} must be > 0")
+    if scenario.guidance.leader is None:
+        raise ValueError("guidance.leader: critical_leader_gain needs a virtual leader")
+    spec = _spec(scenario, None)
+    out = _core.critical_leader_gain(spec, high, int(samples), xtol, 1e-9, bool(sampled))
+    return None if out is None else float(out)
+
+
 def consensus_condition(topology: Topology) -> float:
     """Yu, Chen & Cao (2010): double integrators ``ρ'' = a`` under the guidance law reach
     consensus iff the graph has a directed spanning tree, ``γ > 0`` and
@@ -439,6 +470,7 @@ __all__ = [
     "METHODS",
     "FormationModel",
     "RIGID_MOTION_COUNT",
+    "critical_leader_gain",
     "StabilityReport",
     "UavClosedLoop",
     "analyze_stability",

@@ -178,6 +178,17 @@ class Topology:
         return [int(r) for r in self._core.spanning_tree_roots()]
 
     # Immutable: copies share the C++ object; pickling goes through the edge list.
+    def source_components(self) -> list[list[int]]:
+        """The groups of UAVs that hear nobody outside themselves (strongly connected
+        components without an in-link from outside), each sorted, in order of their smallest
+        UAV. The graph has a directed spanning tree iff there is exactly one."""
+        return [[int(u) for u in g] for g in self._core.source_components()]
+
+    def reached_from(self, sources: Sequence[int]) -> list[int]:
+        """The UAVs that hear one of ``sources``, directly or through others (edge j → i),
+        and the sources themselves, sorted."""
+        return [int(u) for u in self._core.reached_from([int(s) for s in sources])]
+
     def __copy__(self) -> Topology:
         return self
 

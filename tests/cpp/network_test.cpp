@@ -683,3 +683,27 @@ TEST(Network, JitterKeepsTheNewestStamp) {
     EXPECT_LE(in_flight, 10);
   }
 }
+
+TEST(Network, EventReplayReportsEachChangeOfTheUavsCutOff) {
+  // A chain 0 -> 1 -> 2 -> 3 with a shortcut 1 -> 3: losing UAV 2 keeps 3 (through the
+  // shortcut); taking the shortcut down then cuts 3 off; a later set_gamma changes nothing.
+  const Topology t(4, {{0, 1, 1.0}, {1, 2, 1.0}, {2, 3, 1.0}, {1, 3, 1.0}});
+  std::vector<EventSpec> ev(3);
+  ev[0].kind = EventKind::kUavLost;
+  ev[0].uav = 2;
+  ev[1].kind = EventKind::kLinkDown;
+  ev[1].edges = {{1, 3}};
+  ev[2].kind = EventKind::kSetGamma;
+  ev[2].gamma = 1.0;
+  const std::vector<EventCut> cut = cut_off_after_events(t, ev, {});
+  ASSERT_EQ(cut.size(), 1u);
+  EXPECT_EQ(cut[0].event, 1);
+  EXPECT_EQ(cut[0].uavs, std::vector<int>{3});
+  // With a leader pinned into UAV 1, losing UAV 1 cuts off everyone it fed.
+  ev[0].uav = 1;
+  const std::vector<EventCut> led = cut_off_after_events(t, {ev[0]}, {1});
+  ASSERT_EQ(led.size(), 1u);
+  EXPECT_EQ(led[0].uavs, (std::vector<int>{0, 2, 3}));
+  EXPECT_EQ(t.reached_from(std::vector<int>{2}), (std::vector<int>{2, 3}));
+  EXPECT_EQ(t.source_components(), (std::vector<std::vector<int>>{{0}}));
+}

@@ -168,7 +168,7 @@ TEST(SimulationStep, TheOutputBudgetCountsTheSeriesOfTheFeaturesOn) {
   e.gamma = s.gamma;
   s.events = {e};
   const std::uint64_t need = output_bytes(s);
-  EXPECT_EQ(need, (100000000ull + 1) * 8 * (2 + 13 * 4 + 4 * 4 + 4 + 4));
+  EXPECT_EQ(need, (100000000ull + 1) * 8 * (5 + 13 * 4 + 4 * 4 + 4 + 4));
   const std::uint64_t limit = 1ull << 30;
   try {
     Simulation sim(s, 0, 0, limit);
@@ -185,9 +185,9 @@ TEST(SimulationStep, TheOutputBudgetCountsTheSeriesOfTheFeaturesOn) {
 TEST(SimulationStep, OutputBeyondTheLimitIsRefusedWithAFittingStride) {
   ScenarioSpec s = cases()[0];
   s.record_every = 1;
-  s.duration = 2e6;  // 1e8 steps: 1e8 records of 54 doubles, 43 GB
+  s.duration = 2e6;  // 1e8 steps: 1e8 records of 57 doubles, 46 GB
   const std::uint64_t need = output_bytes(s);
-  EXPECT_EQ(need, (100000000ull + 1) * 8 * (2 + 13 * 4));
+  EXPECT_EQ(need, (100000000ull + 1) * 8 * (5 + 13 * 4));
   const std::uint64_t limit = 1ull << 30;
   try {
     Simulation sim(s, 0, 0, limit);

@@ -11,8 +11,8 @@ import uavform.plots
 from conftest import REPO
 
 API = (REPO / "docs" / "api.md").read_text()
-PLOTS = ["open_loop_response", "trajectory_3d", "formation_error", "paper_figures",
-         "monte_carlo_summary", "stability_map"]  # fmt: skip
+PLOTS = ["open_loop_response", "trajectory_3d", "formation_shape", "formation_error",
+         "paper_figures", "monte_carlo_summary", "stability_map"]  # fmt: skip
 
 
 @pytest.mark.parametrize("name", sorted(set(uavform.__all__) - {"__version__"}))

@@ -15,10 +15,9 @@ from typing import Any
 import numpy as np
 import pytest
 import uavform
-from uavform import ConfigError, Finding, Scenario, Topology, UavformWarning, check
+from uavform import ConfigError, Finding, Scenario, Topology, UavformWarning, _core, check
 from uavform.cli import main
 from uavform.findings import CODES
-from uavform.findings.graph import _source_components
 from uavform.scenario import Comm, Event, Leader
 from uavform.scenario.root import BUILTIN_SCENARIOS
 from uavform.stability import laplacian_eigenvalues
@@ -114,8 +113,8 @@ def test_source_components_against_the_laplacian() -> None:
         n = int(rng.integers(2, 12))
         mask = rng.random((n, n)) < rng.uniform(0.05, 0.4)
         edges = [(j, i) for i in range(n) for j in range(n) if i != j and mask[i, j]]
-        groups = _source_components(n, edges)
         topo = Topology.from_edges(n, edges)
+        groups = topo.source_components()
         zeros = int(np.sum(np.abs(laplacian_eigenvalues(topo)) == 0.0))
         assert len(groups) == zeros, (n, edges)
         assert (len(groups) == 1) == topo.has_spanning_tree()
@@ -135,6 +134,84 @@ def test_link_down_that_cuts_the_tree_is_the_same_finding() -> None:
     assert _codes(check(sc)) == [("no_spanning_tree", "events[0]")]  # mended: one finding
     sc.events = [Event(time=50.0, kind="link_down", edges=into_4[:1])]
     assert check(sc) == []  # UAV 4 still hears UAV 3
+
+
+def _reach_matrix(n: int, edges: set[tuple[int, int]]) -> np.ndarray:
+    """r[j, i]: UAV i hears UAV j, directly or through others, or i == j (closure by
+    repeated squaring of the boolean adjacency)."""
+    r = np.eye(n, dtype=bool)
+    for j, i in edges:
+        r[j, i] = True
+    for _ in range(max(1, int(np.ceil(np.log2(max(n, 2)))))):
+        r = r | ((r.astype(int) @ r.astype(int)) > 0)
+    return r
+
+
+def _replay_by_closure(
+    topo: Topology, events: list[Event], pinned: list[int]
+) -> list[tuple[int, list[int]]]:
+    """The rule of docs/network.md ("Events") restated on the transitive closure."""
+    n = topo.n
+    every = {(j, i) for j, i, _ in topo.edges}
+    live, flying = set(every), set(range(n))
+    roots = topo.spanning_tree_roots()
+    out, previous = [], []
+    for k, e in enumerate(events):
+        if e.kind in ("link_down", "link_up"):
+            pairs = {(int(j), int(i)) for j, i in e.edges} & every
+            live = live - pairs if e.kind == "link_down" else live | pairs
+        elif e.kind == "uav_lost":
+            flying.discard(int(e.uav))
+        else:
+            continue
+        r = _reach_matrix(n, {(j, i) for j, i in live if j in flying and i in flying})
+        fly = sorted(flying)
+        cut: list[int] = []
+        if pinned:
+            hears = r[[p for p in pinned if p in flying]].any(axis=0)
+            cut = [i for i in fly if not hears[i]]
+        elif not any(r[u, fly].all() for u in fly):
+            best = [
+                [i for i in fly if not r[u, i]] for u in ([q for q in roots if q in flying] or fly)
+            ]
+            cut = min(best, key=len)
+        if cut and cut != previous:
+            out.append((k, cut))
+        previous = cut
+    return out
+
+
+def test_event_replay_against_the_closure() -> None:
+    """The C++ replay of link and UAV events reports what the transitive closure of each
+    graph left behind says, with and without a pinned leader, on random digraphs."""
+    rng = np.random.default_rng(11)
+    kinds = ["link_down", "link_up", "uav_lost", "set_gamma"]
+    for trial in range(300):
+        n = int(rng.integers(2, 10))
+        mask = rng.random((n, n)) < rng.uniform(0.15, 0.6)
+        edges = [(j, i) for i in range(n) for j in range(n) if i != j and mask[i, j]]
+        if not edges:
+            continue
+        topo = Topology.from_edges(n, edges)
+        events, lost = [], 0
+        for q in range(int(rng.integers(1, 7))):
+            kind = kinds[int(rng.integers(0, 4))]
+            if kind == "uav_lost" and lost < n - 1:
+                alive = sorted(set(range(n)) - {int(e.uav) for e in events if e.kind == kind})
+                events.append(Event(time=q, kind=kind, uav=int(rng.choice(alive))))
+                lost += 1
+            elif kind in ("link_down", "link_up"):
+                pick = rng.choice(len(edges), size=int(rng.integers(1, len(edges) + 1)))
+                events.append(Event(time=q, kind=kind, edges=[edges[p] for p in set(pick)]))
+            else:
+                events.append(Event(time=q, kind="set_gamma", gamma=1.0))
+        specs = [e.to_spec(f"events[{k}]") for k, e in enumerate(events)]
+        pinned = [] if trial % 2 else sorted({int(u) for u in rng.choice(n, size=2)})
+        got = [
+            (int(c.event), [int(u) for u in c.uavs])
+            for c in _core.cut_off_after_events(topo._core, specs, pinned)
+        ]
+        assert got == _replay_by_closure(topo, events, pinned), (n, edges, events, pinned)
 
 
 def test_a_leader_is_the_root_when_it_is_pinned() -> None:

@@ -275,7 +275,7 @@ def test_an_incomplete_file_is_refused_naming_what_it_lacks(run_file: Path, tmp_
     ds.drop_vars("position").to_netcdf(tmp_path / "cut.nc")
     with pytest.raises(ValueError, match=r"cut\.nc: variable 'position' missing"):
         load_result(tmp_path / "cut.nc")
-    ds.transpose("uav", "time", "axis").to_netcdf(tmp_path / "turned.nc")
+    ds.transpose("uav", "time", "axis", "pair").to_netcdf(tmp_path / "turned.nc")
     with pytest.raises(ValueError, match=r"turned\.nc: variable 'position' has dimensions"):
         load_result(tmp_path / "turned.nc")
     _set_attr(run_file, "status", "crashed")
@@ -314,7 +314,7 @@ def test_cli_plots_a_saved_run(tmp_path: Path, capsys: pytest.CaptureFixture[str
     assert_same_run(uavform.simulate(sc, seed=7), load_result(nc))  # type: ignore[arg-type]
     capsys.readouterr()
     assert main(["plot", str(nc), "--out", str(tmp_path / "fig")]) == 0
-    kinds = ("formation_error", "trajectory_3d", "altitude", "slot_error", "airspeed",
+    kinds = ("formation_error", "trajectory_3d", "shape", "altitude", "slot_error", "airspeed",
              "flight_path_angle", "course", "pitch", "bank")  # fmt: skip
     names = {f"{k}.png" for k in kinds}
     assert {p.name for p in (tmp_path / "fig").iterdir()} == names

@@ -502,3 +502,14 @@ def test_a_batch_whose_tables_cannot_fit_is_refused_before_it_starts() -> None:
         _core.run_batch([spec], 0, 0, 2**62, 1, 0)
     assert exc.value.path == "runs"
     assert time.monotonic() - t0 < 5.0
+
+
+def test_weight_scale_override_scales_every_weight() -> None:
+    from uavform.montecarlo import apply_overrides
+
+    base = uavform.Scenario.paper()
+    sc = apply_overrides(base, {"topology.weight_scale": 2.5}, "strong")
+    assert np.allclose(sc.topology.adjacency, 2.5 * base.topology.adjacency)
+    for bad in (0.0, -1.0, "x"):
+        with pytest.raises(ValueError, match="topology.weight_scale"):
+            apply_overrides(base, {"topology.weight_scale": bad}, "bad")

@@ -185,7 +185,7 @@ def test_enum_names_are_the_cpp_names() -> None:
     assert names.PLANTS == tuple(_core.SimPlant.__members__) == (
         "linear", "nonlinear", "point_mass")  # fmt: skip
     assert names.SYNC_MODES == ("off", "estimator", "acceleration")
-    assert names.FRAMES == ("ground", "velocity")
+    assert names.FRAMES == ("ground", "velocity", "leader")
     assert names.CONVERSIONS == ("kinematic", "integrated")
     for table, enum in ((names.PLANT, _core.SimPlant), (names.SYNC_MODE, _core.SyncMode)):
         for name, value in table.items():

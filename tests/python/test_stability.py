@@ -410,8 +410,10 @@ def test_bad_inputs_name_the_field(paper: Scenario) -> None:
     sf.formation.frame = "velocity"
     cases.append(("formation.frame", lambda: analyze_stability(sf)))
     sl = paper.copy()
-    sl.guidance.leader = Leader(np.zeros(3), np.array([38.0, 0, 0]), np.ones(5))
-    cases.append(("guidance.leader", lambda: analyze_stability(sl)))
+    # A leader on a straight path is analysed (docs/stability.md); a planned path is not.
+    turn = uavform.scenario.Segment("turn", duration=60.0, rate=0.05)
+    sl.guidance.leader = Leader(np.zeros(3), np.array([38.0, 0, 0]), np.ones(5), [turn])
+    cases.append(("guidance.leader.trajectory", lambda: analyze_stability(sl)))
     sb = paper.copy()
     sb.guidance.speed_max = 37.0
     cases.append(("speed_min/max", lambda: analyze_stability(sb)))

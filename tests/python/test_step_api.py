@@ -115,7 +115,7 @@ def test_output_beyond_the_limit_is_refused_at_once() -> None:
     assert time.perf_counter() - t0 < 10.0  # nothing was run
     assert info.value.path == "record_every"
     msg = str(info.value)
-    need = (100_000_000 + 1) * 8 * (2 + 13 * 5)
+    need = (100_000_000 + 1) * 8 * (5 + 13 * 5)  # time, errors, separation and pair; 13 per UAV
     assert str(need) in msg and str(2**30) in msg
     fit = int(msg.split("record_every = ")[1].split()[0])
     sc.record_every = fit

@@ -21,6 +21,8 @@ _FACTORIES: dict[str, Callable[[], Any]] = {
     "Formation": lambda: copy.deepcopy(_PAPER.formation),
     "Guidance": S.Guidance,
     "Leader": lambda: S.Leader([0.0, 0.0, 500.0], [38.0, 0.0, 0.0], [1.0, 0, 0, 0, 0]),
+    "Segment": lambda: S.Segment("turn", duration=10.0, rate=0.05),
+    "Avoidance": lambda: S.Avoidance(radius=5.0, gain=1.0),
     "Noise": lambda: S.Noise(position_std=1.0),
     "Sync": lambda: S.Sync(mode="estimator"),
     "ServoSpec": S.ServoSpec,

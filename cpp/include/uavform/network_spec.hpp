@@ -10,6 +10,8 @@
 #include <utility>
 #include <vector>
 
+#include "uavform/topology.hpp"
+
 namespace uavform {
 
 enum class LossModel { kBernoulli, kGilbertElliott };
@@ -67,5 +69,24 @@ struct EventSpec {
   double transition = 0.0;                 // set_offsets [s]
   double gamma = 0.0;                      // set_gamma
 };
+
+// An event after which the UAVs still in the formation have no directed spanning tree
+// (docs/network.md, "Events"): its index in the list and the UAVs it cuts off, sorted.
+struct EventCut {
+  int event = -1;
+  std::vector<int> uavs;
+};
+
+// Replays the link and UAV events on the topology and reports each change of the UAVs cut
+// off. Without a leader (`pinned` empty) the root is the one of the original graph's
+// spanning-tree roots still flying that reaches the most UAVs (the lowest such UAV on a
+// tie; when all roots are lost, the flying UAV that reaches the most), so that a graph
+// without a spanning tree always has UAVs cut off, even when its surviving roots reach
+// everyone only together. With a virtual leader pinned into the UAVs `pinned`, cut off are
+// the flying UAVs that hear none of the pinned UAVs still flying. Events are those
+// validate_spec accepts (edges of the topology, UAVs in range).
+std::vector<EventCut> cut_off_after_events(const Topology& topology,
+                                           const std::vector<EventSpec>& events,
+                                           const std::vector<int>& pinned);
 
 }  // namespace uavform

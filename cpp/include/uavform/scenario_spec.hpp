@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "uavform/air_spec.hpp"
+#include "uavform/leader.hpp"
 #include "uavform/network_spec.hpp"
 #include "uavform/servo.hpp"
 #include "uavform/spec_error.hpp"
@@ -23,7 +24,10 @@ namespace uavform {
 enum class SimPlant { kLinear, kNonlinear, kPointMass };
 enum class Conversion { kKinematic, kIntegrated };
 enum class SyncMode { kOff, kEstimator, kAcceleration };
-enum class FormationFrame { kGround, kVelocity };
+// Where the slot offsets are given (docs/guidance.md): G; the axes of each UAV's mean
+// horizontal velocity with its neighbours (forward, left, up); or the virtual leader's axes
+// (forward along its horizontal velocity, left, up), known to every UAV (docs/missions.md).
+enum class FormationFrame { kGround, kVelocity, kLeader };
 
 struct UavInit {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // G: north, east, up [m]
@@ -37,6 +41,17 @@ struct LeaderSpec {
   Eigen::Vector3d position0 = Eigen::Vector3d::Zero();  // reference point at t = 0 (G)
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
   std::vector<double> weights;  // b_i >= 0 per UAV
+  // The planned path from position0 and velocity (docs/missions.md); empty: a straight line.
+  std::vector<LeaderSegment> trajectory;
+  // Each UAV adds its slot's planned acceleration a_L + R̈_L s_i to its guidance.
+  bool feedforward = false;
+};
+
+// Repulsion from every UAV closer than `radius` [m] (docs/missions.md): gain · Σ (R − d)/d ·
+// (ρ_i − ρ_j)/d over the measured positions of the UAVs in radio range. Off when radius = 0.
+struct AvoidanceSpec {
+  double radius = 0.0;
+  double gain = 0.0;  // [1/s²]
 };
 
 // white: a fresh normal every step (the paper); gauss_markov: a first-order Gauss–Markov
@@ -95,8 +110,13 @@ struct ScenarioSpec {
   // simulation gives it); false flies the paper's references, Eq. (14), as the paper's
   // built-in scenarios state.
   double flight_path_max = std::numeric_limits<double>::infinity();
+  // The bank an autopilot allows [rad] (no limit by default): the guidance's horizontal
+  // acceleration across the velocity is held within g tan(bank_max), the lateral acceleration
+  // of a level coordinated turn at that bank (docs/guidance.md).
+  double bank_max = std::numeric_limits<double>::infinity();
   bool reference_anti_windup = true;
   LeaderSpec leader;
+  AvoidanceSpec avoidance;
   NoiseSpec noise;
   SyncSpec sync;
   SimPlant plant = SimPlant::kLinear;

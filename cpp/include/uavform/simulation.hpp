@@ -29,6 +29,11 @@ struct SimulationOutput {
   Series cross_coupled;  // (N, 3 n): e*_i, zeros when sync is off
   Series airspeed, flight_path_angle, course, pitch, heading, bank, slot_error;  // (N, n)
   Eigen::VectorXd formation_error;                                               // (N)
+  // The smallest distance between two UAVs in the formation [m] (+inf below two), and the
+  // pair (i < j; −1 below two) (docs/missions.md).
+  Eigen::VectorXd min_separation;  // (N)
+  Series closest_pair;             // (N, 2)
+  Series leader_position;          // (N, 3): the virtual leader, G (with a leader, else 0 x 0)
   // Series of the real-world conditions, recorded only when their feature is on (else 0 x 0):
   Series wind;          // (N, 3 n): the total wind at each UAV, G [m/s] (wind or turbulence on)
   Series ground_speed;  // (N, n): |ground velocity| [m/s] (wind or turbulence on)

@@ -72,7 +72,8 @@ struct UavLinearization {
 };
 
 // Validates the scenario for the analysis (plants linear / point_mass; sync off /
-// estimator; ground-frame offsets; no leader; trim speed inside the speed band) and
+// estimator; ground-frame offsets; a leader on a straight path; trim speed inside the speed
+// band) and
 // linearizes one UAV. Throws std::invalid_argument naming the field.
 UavLinearization linearize_uav(const ScenarioSpec& s, double course = 0.0);
 
@@ -177,6 +178,15 @@ struct CriticalGammaOptions {
 // is bisected; a stable window narrower than the scan step can be missed.
 std::optional<double> critical_gamma(const ScenarioSpec& s, double low, double high,
                                      const CriticalGammaOptions& opt = {});
+
+// The largest pinning gain b of the virtual leader for which the formation is stable: the
+// leader's weights scaled so that the largest is b, scanned over (0, high] and the first
+// stable→unstable change bisected (nullopt: stable up to high; 0: unstable at the smallest
+// gain scanned, or some UAV hears neither the leader nor anyone who does). The leader's
+// velocity gain γ·b reaches the inner loop's bandwidth, which sets the limit of the linear
+// plant; the point mass has none (docs/stability.md, "A virtual leader").
+std::optional<double> critical_leader_gain(const ScenarioSpec& s, double high,
+                                           const CriticalGammaOptions& opt = {});
 
 // Yu, Chen & Cao (2010), "Some necessary and sufficient conditions for second-order
 // consensus in multi-agent dynamical systems", Automatica 46(6): double integrators

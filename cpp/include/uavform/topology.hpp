@@ -53,6 +53,12 @@ class Topology {
   // spanning trees); empty when the graph has no directed spanning tree.
   [[nodiscard]] std::vector<int> spanning_tree_roots() const;
   [[nodiscard]] bool has_spanning_tree() const { return !spanning_tree_roots().empty(); }
+  // The source components as lists of UAVs, each sorted, in order of their smallest UAV.
+  // The graph has a directed spanning tree iff there is exactly one.
+  [[nodiscard]] std::vector<std::vector<int>> source_components() const;
+  // The UAVs that hear one of `sources`, directly or through others, and the sources
+  // themselves, sorted. Throws std::invalid_argument for a source outside [0, n).
+  [[nodiscard]] std::vector<int> reached_from(std::span<const int> sources) const;
 
  private:
   int n_ = 0;

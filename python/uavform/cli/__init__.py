@@ -1,5 +1,5 @@
 """Command line: ``uavform <command>`` (airframe, run, stability, covariance, montecarlo,
-plot). Exit codes: 0 ok, 1 failed run or analysis, 2 bad input.
+plot, view). Exit codes: 0 ok, 1 failed run or analysis, 2 bad input.
 
 One module per command; ``common`` holds the scenario loader, the shared scenario options
 and the mapping of errors to exit codes. The library modules know nothing of argparse.
@@ -11,10 +11,10 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from . import airframe, covariance, montecarlo, run, stability
+from . import airframe, covariance, montecarlo, run, stability, view
 from .common import run_command
 
-_COMMANDS = (airframe, run, stability, covariance, montecarlo)
+_COMMANDS = (airframe, run, stability, covariance, montecarlo, view)
 
 
 def build_parser() -> argparse.ArgumentParser:

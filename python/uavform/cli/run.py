@@ -8,11 +8,31 @@ import re
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from ..findings import stability_of
 from ..simulation import SimulationResult, simulate
 from .air import add_air_options, describe_air
 from .common import EXIT_FAILED, EXIT_OK, add_scenario, scenario_from, use_file_backend
 from .network import add_network, network_summary
+from .view import add_replay_options, write_replay
+
+
+def mission_summary(r: SimulationResult) -> list[str]:
+    """The leader's plan and the closest approach of the run (docs/missions.md)."""
+    lines = []
+    lead = r.scenario.guidance.leader
+    if lead is not None and lead.trajectory:
+        kinds = ", ".join(g.kind for g in lead.trajectory)
+        frame = r.scenario.formation.frame
+        lines.append(f"leader              {len(lead.trajectory)} segments ({kinds}), "
+                     f"feed-forward {lead.feedforward}, frame {frame}")  # fmt: skip
+    if r.n >= 2 and r.min_separation.size:
+        k = int(np.argmin(r.min_separation))
+        i, j = (int(x) for x in r.closest_pair[k])
+        lines.append(f"closest approach    {r.min_separation[k]:.2f} m, U{i + 1}–U{j + 1} at "
+                     f"t = {r.time[k]:g} s")  # fmt: skip
+    return lines
 
 
 def _print_summary(r: SimulationResult) -> None:
@@ -36,6 +56,8 @@ def _print_summary(r: SimulationResult) -> None:
     print(f"stability           {rep.summary() if rep is not None else 'not analysed: ' + why}")
     for line in network_summary(r):
         print(line)
+    for line in mission_summary(r):
+        print(line)
     print(
         f"{'UAV':>4} {'V [m/s]':>9} {'gamma [deg]':>12} {'course [deg]':>13} {'slot err [m]':>13}"
     )
@@ -51,6 +73,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     sc = scenario_from(args)
     r = simulate(sc, seed=args.seed)  # its findings go to stderr (common.findings_on_stderr)
     _print_summary(r)
+    if args.html:
+        write_replay(r, args)
     if args.out:
         out = Path(args.out)
         out.parent.mkdir(parents=True, exist_ok=True)
@@ -58,15 +82,11 @@ def cmd_run(args: argparse.Namespace) -> int:
         print(f"results written to {out}")
     if args.plots:
         use_file_backend()
-        from ..plots import formation_error, trajectory_3d
+        from ..plots import save_simulation_figures
 
         d = Path(args.plots)
-        d.mkdir(parents=True, exist_ok=True)
-        trajectory_3d(r).savefig(d / "trajectory_3d.png", dpi=120)
-        formation_error(r, threshold=sc.settle_threshold).savefig(
-            d / "formation_error.png", dpi=120
-        )
-        print(f"figures written to {d}/ (trajectory_3d.png, formation_error.png)")
+        paths = save_simulation_figures(r, d)  # every plot_simulation kind
+        print(f"figures written to {d}/ ({', '.join(p.name for p in paths)})")
     return EXIT_OK if r.status == "ok" else EXIT_FAILED
 
 
@@ -76,6 +96,7 @@ def register(sub: Any) -> None:
     add_network(p)
     add_air_options(p)
     p.add_argument("--seed", type=int, default=0, help="noise seed")
+    add_replay_options(p)
     p.add_argument("--out", metavar="FILE.nc", help="write the results as netCDF")
-    p.add_argument("--plots", metavar="DIR", help="write trajectory and error figures here")
+    p.add_argument("--plots", metavar="DIR", help="write every figure of the run here (PNG)")
     p.set_defaults(func=cmd_run)

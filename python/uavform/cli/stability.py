@@ -8,7 +8,10 @@ import json
 import math
 from typing import Any
 
+import numpy as np
+
 from ..findings import check, duration_text
+from ..scenario.comm import Comm
 from ..stability import METHODS, RIGID_MOTION_COUNT, analyze_stability, critical_gamma
 from .common import EXIT_FAILED, EXIT_OK, add_scenario, print_findings, scenario_from
 
@@ -20,8 +23,25 @@ def _fmt(z: complex) -> str:
 def cmd_stability(args: argparse.Namespace) -> int:
     sc = scenario_from(args)
     print_findings(check(sc))
+    margin_of = None
+    if args.delay_margin:
+        from ..delay import delay_margin
+
+        if args.gamma is not None:
+            sc.guidance.gamma = args.gamma
+        # The margin is that of the ideal loop with a delay added: the scenario's own radio
+        # (its delay, loss, period) is left out of the analysis, as delay_margin does.
+        margin_of = delay_margin(sc, placement=args.placement)
+        sc = sc.copy()
+        sc.comm = Comm(placement=sc.comm.placement, extrapolate=sc.comm.extrapolate)
     rep = analyze_stability(sc, args.method, gamma=args.gamma, sampled=args.sampled)
     crit = critical_gamma(sc, args.low, args.high, sampled=args.sampled)
+    lead_gain = None
+    if sc.guidance.leader is not None and rep.has_spanning_tree:
+        from ..stability import critical_leader_gain
+
+        largest = float(np.max(sc.guidance.leader.weights))
+        lead_gain = (critical_leader_gain(sc, sampled=args.sampled), largest)
     if args.json:
         out = rep.to_dict()
         out["verdict"] = rep.verdict
@@ -29,6 +49,17 @@ def cmd_stability(args: argparse.Namespace) -> int:
         out["duration"] = rep.duration
         out["critical_gamma"] = crit
         out["critical_gamma_range"] = [args.low, args.high]
+        if lead_gain is not None:
+            out["critical_leader_gain"] = lead_gain[0]
+        if margin_of is not None:
+            mu = margin_of.laplacian_eigenvalue
+            out["delay_margin"] = {
+                "tau": None if math.isinf(margin_of.tau) else margin_of.tau,
+                "frequency": margin_of.frequency,
+                "laplacian_eigenvalue": None if mu is None else [mu.real, mu.imag],
+                "placement": margin_of.placement,
+                "extrapolate": margin_of.extrapolate,
+            }
         print(json.dumps(out, indent=2))
     else:
         print(
@@ -52,10 +83,19 @@ def cmd_stability(args: argparse.Namespace) -> int:
             print(f"critical eigenvalue {_fmt(rep.critical_eigenvalue)}")
         cg = "none" if crit is None else f"{crit:.6g} s"
         print(f"critical gamma      {cg} (smallest stable gamma in [{args.low:g}, {args.high:g}])")
+        if lead_gain is not None:
+            b = "none up to 2" if lead_gain[0] is None else f"{lead_gain[0]:.6g}"
+            print(f"critical leader gain {b} (largest stable pinning gain; the weights' largest is "
+                  f"{lead_gain[1]:g})")  # fmt: skip
         roots = ", ".join(map(str, rep.spanning_tree_roots)) or "none (no spanning tree)"
         print(f"spanning-tree roots {roots}")
-        print(f"rigid-motion eigenvalues: {RIGID_MOTION_COUNT} at 0 (translation, velocity)")
+        if sc.guidance.leader is None:
+            print(f"rigid-motion eigenvalues: {RIGID_MOTION_COUNT} at 0 (translation, velocity)")
+        else:
+            print("rigid-motion eigenvalues: none (the virtual leader pins the formation)")
         print("Laplacian eigenvalues: " + ", ".join(_fmt(z) for z in rep.laplacian_eigenvalues))
+        if margin_of is not None:
+            print(margin_of.summary())
     return EXIT_OK if rep.stable else EXIT_FAILED
 
 
@@ -70,6 +110,17 @@ def register(sub: Any) -> None:
     p.add_argument("--gamma", type=float, help="override the scenario's gamma [s]")
     p.add_argument(
         "--sampled", action="store_true", help="analyse the sampled loop at the scenario's dt"
+    )
+    p.add_argument(
+        "--delay-margin",
+        action="store_true",
+        help="also the delay margin: the smallest uniform message delay that destabilizes "
+        "the ideal loop (docs/design.md); the scenario's own radio is left out",
+    )
+    p.add_argument(
+        "--placement",
+        choices=("transmitted", "all"),
+        help="what the delay holds back (default: the scenario's comm.placement)",
     )
     p.add_argument("--low", type=float, default=0.0, help="critical-gamma search: low end")
     p.add_argument("--high", type=float, default=100.0, help="critical-gamma search: high end")

@@ -43,9 +43,10 @@ def check(scenario: Scenario, *, stability: bool = True) -> list[Finding]:
     """The findings ``scenario`` has before it flies (docs/scenarios.md, "Findings"), in a
     fixed order: the graph, the radio, settings without effect, angles, stability. The
     scenario is validated first (ConfigError naming the key, TrimError naming the limit).
-    The stability analysis runs only where it applies (an ideal radio, no events, no
-    leader), and not at all with ``stability=False``; it solves the Laplacian's dense
-    eigenproblem, O(n³): milliseconds for tens of UAVs, about a second for 2,000."""
+    The stability analysis runs only where it applies (an ideal radio, no events, a leader
+    only on a straight path), and not at all with ``stability=False``; it solves the
+    Laplacian's dense eigenproblem, O(n³): milliseconds for tens of UAVs, about a second
+    for 2,000."""
     return _check(scenario, None, stability)
 
 
@@ -58,8 +59,9 @@ def _check(scenario: Scenario, spec: Any, stability: bool) -> list[Finding]:
     if not isinstance(scenario, Scenario):
         raise TypeError(f"scenario: expected uavform.Scenario, got {type(scenario).__name__}")
     # ConfigError with the key path, TrimError naming the limit, as simulate gives them.
-    (build_spec(scenario) if spec is None else spec).validate()
-    found = _graph_findings(scenario)
+    spec = build_spec(scenario) if spec is None else spec
+    spec.validate()
+    found = _graph_findings(scenario, spec)
     found += _ghost_findings(scenario)
     found += _radio_findings(scenario)
     found += _setting_findings(scenario)

@@ -4,65 +4,15 @@ event), neighbours that follow a lost UAV for ever, positions used without dead 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .. import _core
 from .finding import Finding, _numbers, _uav_list, _warning
 
 if TYPE_CHECKING:
     from ..scenario import Scenario
-
-
-def _source_components(n: int, edges: Iterable[tuple[int, int]]) -> list[list[int]]:
-    """The strongly connected components that hear nobody outside themselves (edge j → i:
-    i hears j), each sorted, in order of their smallest UAV. A graph has a directed
-    spanning tree iff there is exactly one."""
-    out: list[list[int]] = [[] for _ in range(n)]
-    inc: list[list[int]] = [[] for _ in range(n)]
-    for j, i in edges:
-        out[j].append(i)
-        inc[i].append(j)
-    # Kosaraju, iteratively: finishing order on the graph, then components on its reverse.
-    seen = [False] * n
-    order: list[int] = []
-    for s in range(n):
-        if seen[s]:
-            continue
-        seen[s] = True
-        stack = [(s, 0)]
-        while stack:
-            u, k = stack.pop()
-            if k < len(out[u]):
-                stack.append((u, k + 1))
-                v = out[u][k]
-                if not seen[v]:
-                    seen[v] = True
-                    stack.append((v, 0))
-            else:
-                order.append(u)
-    comp = [-1] * n
-    groups: list[list[int]] = []
-    for s in reversed(order):
-        if comp[s] >= 0:
-            continue
-        comp[s] = len(groups)
-        members, todo = [s], [s]
-        while todo:
-            u = todo.pop()
-            for v in inc[u]:
-                if comp[v] < 0:
-                    comp[v] = comp[s]
-                    members.append(v)
-                    todo.append(v)
-        groups.append(members)
-    heard_from_outside = [False] * len(groups)
-    for j, i in edges:
-        if comp[j] != comp[i]:
-            heard_from_outside[comp[i]] = True
-    sources = [sorted(g) for c, g in enumerate(groups) if not heard_from_outside[c]]
-    return sorted(sources, key=lambda g: g[0])
 
 
 def _pinned(sc: Scenario) -> list[int]:
@@ -74,16 +24,12 @@ def _pinned(sc: Scenario) -> list[int]:
     return [int(i) for i in np.flatnonzero(w > 0.0)]
 
 
-def _graph_findings(sc: Scenario) -> list[Finding]:
-    from ..scenario.events import cut_off_after_events
-
+def _graph_findings(sc: Scenario, spec: Any) -> list[Finding]:
+    """``spec``: the scenario's validated spec, whose events the C++ library replays."""
     n = sc.n
-    edges = [(j, i) for j, i, _ in sc.topology.edges]
     pinned = _pinned(sc)
     if pinned:
-        from ..scenario.events import reached
-
-        missing = sorted(set(range(n)) - reached(edges, pinned))
+        missing = sorted(set(range(n)) - set(sc.topology.reached_from(pinned)))
         if missing:
             return [
                 _warning(
@@ -96,7 +42,7 @@ def _graph_findings(sc: Scenario) -> list[Finding]:
                 )
             ]
     else:
-        groups = _source_components(n, edges)
+        groups = sc.topology.source_components()
         if len(groups) > 1:
             shown = "; ".join(f"{{{_numbers(g, 6)}}}" for g in groups[:4])
             more = f" and {len(groups) - 4} more" if len(groups) > 4 else ""
@@ -111,7 +57,8 @@ def _graph_findings(sc: Scenario) -> list[Finding]:
                 )
             ]
     found = []
-    for k, cut in cut_off_after_events(sc.topology, sc.events, pinned=pinned):
+    for c in _core.cut_off_after_events(spec.topology, spec.events, pinned):
+        k, cut = int(c.event), [int(u) for u in c.uavs]
         e = sc.events[k]
         verb = "no longer hears" if len(cut) == 1 else "no longer hear"
         root = "the virtual leader" if pinned else "the root"

@@ -13,8 +13,8 @@ if TYPE_CHECKING:
 
 def stability_of(scenario: Scenario) -> tuple[StabilityReport | None, str]:
     """The continuous-time stability analysis of ``scenario`` where it applies, or None and
-    why not (the analysis refuses radios that are not ideal, events, a leader, ...). The
-    nonlinear plant is analysed through its linearization (the ``linear`` plant)."""
+    why not (the analysis refuses radios that are not ideal, events, a leader's planned
+    path, ...). The nonlinear plant is analysed through its linearization (the ``linear`` plant)."""
     from ..stability import analyze_stability
 
     sc = scenario

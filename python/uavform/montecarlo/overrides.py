@@ -17,6 +17,8 @@ from ..scenario import Comm, Event, Link, Scenario
 
 _PART = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[-?\d+\])*)$")
 _AIRFRAME_NAMES = {name for name, _, _ in _AIRFRAME_FIELDS}
+#: The override that scales every weight of the topology (the topology has no field of it).
+WEIGHT_SCALE = "topology.weight_scale"
 #: Lists of tables a whole list may replace: (holder class, field) → item class; tables
 #: given as mappings are parsed as in a scenario file ({"events": [{"time": 100.0, ...}]}).
 _TABLE_LISTS: dict[tuple[type, str], Any] = {(Scenario, "events"): Event, (Comm, "links"): Link}
@@ -45,6 +47,14 @@ def _set_path(root: Scenario, key: str, value: Any) -> None:
     ``airframe.mass``) of ``root``; KeyError with the reason for a path that names no field."""
     if not isinstance(key, str) or not key:
         raise KeyError(f"expected a dotted field path, got {key!r}")
+    if key == WEIGHT_SCALE:  # every weight of the graph multiplied (Topology.scaled)
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+            raise KeyError(f"{key} takes a number > 0, got {value!r}")
+        try:
+            root.topology = root.topology.scaled(float(value))
+        except ValueError as exc:
+            raise KeyError(f"{key}: {exc}") from None
+        return
     parts = key.split(".")
     obj: Any = root
     holder: tuple[Any, str] = (root, "")

@@ -16,8 +16,10 @@ from .montecarlo import (
     save_monte_carlo_figures,
 )
 from .simulation import (
+    SHAPE_FRACTIONS,
     SIMULATION_KINDS,
     formation_error,
+    formation_shape,
     open_loop_response,
     paper_figures,
     plot_simulation,
@@ -27,8 +29,10 @@ from .simulation import (
 from .stability import stability_eigenvalues, stability_map
 
 __all__ = [
+    "SHAPE_FRACTIONS",
     "SIMULATION_KINDS",
     "formation_error",
+    "formation_shape",
     "monte_carlo_series",
     "monte_carlo_summary",
     "open_loop_response",

@@ -29,7 +29,7 @@ _LABELS = {
 def _axes(ax: Any, count: int, figsize: tuple[float, float]) -> tuple[Any, list[Any]]:
     plt = _pyplot()
     if ax is None:
-        fig, axes = plt.subplots(1, count, figsize=figsize, squeeze=False)
+        fig, axes = plt.subplots(1, count, figsize=figsize, squeeze=False, layout="constrained")
         return fig, list(axes.ravel())
     axes = list(np.ravel(np.asarray(ax, dtype=object)))
     if len(axes) != count:
@@ -44,7 +44,7 @@ def monte_carlo_summary(
     bins: int = 40,
 ) -> Any:
     """Distribution of each metric per variant (histograms of the finished runs) with the
-    mean and its 95 % confidence interval; one panel per metric."""
+    mean and its 95 % confidence interval; one panel per metric, its legend above it."""
     fig, axes = _axes(ax, len(metrics), (5.5 * len(metrics), 4.0))
     summary = mc.summary
     colours = _pyplot().rcParams["axes.prop_cycle"].by_key()["color"]
@@ -75,9 +75,10 @@ def monte_carlo_summary(
         a.set_ylabel(f"probability density [1/{unit}]")
         a.grid(True, alpha=0.3)
         if a.get_legend_handles_labels()[0]:
+            # Above the panel, clear of the histograms (the figure's layout makes room).
             a.legend(
                 fontsize="small", title="variant: mean ± 95 % CI", title_fontsize="small",
-                loc="best", framealpha=0.8,
+                loc="lower center", bbox_to_anchor=(0.5, 1.02), borderaxespad=0,
             )  # fmt: skip
         else:
             a.text(0.5, 0.5, f"no run has a {label}", ha="center", va="center",
@@ -86,7 +87,6 @@ def monte_carlo_summary(
         f"Monte Carlo: {mc.finished} runs, seed {mc.seed}, "
         f"σ = {mc.scenario.noise.position_std:g} m position noise"
     )
-    fig.tight_layout()
     return fig
 
 
@@ -113,7 +113,6 @@ def monte_carlo_series(
     a.grid(True, which="both", alpha=0.3)
     a.legend(fontsize="small")
     a.set_title(f"Formation error over {mc.finished} runs")
-    fig.tight_layout()
     return fig
 
 

@@ -13,10 +13,11 @@ mission's schedule ``events`` (``[[events]]``), docs/network.md.
 
 from __future__ import annotations
 
+from .avoidance import Avoidance
 from .comm import LOSS_MODELS, ON_LOSSES, PLACEMENTS, Comm, Link
 from .events import EVENT_KINDS, Event
 from .formation import Formation
-from .guidance import Guidance, Leader
+from .guidance import Guidance, Leader, Segment
 from .names import (
     CONVERSIONS,
     FRAMES,
@@ -39,4 +40,5 @@ __all__ = [
     "SECTIONS", "SERVO_METHODS", "SYNC_DEFAULT_GAINS", "SYNC_MODES", "Scenario", "ServoSpec",
     "Sync", "Turbulence", "UavInitial", "Wind", "sync_default_gains",
     "Comm", "EVENT_KINDS", "Event", "LOSS_MODELS", "Link", "ON_LOSSES", "PLACEMENTS",
+    "Avoidance", "Segment",
 ]  # fmt: skip

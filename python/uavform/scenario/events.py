@@ -11,20 +11,20 @@ Each event has a ``time`` [s] (applied at the first control step at or after it)
 A key of another kind is an error. Times in order, UAVs and edges that exist and a UAV lost
 only once are checked by the C++ library (``events[3].time``, ``events[2].edges[0]``).
 An event after which the UAVs still in the formation have no spanning tree is a finding
-of :func:`uavform.check` (``no_spanning_tree``, its path ``events[k]``), replayed by
-:func:`cut_off_after_events`.
+of :func:`uavform.check` (``no_spanning_tree``, its path ``events[k]``), replayed by the
+C++ library next to its event code (``cut_off_after_events``).
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from .. import _core
-from ..topology import Topology
 from ._parse import FloatArray, as_float, as_table, check_keys, choice, fail, integer, rows
 from ._strict import Strict
 from .comm import edge
@@ -140,66 +140,39 @@ class Event(Strict):
         return e
 
 
-# ---------------------------------------------------------------- the graph left behind
-def reached(edges: Iterable[tuple[int, int]], sources: Iterable[int]) -> set[int]:
-    """The UAVs that hear ``sources``, directly or through others (edge j → i), and the
-    sources themselves."""
-    out: dict[int, list[int]] = {}
-    for j, i in edges:
-        out.setdefault(j, []).append(i)
-    seen = set(sources)
-    todo = list(seen)
-    while todo:
-        for i in out.get(todo.pop(), []):
-            if i not in seen:
-                seen.add(i)
-                todo.append(i)
-    return seen
+def _blend(tau: Any) -> Any:
+    """The quintic blend of a ``set_offsets`` transition (docs/network.md)."""
+    tau = np.clip(tau, 0.0, 1.0)
+    return tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
 
 
-def cut_off_after_events(
-    topology: Topology, events: Sequence[Event], pinned: Sequence[int] = ()
-) -> list[tuple[int, list[int]]]:
-    """Per event after which the UAVs still in the formation have no directed spanning
-    tree: (index of the event, the UAVs cut off from the root). The root is the one of the
-    original topology's spanning-tree roots still in the formation that reaches the most
-    UAVs (when all are lost: the remaining UAV that does), so that a graph without a spanning
-    tree always has UAVs cut off, even when its surviving roots no longer hear each other and
-    reach everyone only together. With a virtual leader pinned into the UAVs ``pinned``, the
-    leader is the root: cut off are the UAVs that hear none of the pinned UAVs still flying.
-    Reported once per change."""
-    n = topology.n
-    all_edges = {(j, i) for j, i, _ in topology.edges}
-    live, active = set(all_edges), set(range(n))
-    roots = topology.spanning_tree_roots()
-    out: list[tuple[int, list[int]]] = []
-    previous: list[int] = []
-    for k, e in enumerate(events):
-        if e.kind in ("link_down", "link_up") and e.edges is not None:
-            pairs = {(int(j), int(i)) for j, i in e.edges} & all_edges
-            live = live - pairs if e.kind == "link_down" else live | pairs
-        elif e.kind == "uav_lost" and e.uav is not None:
-            active.discard(int(e.uav))
-        else:
+def slot_offsets(scenario: Any, times: Any) -> FloatArray:
+    """The slot offsets in force at ``times`` (k, n, 3), in the frame of
+    ``formation.frame``, blended through each ``set_offsets`` transition from the step it
+    applies at (the first at or after its time; one during a transition starts from the
+    offsets of that moment), as the guidance blends them (docs/network.md)."""
+    times = np.atleast_1d(np.asarray(times, dtype=float))
+    base = np.asarray(scenario.formation.offsets, dtype=float)
+    s = np.broadcast_to(base, (times.size, *base.shape)).copy()
+    dt = float(scenario.dt)
+    current = base  # the blend's start s⁰
+    start = -math.inf
+    target, length = current, 0.0
+    for e in scenario.events:
+        if e.kind != "set_offsets":
             continue
-        edges = {(j, i) for j, i in live if j in active and i in active}
-        order = sorted(active)
-        index = {u: q for q, u in enumerate(order)}
-        if not order:
-            continue
-        cut: list[int] = []
-        if pinned:
-            cut = sorted(active - reached(edges, [p for p in pinned if p in active]))
+        te = math.ceil(float(e.time) / dt - 1e-9) * dt
+        # s⁰ of this event: the previous blend at t_e.
+        tau = 1.0 if length == 0.0 else (te - start) / length
+        current = current + float(_blend(np.asarray(tau))) * (target - current)
+        start, target, length = te, np.asarray(e.offsets, dtype=float), float(e.transition or 0.0)
+        after = times >= te - 1e-9
+        if length == 0.0:
+            s[after] = target
         else:
-            sub = Topology.from_edges(len(order), [(index[j], index[i]) for j, i in sorted(edges)])
-            if not sub.has_spanning_tree():
-                src = [r for r in roots if r in active] or order
-                reach = max((reached(edges, [u]) for u in src), key=len)
-                cut = sorted(active - reach)
-        if cut and cut != previous:
-            out.append((k, cut))
-        previous = cut
-    return out
+            sig = _blend((times[after] - te) / length)[:, None, None]
+            s[after] = current + sig * (target - current)
+    return s
 
 
-__all__ = ["EVENT_KINDS", "Event", "cut_off_after_events", "reached"]
+__all__ = ["EVENT_KINDS", "Event", "slot_offsets"]

@@ -29,6 +29,7 @@ from ..errors import ConfigError
 from ..topology import Topology
 from ._parse import as_float, as_table, check_keys, fail
 from ._strict import Strict
+from .avoidance import Avoidance
 from .build import SPACING_DEFAULT, build
 from .comm import Comm
 from .events import Event
@@ -51,9 +52,9 @@ SECTIONS: dict[str, Any] = {"guidance": Guidance, "noise": Noise, "sync": Sync, 
 # default, left out when empty.
 SECTIONS.update({"comm": Comm, "events": Event})
 ARRAY_SECTIONS = {"events"}
-SECTIONS.update({"wind": Wind, "turbulence": Turbulence})
+SECTIONS.update({"wind": Wind, "turbulence": Turbulence, "avoidance": Avoidance})
 #: The scenarios shipped in ``uavform/data`` (:meth:`Scenario.builtin`).
-BUILTIN_SCENARIOS = ("paper", "paper_crosswind", "paper_turbulence")
+BUILTIN_SCENARIOS = ("paper", "paper_crosswind", "paper_turbulence", "mission")
 _REQUIRED = {"uavs", "formation", "topology"}
 _TOP_KEYS = {*KEYS, "airframe", *_REQUIRED, *SECTIONS}
 
@@ -114,6 +115,7 @@ class Scenario(Strict):
     events: list[Event] = field(default_factory=list)
     wind: Wind = field(default_factory=Wind)
     turbulence: Turbulence = field(default_factory=Turbulence)
+    avoidance: Avoidance = field(default_factory=Avoidance)
 
     # ---------------------------------------------------------------- construction
     @classmethod
@@ -125,10 +127,19 @@ class Scenario(Strict):
             return cls.from_toml(p)
 
     @classmethod
+    def mission(cls) -> Scenario:
+        """The built-in mission (docs/missions.md): the five paper UAVs in the leader's axes
+        behind a virtual leader that climbs 50 m, turns 180° at 3°/s and flies on; the
+        triangle becomes a line abreast at 150 s over 20 s; U4 is lost at 250 s; frozen
+        moderate turbulence, Gauss–Markov GPS error and a radio with a period, a delay and
+        loss."""
+        return cls.builtin("mission")
+
+    @classmethod
     def builtin(cls, name: str) -> Scenario:
         """A scenario shipped with the package (``BUILTIN_SCENARIOS``): ``"paper"``,
         ``"paper_crosswind"`` (10 m/s across the course), ``"paper_turbulence"`` (moderate,
-        frozen); docs/scenarios.md."""
+        frozen); docs/scenarios.md; ``"mission"`` (:meth:`mission`)."""
         if name not in BUILTIN_SCENARIOS:
             raise ConfigError(
                 f"scenario: unknown built-in {name!r} (one of {', '.join(BUILTIN_SCENARIOS)})"
@@ -207,6 +218,7 @@ class Scenario(Strict):
         self.comm.to_spec(spec)
         spec.events = [e.to_spec(f"events[{k}]") for k, e in enumerate(self.events)]
         self.wind.to_spec(spec)
+        self.avoidance.to_spec(spec)
         self.turbulence.to_spec(
             spec,
             as_float(self.trim_altitude, "trim_altitude"),

@@ -1,0 +1,317 @@
+"""The delay margin of the formation: the smallest uniform message delay at which the
+linearized loop loses its stability (docs/design.md, "The delay margin").
+
+One UAV's closed loop, linearized as for the stability analysis (docs/stability.md), is
+``x' = A x + B u`` with the coupling ``u = −Σ_j a_ij K (x_i − x_j)``: ``B K = M`` (the
+guidance gain ``K = C_g + γ C_v`` into ``B_a`` and, with the estimator, ``C_g + c C_v`` into
+``B_e``). With a delay τ on the messages:
+
+* ``placement = "all"`` (the receiver's own states ride along with each message): the whole
+  coupling is delayed, ``x' = (I ⊗ A) x − (L ⊗ M) x(t − τ)``, which decomposes over the
+  Laplacian eigenvalues μ into ``x' = A x − μ M x(t − τ)``;
+* ``"transmitted"`` (the receiver's own state now, the neighbour's as sent): ``x' = (I ⊗ A −
+  D ⊗ M) x + (Adj ⊗ M_τ) x(t − τ)``, dense. Dead reckoning (``comm.extrapolate``) makes the
+  received position ``ρ_j(t − τ) + τ ρ̇_j(t − τ)``: ``M_τ`` is ``M`` with ``K``'s position
+  part ``C_g`` replaced by ``C_g + τ C_v``.
+
+A root crosses the imaginary axis at ``s = jω`` for the delays τ with ``ν e^{−jωτ} = 1``,
+ν an eigenvalue of ``K₁ (jωI − A₀)⁻¹ B₁`` of modulus 1 (``A₁ = B₁ K₁``; the nonzero
+eigenvalues of ``(jωI − A₀)⁻¹ A₁``): τ = arg(ν)/ω, arg in [0, 2π) (the frequency sweep of
+Chen, Gu & Nett, 1995). For ``all`` that matrix is ``−μ G(jω)`` with ``G = K (jωI − A)⁻¹ B``
+the same for every μ, so the sweep is done once for any number of UAVs. τ* is the smallest
+crossing delay; with dead reckoning, where the crossing delays depend on τ through ``M_τ``,
+it is the smallest τ that is a crossing delay of the loop with ``M_τ``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from . import _core
+from .covariance import NotStableError
+from .scenario import Scenario
+from .scenario.comm import Comm
+from .spec import build_spec
+from .stability import analyze_stability, laplacian_eigenvalues
+
+PLACEMENTS = ("transmitted", "all")
+#: ``transmitted`` is dense: its matrices have n × (states per UAV) rows.
+TRANSMITTED_MAX_N = 40
+#: The frequency grid of the sweep [rad/s] (log-spaced) and the bisection's relative width.
+OMEGA_MIN, OMEGA_MAX, OMEGA_SAMPLES = 1e-3, 1e3, 1200
+_XTOL = 1e-12
+
+
+@dataclass(frozen=True)
+class DelayMargin:
+    """:func:`delay_margin`: ``tau`` [s] the smallest uniform delay at which the loop has a
+    root on the imaginary axis (inf: no delay destabilizes it), ``frequency`` [rad/s] of that
+    root, ``laplacian_eigenvalue`` μ of its block (``all``; None for ``transmitted``), and
+    the ``placement`` and ``extrapolate`` analysed."""
+
+    tau: float
+    frequency: float | None
+    laplacian_eigenvalue: complex | None
+    placement: str
+    extrapolate: bool
+
+    def summary(self) -> str:
+        if math.isinf(self.tau):
+            return f"delay margin: none (no uniform delay destabilizes; placement {self.placement})"
+        mu = (
+            ""
+            if self.laplacian_eigenvalue is None
+            else f", mode mu = {self.laplacian_eigenvalue:.4g}"
+        )
+        dr = ", dead reckoning" if self.extrapolate else ""
+        at = "" if self.frequency is None else f" at {self.frequency:.4g} rad/s"
+        return f"delay margin tau* = {self.tau:.4g} s{at}{mu} (placement {self.placement}{dr})"
+
+
+def _loop(spec: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(A, B, K, K_v) of one UAV: ``M = B K``; ``K_v`` the velocity rows, C_v per block of
+    K (the part dead reckoning adds to the position part, per second of delay)."""
+    m = _core.linearize_uav(spec, 0.0)
+    A = np.asarray(m.A)
+    Cg, Cv = np.asarray(m.C_g), np.asarray(m.C_v)
+    Ba, Be = np.asarray(m.B_a), np.asarray(m.B_e)
+    if np.any(Be != 0.0):  # the estimator: its sync error is formed from the messages too
+        B = np.hstack([Ba, Be])
+        K = np.vstack([Cg + m.gamma * Cv, Cg + spec.sync_c * Cv])
+        Kv = np.vstack([Cv, Cv])
+    else:
+        B, K, Kv = Ba, Cg + m.gamma * Cv, Cv
+    M = np.asarray(m.M(m.gamma))
+    if not np.allclose(B @ K, M, rtol=1e-12, atol=1e-12 * max(1.0, np.abs(M).max())):
+        raise RuntimeError("delay_margin: the coupling does not factor as M = B K")
+    return A, B, K, Kv
+
+
+class _Resolvent:
+    """ω ↦ K (jωI − A0)⁻¹ B. With A0 = V Λ V⁻¹ well conditioned, (jωI − A0)⁻¹ = V
+    diag(1/(jω − λ)) V⁻¹, so each ω costs one product of the thin factors; else a solve."""
+
+    def __init__(self, A0: np.ndarray, B: np.ndarray) -> None:
+        self.A0, self.B = A0, B
+        lam, V = np.linalg.eig(A0)
+        self.diagonal = bool(np.linalg.cond(V) < 1e8)
+        if self.diagonal:
+            self.lam, self.V, self.VB = lam, V, np.linalg.solve(V, B)
+        self._K: np.ndarray | None = None
+        self._KV = np.empty(0)
+
+    def __call__(self, K: np.ndarray, w: float, s: complex | None = None) -> np.ndarray:
+        z = 1j * w if s is None else s  # at s = jω, or at any s given
+        if self.diagonal:
+            if self._K is not K:  # the same gain over a sweep: its product once
+                self._K, self._KV = K, K @ self.V
+            return (self._KV / (z - self.lam)[None, :]) @ self.VB
+        n = self.A0.shape[0]
+        return K @ np.linalg.solve(z * np.eye(n) - self.A0, self.B)
+
+
+def _tracks(eig_at: Any, omega: np.ndarray) -> np.ndarray:
+    """The eigenvalues of ``eig_at(ω)`` along the grid, each column one eigenvalue followed
+    from ω to ω (matched to the nearest of the previous ones), so that a crossing of a
+    modulus is seen even where another eigenvalue crosses it the other way at once."""
+    from scipy.optimize import linear_sum_assignment
+
+    first = eig_at(omega[0])
+    out = np.empty((omega.size, first.size), dtype=np.complex128)
+    out[0] = first
+    for q in range(1, omega.size):
+        cur = eig_at(omega[q])
+        _, col = linear_sum_assignment(np.abs(out[q - 1][:, None] - cur[None, :]))
+        out[q] = cur[col]
+    return out
+
+
+def _crossings(
+    eig_at: Any, omega: np.ndarray, tracks: np.ndarray, level: float
+) -> list[tuple[float, complex]]:
+    """(ω, ν) where a tracked eigenvalue ν crosses the modulus ``level``, bisected in ω
+    (at each midpoint the eigenvalue nearest the bracket's is followed)."""
+    out = []
+    d = np.abs(tracks) - level
+    for q, k in zip(*np.nonzero(d[:-1] * d[1:] <= 0.0), strict=True):
+        if d[q, k] == 0.0 and d[q + 1, k] == 0.0:
+            continue
+        lo, hi = omega[q], omega[q + 1]
+        v_lo, v_hi = tracks[q, k], tracks[q + 1, k]
+        below = abs(v_lo) < level
+        while hi - lo > _XTOL * hi:
+            mid = math.sqrt(lo * hi)
+            e = eig_at(mid)
+            v = e[int(np.argmin(np.abs(e - 0.5 * (v_lo + v_hi))))]
+            if (abs(v) < level) == below:
+                lo, v_lo = mid, v
+            else:
+                hi, v_hi = mid, v
+        out.append((math.sqrt(lo * hi), complex(0.5 * (v_lo + v_hi))))
+    return out
+
+
+def _tau(omega: float, nu: complex) -> float:
+    """The smallest τ ≥ 0 with ν e^{−jωτ} = |ν|: arg ν in [0, 2π), over ω."""
+    return (math.atan2(nu.imag, nu.real) % (2.0 * math.pi)) / omega
+
+
+def _all(spec: Any, sc: Scenario) -> tuple[float, float | None, complex | None]:
+    A, B, K, _ = _loop(spec)
+    lap = laplacian_eigenvalues(sc.topology)
+    mus = lap[np.abs(lap) > 0.0]
+    omega = np.geomspace(OMEGA_MIN, OMEGA_MAX, OMEGA_SAMPLES)
+    cache: dict[float, np.ndarray] = {}
+    G = _Resolvent(A, B)
+
+    def g_eigs(w: float) -> np.ndarray:
+        if w not in cache:
+            cache[w] = np.linalg.eigvals(G(K, w))
+        return cache[w]
+
+    tracks = _tracks(g_eigs, omega)  # (ω, m): the eigenvalues of G(jω), followed
+    best: tuple[float, float | None, complex | None] = (math.inf, None, None)
+    for mu in mus:  # both of a conjugate pair: their crossings have arg ±
+        for w, g in _crossings(g_eigs, omega, tracks, 1.0 / abs(mu)):
+            tau = _tau(w, complex(-mu * g))
+            if tau < best[0]:
+                best = (tau, w, complex(mu))
+    return best
+
+
+def _rhp_roots(R: _Resolvent, K1: np.ndarray, tau: float, sigma: float = 1e-7) -> int:
+    """The number of roots of det(sI − A0 − B1 K1 e^{−sτ}) with Re s > σ, A0 stable (the
+    loop's rigid-motion roots at s = 0 are left out by the small σ): by the argument
+    principle, minus the winding of f(s) = det(I − K1 (sI − A0)⁻¹ B1 e^{−sτ}) along
+    s = σ + jω, ω ≥ 0, in units of π (f(σ − jω) is its conjugate and f → 1 far out). The
+    grid resolves the delay's turn (steps below π/(16 τ)) and the loop's own frequencies, and
+    is refined where f turns by more than π/8 between neighbours."""
+    m = K1.shape[0]
+
+    def f(w: float) -> complex:
+        z = sigma + 1j * w
+        return complex(np.linalg.det(np.eye(m) - R(K1, w, z) * np.exp(-z * tau)))
+
+    # Far out, m |T| < 1/2 keeps f within a disc about 1 that holds no zero: nothing turns.
+    top = OMEGA_MAX
+    for w in np.geomspace(OMEGA_MAX, 1e-2, 200):
+        if m * np.linalg.norm(R(K1, w), 2) >= 0.5:
+            top = w
+            break
+    step = math.pi / (16.0 * max(tau, 1e-9))
+    grid = np.union1d(np.geomspace(sigma / 10, top, 800), np.arange(0.0, top, step)[:200000])
+    grid = np.concatenate([[0.0], grid[grid > 0.0]])
+    vals = [f(float(w)) for w in grid]
+    turn = 0.0
+    pts = list(zip(grid.tolist(), vals, strict=True))
+    stack = list(zip(pts[:-1], pts[1:], strict=True))[::-1]
+    while stack:
+        (w0, f0), (w1, f1) = stack.pop()
+        d = math.atan2((f1 * f0.conjugate()).imag, (f1 * f0.conjugate()).real)
+        if abs(d) > math.pi / 8 and w1 - w0 > 1e-12 * max(1.0, w1):
+            wm = 0.5 * (w0 + w1)
+            fm = f(wm)
+            stack.append(((wm, fm), (w1, f1)))
+            stack.append(((w0, f0), (wm, fm)))
+            continue
+        turn += d
+    return int(round(-turn / math.pi))
+
+
+def _transmitted(spec: Any, sc: Scenario, extrapolate: bool) -> tuple[float, float | None]:
+    A, B, K, Kv = _loop(spec)
+    adj = sc.topology.adjacency
+    # A UAV that hears nobody is not moved by the messages: its states only drive the
+    # others, and its own loop (the rigid motion) is the same at any delay. It is left out.
+    keep = np.flatnonzero(adj.sum(axis=1) > 0.0)
+    adj = adj[np.ix_(keep, keep)]
+    deg = np.diag(sc.topology.adjacency.sum(axis=1)[keep])
+    n = keep.size
+    A0 = np.kron(np.eye(n), A) - np.kron(deg, B @ K)
+    R = _Resolvent(A0, np.kron(adj, B))
+    omega = np.geomspace(OMEGA_MIN, OMEGA_MAX, OMEGA_SAMPLES)
+
+    def gain(tau_k: float) -> np.ndarray:
+        return np.kron(np.eye(n), K + tau_k * Kv if extrapolate else K)
+
+    def crossing(K1: np.ndarray) -> tuple[float, float | None]:
+        def eig_at(w: float) -> np.ndarray:
+            return np.linalg.eigvals(R(K1, w))
+
+        best: tuple[float, float | None] = (math.inf, None)
+        for w, nu in _crossings(eig_at, omega, _tracks(eig_at, omega), 1.0):
+            tau = _tau(w, nu)
+            if tau < best[0]:
+                best = (tau, w)
+        return best
+
+    if not extrapolate:
+        return crossing(gain(0.0))
+    # With dead reckoning the loop itself changes with τ: the first τ at which a root is
+    # in the right half-plane, by steps of 20 % and bisection on the root count.
+    unstable = lambda t: _rhp_roots(R, gain(t), t) > 0  # noqa: E731
+    lo, hi = 0.0, 0.02
+    while not unstable(hi):
+        lo, hi = hi, hi * 1.2
+        if hi > 1e3:
+            return (math.inf, None)
+    while hi - lo > 1e-7 * max(1.0, hi):
+        mid = 0.5 * (lo + hi)
+        if unstable(mid):
+            hi = mid
+        else:
+            lo = mid
+    # The crossing frequency: where the loop with M_τ* has its crossing at τ*.
+    tau_f, w = crossing(gain(hi))
+    return (hi, w if w is not None and abs(tau_f - hi) < 1e-3 * max(1.0, hi) else None)
+
+
+def delay_margin(scenario: Scenario, placement: str | None = None) -> DelayMargin:
+    """The delay margin τ* [s] of ``scenario``'s linearized formation: the smallest uniform
+    message delay at which it has a root on the imaginary axis (docs/design.md).
+
+    ``placement`` (``"transmitted"`` or ``"all"``; None: the scenario's
+    ``comm.placement``) says what is delayed; ``comm.extrapolate`` (dead reckoning) is
+    honoured for ``transmitted`` (``all`` carries the receiver's own states along and is not
+    extrapolated). The scenario's own ``comm`` settings otherwise do not enter: the loop is
+    that of the ideal radio with the delay added. Plants ``linear`` and ``point_mass``, sync
+    ``off`` and ``estimator`` (as :func:`analyze_stability`). ``all`` is decomposed over the
+    Laplacian (any number of UAVs); ``transmitted`` is dense, up to
+    :data:`TRANSMITTED_MAX_N` UAVs. :class:`NotStableError` when the formation is not stable
+    without delay."""
+    if not isinstance(scenario, Scenario):
+        raise TypeError(f"scenario: expected uavform.Scenario, got {type(scenario).__name__}")
+    where = placement if placement is not None else scenario.comm.placement
+    if where not in PLACEMENTS:
+        raise ValueError(f"placement: expected one of {', '.join(PLACEMENTS)}, got {where!r}")
+    if scenario.guidance.leader is not None:
+        # Its term is formed from the UAV's own state and the planned path, undelayed, so the
+        # loop no longer splits over the Laplacian; not analysed yet (docs/design.md).
+        raise ValueError(
+            "guidance.leader: delay_margin does not cover a virtual leader yet; "
+            "analyze_stability and critical_leader_gain do"
+        )
+    extrapolate = bool(scenario.comm.extrapolate) and where == "transmitted"
+    ideal = scenario.copy()
+    ideal.comm = Comm(placement=scenario.comm.placement, extrapolate=scenario.comm.extrapolate)
+    rep = analyze_stability(ideal)
+    if not rep.stable:
+        raise NotStableError(f"delay_margin: not stable without delay: {rep.reason}")
+    spec = build_spec(ideal)
+    if where == "all":
+        tau, w, mu = _all(spec, ideal)
+        return DelayMargin(tau, w, mu, where, False)
+    if scenario.n > TRANSMITTED_MAX_N:
+        raise ValueError(
+            f"placement: 'transmitted' is analysed densely, up to {TRANSMITTED_MAX_N} UAVs "
+            f"(this scenario has {scenario.n}); 'all' is decomposed for any number"
+        )
+    tau, w = _transmitted(spec, ideal, extrapolate)
+    return DelayMargin(tau, w, None, where, extrapolate)
+
+
+__all__ = ["PLACEMENTS", "TRANSMITTED_MAX_N", "DelayMargin", "delay_margin"]
