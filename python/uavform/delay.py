@@ -72,13 +72,15 @@ class DelayMargin:
         return f"delay margin tau* = {self.tau:.4g} s{at}{mu} (placement {self.placement}{dr})"
 
 
-def _loop(spec: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(A, B, K, K_v) of one UAV: ``M = B K``; ``K_v`` the velocity rows, C_v per block of
-    K (the part dead reckoning adds to the position part, per second of delay)."""
+def _loop(spec: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(A, B, K, K_v, M_a) of one UAV: ``M = B K``; ``K_v`` the velocity rows, C_v per block of
+    K (the part dead reckoning adds to the position part, per second of delay); ``M_a = B_a
+    (C_g + γ C_v)`` the guidance's part of M, the one a virtual leader's term enters."""
     m = _core.linearize_uav(spec, 0.0)
     A = np.asarray(m.A)
     Cg, Cv = np.asarray(m.C_g), np.asarray(m.C_v)
     Ba, Be = np.asarray(m.B_a), np.asarray(m.B_e)
+    Ma = Ba @ (Cg + m.gamma * Cv)
     if np.any(Be != 0.0):  # the estimator: its sync error is formed from the messages too
         B = np.hstack([Ba, Be])
         K = np.vstack([Cg + m.gamma * Cv, Cg + spec.sync_c * Cv])
@@ -88,7 +90,7 @@ def _loop(spec: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     M = np.asarray(m.M(m.gamma))
     if not np.allclose(B @ K, M, rtol=1e-12, atol=1e-12 * max(1.0, np.abs(M).max())):
         raise RuntimeError("delay_margin: the coupling does not factor as M = B K")
-    return A, B, K, Kv
+    return A, B, K, Kv, Ma
 
 
 class _Resolvent:
@@ -161,7 +163,7 @@ def _tau(omega: float, nu: complex) -> float:
 
 
 def _all(spec: Any, sc: Scenario) -> tuple[float, float | None, complex | None]:
-    A, B, K, _ = _loop(spec)
+    A, B, K, _, _ = _loop(spec)
     lap = laplacian_eigenvalues(sc.topology)
     mus = lap[np.abs(lap) > 0.0]
     omega = np.geomspace(OMEGA_MIN, OMEGA_MAX, OMEGA_SAMPLES)
@@ -222,17 +224,30 @@ def _rhp_roots(R: _Resolvent, K1: np.ndarray, tau: float, sigma: float = 1e-7) -
     return int(round(-turn / math.pi))
 
 
-def _transmitted(spec: Any, sc: Scenario, extrapolate: bool) -> tuple[float, float | None]:
-    A, B, K, Kv = _loop(spec)
+def _dense(spec: Any, sc: Scenario, where: str, extrapolate: bool) -> tuple[float, float | None]:
+    """The dense loop ``x' = A0 x + B1 K1 x(t − τ)`` of the whole formation: ``transmitted``
+    (``A0 = I ⊗ A − D ⊗ M``, ``B1 = Adj ⊗ B``) or, with a virtual leader, ``all`` (``A0 =
+    I ⊗ A``, ``B1 = −L ⊗ B``); a leader adds its undelayed term ``−diag(b) ⊗ M_a`` to A0."""
+    A, B, K, Kv, Ma = _loop(spec)
     adj = sc.topology.adjacency
-    # A UAV that hears nobody is not moved by the messages: its states only drive the
-    # others, and its own loop (the rigid motion) is the same at any delay. It is left out.
-    keep = np.flatnonzero(adj.sum(axis=1) > 0.0)
+    leader = sc.guidance.leader
+    b = np.zeros(sc.n) if leader is None else np.asarray(leader.weights, dtype=np.float64)
+    if leader is None:
+        # A UAV that hears nobody is not moved by the messages: its states only drive the
+        # others, and its own loop (the rigid motion) is the same at any delay. It is left
+        # out. With a leader every UAV is kept (one that hears nobody follows the leader).
+        keep = np.flatnonzero(adj.sum(axis=1) > 0.0)
+    else:
+        keep = np.arange(sc.n)
+    deg = np.diag(adj.sum(axis=1)[keep])
     adj = adj[np.ix_(keep, keep)]
-    deg = np.diag(sc.topology.adjacency.sum(axis=1)[keep])
     n = keep.size
-    A0 = np.kron(np.eye(n), A) - np.kron(deg, B @ K)
-    R = _Resolvent(A0, np.kron(adj, B))
+    A0 = np.kron(np.eye(n), A) - np.kron(np.diag(b[keep]), Ma)
+    if where == "transmitted":
+        A0 = A0 - np.kron(deg, B @ K)
+        R = _Resolvent(A0, np.kron(adj, B))
+    else:
+        R = _Resolvent(A0, np.kron(adj - deg, B))  # −L ⊗ B
     omega = np.geomspace(OMEGA_MIN, OMEGA_MAX, OMEGA_SAMPLES)
 
     def gain(tau_k: float) -> np.ndarray:
@@ -281,36 +296,33 @@ def delay_margin(scenario: Scenario, placement: str | None = None) -> DelayMargi
     that of the ideal radio with the delay added. Plants ``linear`` and ``point_mass``, sync
     ``off`` and ``estimator`` (as :func:`analyze_stability`). ``all`` is decomposed over the
     Laplacian (any number of UAVs); ``transmitted`` is dense, up to
-    :data:`TRANSMITTED_MAX_N` UAVs. :class:`NotStableError` when the formation is not stable
-    without delay."""
+    :data:`TRANSMITTED_MAX_N` UAVs. A virtual leader's term (the UAV's own state against the
+    planned path) is not delayed; with one the loop is dense for both placements.
+    :class:`NotStableError` when the formation is not stable without delay."""
     if not isinstance(scenario, Scenario):
         raise TypeError(f"scenario: expected uavform.Scenario, got {type(scenario).__name__}")
     where = placement if placement is not None else scenario.comm.placement
     if where not in PLACEMENTS:
         raise ValueError(f"placement: expected one of {', '.join(PLACEMENTS)}, got {where!r}")
-    if scenario.guidance.leader is not None:
-        # Its term is formed from the UAV's own state and the planned path, undelayed, so the
-        # loop no longer splits over the Laplacian; not analysed yet (docs/design.md).
-        raise ValueError(
-            "guidance.leader: delay_margin does not cover a virtual leader yet; "
-            "analyze_stability and critical_leader_gain do"
-        )
     extrapolate = bool(scenario.comm.extrapolate) and where == "transmitted"
+    leader = scenario.guidance.leader is not None
     ideal = scenario.copy()
     ideal.comm = Comm(placement=scenario.comm.placement, extrapolate=scenario.comm.extrapolate)
     rep = analyze_stability(ideal)
     if not rep.stable:
         raise NotStableError(f"delay_margin: not stable without delay: {rep.reason}")
     spec = build_spec(ideal)
-    if where == "all":
+    if where == "all" and not leader:
         tau, w, mu = _all(spec, ideal)
         return DelayMargin(tau, w, mu, where, False)
     if scenario.n > TRANSMITTED_MAX_N:
+        what = "with a virtual leader" if leader else "'transmitted'"
         raise ValueError(
-            f"placement: 'transmitted' is analysed densely, up to {TRANSMITTED_MAX_N} UAVs "
-            f"(this scenario has {scenario.n}); 'all' is decomposed for any number"
+            f"placement: {what} the loop is analysed densely, up to {TRANSMITTED_MAX_N} UAVs "
+            f"(this scenario has {scenario.n}); 'all' without a leader is decomposed for any "
+            "number"
         )
-    tau, w = _transmitted(spec, ideal, extrapolate)
+    tau, w = _dense(spec, ideal, where, extrapolate)
     return DelayMargin(tau, w, None, where, extrapolate)
 
 

@@ -104,7 +104,7 @@ def test_transmitted_without_dead_reckoning_agrees_with_the_root_count() -> None
     d = uavform.delay_margin(sc)
     assert not d.extrapolate and d.frequency is not None
     spec = D.build_spec(sc)
-    A, B, K, _ = D._loop(spec)
+    A, B, K, _, _ = D._loop(spec)
     adj = sc.topology.adjacency
     A0 = np.kron(np.eye(sc.n), A) - np.kron(np.diag(adj.sum(1)), B @ K)
     R = D._Resolvent(A0, np.kron(adj, B))
@@ -120,10 +120,59 @@ def test_refusals_name_what_is_wrong() -> None:
     big = Scenario.build("line_abreast", 50, topology="chain", plant="point_mass")
     with pytest.raises(ValueError, match="transmitted.*dense"):
         uavform.delay_margin(big, placement="transmitted")
-    led = Scenario.paper()
-    led.guidance.leader = uavform.scenario.Leader([0.0, 0, 500], [38.0, 0, 0], [0.1] * 5)
-    with pytest.raises(ValueError, match="guidance.leader"):
-        uavform.delay_margin(led)
+    led = Scenario.build("line_abreast", 50, topology="chain", plant="point_mass")
+    led.guidance.leader = uavform.scenario.Leader([0.0, 0, 500], [38.0, 0, 0], [0.1] * 50)
+    with pytest.raises(ValueError, match="leader.*dense"):
+        uavform.delay_margin(led, placement="all")
     sc.guidance.gamma = -6.0  # the paper's printed sign: unstable
     with pytest.raises(NotStableError, match="not stable without delay"):
         uavform.delay_margin(sc)
+
+
+def _led(plant: str, weights: list[float]) -> Scenario:
+    sc = Scenario.paper()
+    sc.plant = plant
+    chi = math.radians(55.3)
+    sc.guidance.leader = uavform.scenario.Leader(
+        [20.0, 0.0, 500.0], [38 * math.cos(chi), 38 * math.sin(chi), 0.0], weights
+    )
+    return sc
+
+
+def _pinned_closed_form(topology: Topology, gamma: float, b: float) -> float:
+    """The double integrator pinned alike, ``all``: per Laplacian eigenvalue μ ≠ 0,
+    s² + b(1 + γs) + μ(1 + γs)e^{−sτ} = 0. At s = jω the moduli give ω⁴ + (b²γ² − 2b −
+    |μ|²γ²) ω² + b² − |μ|² = 0, and e^{−jωτ} = −(b − ω² + jbγω)/(μ(1 + jγω)) the delay."""
+    mus = laplacian_eigenvalues(topology)
+    out = math.inf
+    for mu in mus[np.abs(mus) > 0.0]:
+        a = abs(mu)
+        for w2 in np.roots([1.0, b * b * gamma**2 - 2 * b - a * a * gamma**2, b * b - a * a]):
+            if abs(w2.imag) > 1e-12 or w2.real <= 0.0:
+                continue
+            w = math.sqrt(w2.real)
+            c = -(b - w * w + 1j * b * gamma * w) / (mu * (1 + 1j * gamma * w))
+            out = min(out, (-np.angle(c)) % (2 * math.pi) / w)
+    return out
+
+
+def test_a_leader_pinning_every_uav_alike_matches_the_closed_form() -> None:
+    for b, gamma in [(0.05, 6.0), (0.2, 3.0), (0.5, 8.0)]:
+        sc = _led("point_mass", [b] * 5)
+        sc.guidance.gamma = gamma
+        got = uavform.delay_margin(sc, placement="all")
+        assert got.laplacian_eigenvalue is None
+        expected = _pinned_closed_form(sc.topology, gamma, b)
+        assert got.tau == pytest.approx(expected, rel=1e-6), (b, gamma)
+
+
+@pytest.mark.parametrize("placement", ["all", "transmitted"])
+def test_leader_delay_margin_against_the_simulator(placement: str) -> None:
+    sc = _led("point_mass", [0.1, 0.0, 0.0, 0.0, 0.0])
+    sc.duration, sc.record_every = 600.0, 25  # below: 1e-8 m at 600 s, still decaying
+    d = uavform.delay_margin(sc, placement=placement)
+    assert math.isfinite(d.tau)
+    below = uavform.simulate(_delayed(sc, 0.8 * d.tau, placement))
+    above = uavform.simulate(_delayed(sc, 1.25 * d.tau, placement))
+    assert below.status == "ok" and _decay_rate(below) < 0.0
+    assert above.status == "diverged" or _decay_rate(above) > 0.0
