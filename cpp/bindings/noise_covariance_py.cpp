@@ -29,6 +29,33 @@ void bind_noise_covariance(py::module_& m) {
       .def_readonly("states", &NoiseCovariance::states)
       .def_readonly("method", &NoiseCovariance::method);
 
+  py::class_<NoiseLoopParts>(m, "NoiseLoopParts",
+                             "One UAV's share of the sampled noise loop (noise_covariance.hpp).")
+      .def_readonly("F", &NoiseLoopParts::F)
+      .def_readonly("M", &NoiseLoopParts::M)
+      .def_readonly("M_leader", &NoiseLoopParts::M_leader)
+      .def_readonly("local", &NoiseLoopParts::local)
+      .def_readonly("coupled", &NoiseLoopParts::coupled)
+      .def_readonly("leader", &NoiseLoopParts::leader)
+      .def_readonly("C_p", &NoiseLoopParts::C_p)
+      .def_readonly("rigid_basis", &NoiseLoopParts::rigid_basis)
+      .def_readonly("position_std", &NoiseLoopParts::position_std)
+      .def_readonly("velocity_std", &NoiseLoopParts::velocity_std)
+      .def_readonly("shaped", &NoiseLoopParts::shaped)
+      .def_readonly("common", &NoiseLoopParts::common)
+      .def_readonly("phi", &NoiseLoopParts::phi)
+      .def_readonly("drive", &NoiseLoopParts::drive)
+      .def_readonly("indep_weight", &NoiseLoopParts::indep_weight)
+      .def_readonly("common_weight", &NoiseLoopParts::common_weight);
+
+  m.def(
+      "noise_loop_parts",
+      [](const ScenarioSpec& s, double course) {
+        py::gil_scoped_release release;
+        return noise_loop_parts(s, course);
+      },
+      py::arg("spec"), py::arg("course") = 0.0,
+      "One UAV's share of the sampled noise loop at `course`.");
   m.def(
       "consensus_state",
       [](const ScenarioSpec& s) {

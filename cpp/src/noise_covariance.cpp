@@ -23,12 +23,14 @@ namespace {
 struct NoiseInputs {
   Eigen::MatrixXd local;    // nx × 6, enters UAV i's own states (E_loc)
   Eigen::MatrixXd coupled;  // nx × 6, enters through Σ_j a_ij (· _i − · _j) (E_cpl)
+  Eigen::MatrixXd leader;   // nx × 6, enters through a virtual leader's term b_i (· _i) (E_ldr)
 };
 
 NoiseInputs noise_inputs(const UavLinearization& m, const SampledLinearization& d,
                          const ScenarioSpec& s) {
   const Eigen::Index nx = m.states();
-  NoiseInputs e{Eigen::MatrixXd::Zero(nx, 6), Eigen::MatrixXd::Zero(nx, 6)};
+  NoiseInputs e{Eigen::MatrixXd::Zero(nx, 6), Eigen::MatrixXd::Zero(nx, 6),
+                Eigen::MatrixXd::Zero(nx, 6)};
   const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
   if (s.sync.mode == SyncMode::kEstimator) {
     // ξ⁺ = ξ + dt (v* + K3 e* + K4 ∫e*), ∫e*⁺ = ∫e* + dt e*, e* = (ρ* − ξ) + d e: the
@@ -42,12 +44,36 @@ NoiseInputs noise_inputs(const UavLinearization& m, const SampledLinearization& 
     e.local.block(wi, 0, 3, 3) = dt * I;
     e.local.block(xi, 3, 3, 3) = dt * I;
     e.coupled.rightCols(3) = s.gamma * d.B_a + m.c * d.B_e;
+    // The leader's term is in the guidance only, on ξ and the measured velocity.
+    e.leader.rightCols(3) = s.gamma * d.B_a;
   } else {
     // The guidance uses the measured positions and velocities (Eq. (29)).
     e.coupled.leftCols(3) = d.B_a;
     e.coupled.rightCols(3) = s.gamma * d.B_a;
+    e.leader = e.coupled;
   }
   return e;
+}
+
+// The scenarios the analysed loop covers (validates what noise_covariance and
+// noise_loop_parts share).
+void check_supported(const ScenarioSpec& s) {
+  // The covariance propagates the measurement noise only (docs/synchronization.md, "Noise
+  // propagation"). A steady wind moves the formation without changing its errors (kinematic
+  // conversion) and a gust passes; turbulence and the wind estimate's low-pass of the
+  // velocity noise (the integrated conversion in moving air) are other inputs.
+  if (s.turbulence.model == TurbulenceModel::kDryden) {
+    spec_checks::bad("turbulence.model",
+                     "'dryden' is not supported by the noise covariance, which propagates the "
+                     "measurement noise only: the turbulence's share of the error needs a "
+                     "Monte Carlo study");
+  }
+  if (air::moving(s) && s.conversion == Conversion::kIntegrated && s.noise.velocity_std > 0.0) {
+    spec_checks::bad("guidance.conversion",
+                     "'integrated' with velocity noise in moving air is not supported by the "
+                     "noise covariance: the wind estimate's low-pass of the velocity noise is "
+                     "not in the analysed loop; use guidance.conversion = 'kinematic'");
+  }
 }
 
 // Smith's doubling for P = A P Aᵀ + Q: P_{k+1} = P_k + A_k P_k A_kᵀ, A_{k+1} = A_k², so
@@ -159,6 +185,34 @@ void decomposed(const ScenarioSpec& s, const UavLinearization& m, const SampledL
 
 }  // namespace
 
+NoiseLoopParts noise_loop_parts(const ScenarioSpec& s, double course) {
+  if (!std::isfinite(course)) throw std::invalid_argument("course must be finite");
+  validate(s);
+  check_supported(s);
+  const UavLinearization m = linearize_uav(s, course);
+  const SampledLinearization d = sample_uav(m, s);
+  NoiseInputs e = noise_inputs(m, d, s);
+  NoiseLoopParts p;
+  p.F = d.F;
+  p.M = d.M(s.gamma);
+  p.M_leader = d.B_a * (m.C_g + s.gamma * m.C_v);
+  p.local = std::move(e.local);
+  p.coupled = std::move(e.coupled);
+  p.leader = std::move(e.leader);
+  p.C_p = m.C_p;
+  p.rigid_basis = m.rigid_basis;
+  p.position_std = s.noise.position_std;
+  p.velocity_std = s.noise.velocity_std;
+  const loop::PositionErrorModel pe = loop::PositionErrorModel::make(s.noise, s.dt);
+  p.shaped = pe.active;
+  p.common = pe.common;
+  p.phi = pe.phi;
+  p.drive = pe.drive;
+  p.indep_weight = pe.indep_weight;
+  p.common_weight = pe.common_weight;
+  return p;
+}
+
 Eigen::Vector3d consensus_state(const ScenarioSpec& s) {
   const Topology& g = s.topology;
   const int n = g.n();
@@ -193,28 +247,7 @@ Eigen::Vector3d consensus_state(const ScenarioSpec& s) {
 NoiseCovariance noise_covariance(const ScenarioSpec& s, const NoiseCovarianceOptions& opt) {
   if (!std::isfinite(opt.course)) throw std::invalid_argument("course must be finite");
   if (opt.max_iterations < 1) throw std::invalid_argument("max_iterations must be >= 1");
-  // The covariance propagates the measurement noise only (docs/synchronization.md, "Noise
-  // propagation"). A steady wind moves the formation without changing its errors (kinematic
-  // conversion) and a gust passes; turbulence and the wind estimate's low-pass of the
-  // velocity noise (the integrated conversion in moving air) are other inputs.
-  if (s.turbulence.model == TurbulenceModel::kDryden) {
-    spec_checks::bad("turbulence.model",
-                     "'dryden' is not supported by the noise covariance, which propagates the "
-                     "measurement noise only: the turbulence's share of the error needs a "
-                     "Monte Carlo study");
-  }
-  if (air::moving(s) && s.conversion == Conversion::kIntegrated && s.noise.velocity_std > 0.0) {
-    spec_checks::bad("guidance.conversion",
-                     "'integrated' with velocity noise in moving air is not supported by the "
-                     "noise covariance: the wind estimate's low-pass of the velocity noise is "
-                     "not in the analysed loop; use guidance.conversion = 'kinematic'");
-  }
-  if (s.leader.enabled) {
-    spec_checks::bad("guidance.leader",
-                     "a virtual leader is not covered by the noise covariance yet (its term "
-                     "pins the formation's mean, which the covariance takes as free); the "
-                     "stability analysis covers it");
-  }
+  check_supported(s);
   // The verdict of the loop the simulator runs (validates the scenario and names the
   // field of an unsupported one).
   StabilityOptions so;
@@ -241,11 +274,18 @@ NoiseCovariance noise_covariance(const ScenarioSpec& s, const NoiseCovarianceOpt
   const Eigen::MatrixXd L = s.topology.laplacian();
   const bool symmetric = L == L.transpose();
   NoiseCovarianceMethod method = opt.method;
+  const bool leader = s.leader.enabled;
   if (method == NoiseCovarianceMethod::kAuto) {
-    method = symmetric ? NoiseCovarianceMethod::kDecomposed : NoiseCovarianceMethod::kDense;
+    method =
+        symmetric && !leader ? NoiseCovarianceMethod::kDecomposed : NoiseCovarianceMethod::kDense;
   }
   out.method = method;
   if (method == NoiseCovarianceMethod::kDecomposed) {
+    if (leader) {
+      throw std::invalid_argument(
+          "method = decomposed does not cover a virtual leader (its pinning gains do not "
+          "commute with the Laplacian in general); use dense");
+    }
     if (!symmetric) {
       throw std::invalid_argument(
           "method = decomposed needs symmetric weights (a_ij = a_ji): with a directed graph the "
@@ -258,16 +298,27 @@ NoiseCovariance noise_covariance(const ScenarioSpec& s, const NoiseCovarianceOpt
   const Eigen::Index nx = m.states();
   const Eigen::Index N = n * nx;
   const Eigen::MatrixXd I_n = Eigen::MatrixXd::Identity(n, n);
-  const Eigen::MatrixXd Phi =
+  Eigen::MatrixXd Phi =
       Eigen::kroneckerProduct(I_n, d.F).eval() - Eigen::kroneckerProduct(L, d.M(s.gamma)).eval();
-  const Eigen::MatrixXd Gam =
+  Eigen::MatrixXd Gam =
       Eigen::kroneckerProduct(I_n, e.local).eval() - Eigen::kroneckerProduct(L, e.coupled).eval();
-
-  // Orthonormal basis Z of the complement of the rigid motion 1_n ⊗ U.
-  const Eigen::MatrixXd U = Eigen::kroneckerProduct(Eigen::VectorXd::Ones(n), m.rigid_basis);
-  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(U);
-  const Eigen::MatrixXd Q = qr.householderQ();
-  const Eigen::MatrixXd Z = Q.rightCols(N - kRigidMotionCount);
+  Eigen::MatrixXd Z;
+  if (leader) {
+    // The leader's term −b_i [(p_i − ρ_L) + γ (v_i − v_L)] on UAV i's own (measured) state
+    // pins the rigid motion: nothing to quotient (docs/stability.md, "A virtual leader").
+    const Eigen::MatrixXd Bd =
+        Eigen::Map<const Eigen::VectorXd>(s.leader.weights.data(), n).asDiagonal().toDenseMatrix();
+    Phi -= Eigen::kroneckerProduct(Bd, d.B_a * (m.C_g + s.gamma * m.C_v)).eval();
+    Gam -= Eigen::kroneckerProduct(Bd, e.leader).eval();
+    Z = Eigen::MatrixXd::Identity(N, N);
+  } else {
+    // Orthonormal basis Z of the complement of the rigid motion 1_n ⊗ U.
+    const Eigen::MatrixXd U = Eigen::kroneckerProduct(Eigen::VectorXd::Ones(n), m.rigid_basis);
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(U);
+    const Eigen::MatrixXd Q = qr.householderQ();
+    Z = Q.rightCols(N - kRigidMotionCount);
+  }
+  const Eigen::Index reduced = Z.cols();
 
   Eigen::MatrixXd A0 = Z.transpose() * Phi * Z;
   Eigen::MatrixXd Q0;
@@ -294,7 +345,7 @@ NoiseCovariance noise_covariance(const ScenarioSpec& s, const NoiseCovarianceOpt
   out.iterations = stein_doubling(A0, Q0, opt.max_iterations, P);
   out.residual = stein_residual(A0, Q0, P);
   out.states = static_cast<int>(A0.rows());
-  if (pe.active) P = P.topLeftCorner(N - kRigidMotionCount, N - kRigidMotionCount).eval();
+  if (pe.active) P = P.topLeftCorner(reduced, reduced).eval();
 
   // Slot errors y = ((I − 11ᵀ/n) ⊗ C_p) x = C_y Z z.
   const Eigen::MatrixXd center =

@@ -10,8 +10,9 @@ from . import _core
 from ._files import load_result
 from .airframe import Airframe
 from .control import ControllabilityError, controllability_report, is_controllable, lqr, place
-from .covariance import NotStableError, consensus_state, noise_covariance
+from .covariance import NotStableError, SlotCovariance, consensus_state, noise_covariance
 from .delay import DelayMargin, delay_margin
+from .design import DesignMap, design_map
 from .dryden import dryden_psd
 from .errors import ConfigError, TrimError
 from .findings import Finding, UavformWarning, check
@@ -74,6 +75,9 @@ __all__ = [
     "lqr",
     "monte_carlo",
     "noise_covariance",
+    "design_map",
+    "DesignMap",
+    "SlotCovariance",
     "place",
     "servo_step_response",
     "simulate",

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AirframeParams', 'AvoidanceSpec', 'BatchControl', 'CONTROL_NAMES', 'CommSpec', 'ControllabilityError', 'ControllabilityReport', 'Conversion', 'DiffMethod', 'EventCut', 'EventKind', 'EventSpec', 'FormationFrame', 'GustSpec', 'InnerLoopDesign', 'InnerLoopSpec', 'LaplacianSpectrum', 'LeaderPath', 'LeaderSegment', 'LinearModelData', 'LinkOverride', 'LossModel', 'MAX_AGE_MISS_PROBABILITY', 'MAX_STEPS', 'MAX_SUBSTEPS', 'ModelOptions', 'NoiseCovariance', 'NoiseCovarianceMethod', 'NoiseModel', 'NoiseSpec', 'NotStableError', 'OnLoss', 'Placement', 'RIGID_MOTION_COUNT', 'STATE_NAMES', 'SampledLinearization', 'ScenarioSpec', 'SegmentKind', 'ServoConditionReport', 'ServoConfig', 'ServoDesignSpec', 'ServoGainsData', 'ServoMethod', 'SimPlant', 'Simulation', 'StabilityMethod', 'StabilityResult', 'SyncMode', 'TopologyData', 'TrimError', 'TrimPoint', 'TurbulenceCorrelation', 'TurbulenceIntensity', 'TurbulenceModel', 'TurbulenceSpec', 'UavInit', 'UavLinearization', 'WindSpec', 'aero_state_derivative', 'airframe_fields', 'analyze_stability', 'augmented_pairs', 'available_memory_bytes', 'check_servo_design', 'consensus_condition', 'consensus_state', 'controllability_report', 'critical_gamma', 'critical_leader_gain', 'cut_off_after_events', 'default_poles_lat', 'default_poles_lon', 'derivative', 'design_inner_loop', 'design_servo_lqr', 'design_servo_place', 'dryden_parameters', 'effective_max_age', 'estimator_gains', 'fly_open_loop', 'formation_matrix', 'is_controllable', 'isa_density', 'laplacian_spectrum', 'linear_model', 'linearize', 'linearize_uav', 'lqr', 'noise_covariance', 'output_bytes', 'paper_uav', 'place', 'run_batch', 'sample_uav', 'servo_condition', 'servo_condition_report', 'servo_step_response', 'simulate', 'stability_margins', 'stream_normals', 'sync_default_gains', 'trim', 'trim_residual']
+__all__: list[str] = ['AirframeParams', 'AvoidanceSpec', 'BatchControl', 'CONTROL_NAMES', 'CommSpec', 'ControllabilityError', 'ControllabilityReport', 'Conversion', 'DiffMethod', 'EventCut', 'EventKind', 'EventSpec', 'FormationFrame', 'GustSpec', 'InnerLoopDesign', 'InnerLoopSpec', 'LaplacianSpectrum', 'LeaderPath', 'LeaderSegment', 'LinearModelData', 'LinkOverride', 'LossModel', 'MAX_AGE_MISS_PROBABILITY', 'MAX_STEPS', 'MAX_SUBSTEPS', 'ModelOptions', 'NoiseCovariance', 'NoiseCovarianceMethod', 'NoiseLoopParts', 'NoiseModel', 'NoiseSpec', 'NotStableError', 'OnLoss', 'Placement', 'RIGID_MOTION_COUNT', 'STATE_NAMES', 'SampledLinearization', 'ScenarioSpec', 'SegmentKind', 'ServoConditionReport', 'ServoConfig', 'ServoDesignSpec', 'ServoGainsData', 'ServoMethod', 'SimPlant', 'Simulation', 'StabilityMethod', 'StabilityResult', 'SyncMode', 'TopologyData', 'TrimError', 'TrimPoint', 'TurbulenceCorrelation', 'TurbulenceIntensity', 'TurbulenceModel', 'TurbulenceSpec', 'UavInit', 'UavLinearization', 'WindSpec', 'aero_state_derivative', 'airframe_fields', 'analyze_stability', 'augmented_pairs', 'available_memory_bytes', 'check_servo_design', 'consensus_condition', 'consensus_state', 'controllability_report', 'critical_gamma', 'critical_leader_gain', 'cut_off_after_events', 'default_poles_lat', 'default_poles_lon', 'derivative', 'design_inner_loop', 'design_servo_lqr', 'design_servo_place', 'dryden_parameters', 'effective_max_age', 'estimator_gains', 'fly_open_loop', 'formation_matrix', 'is_controllable', 'isa_density', 'laplacian_spectrum', 'linear_model', 'linearize', 'linearize_uav', 'lqr', 'noise_covariance', 'noise_loop_parts', 'output_bytes', 'paper_uav', 'place', 'run_batch', 'sample_uav', 'servo_condition', 'servo_condition_report', 'servo_step_response', 'simulate', 'stability_margins', 'stream_normals', 'sync_default_gains', 'trim', 'trim_residual']
 class AirframeParams:
     """
     Airframe parameter set (SI units, radians).
@@ -2287,6 +2287,58 @@ class NoiseCovariance:
     @property
     def uav(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
         ...
+class NoiseLoopParts:
+    """
+    One UAV's share of the sampled noise loop (noise_covariance.hpp).
+    """
+    @property
+    def C_p(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def F(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def M(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def M_leader(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def common(self) -> bool:
+        ...
+    @property
+    def common_weight(self) -> float:
+        ...
+    @property
+    def coupled(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def drive(self) -> float:
+        ...
+    @property
+    def indep_weight(self) -> float:
+        ...
+    @property
+    def leader(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def local(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def phi(self) -> float:
+        ...
+    @property
+    def position_std(self) -> float:
+        ...
+    @property
+    def rigid_basis(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def shaped(self) -> bool:
+        ...
+    @property
+    def velocity_std(self) -> float:
+        ...
 def _set_config_error(arg0: typing.Any) -> None:
     """
     Register the exception class SpecError is raised as (called by uavform.errors).
@@ -2385,6 +2437,10 @@ def lqr(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B:
     """
 def noise_covariance(spec: ScenarioSpec, course: typing.SupportsFloat | typing.SupportsIndex = 0.0, method: NoiseCovarianceMethod = ..., joint: bool = True, max_iterations: typing.SupportsInt | typing.SupportsIndex = 100) -> NoiseCovariance:
     ...
+def noise_loop_parts(spec: ScenarioSpec, course: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> NoiseLoopParts:
+    """
+    One UAV's share of the sampled noise loop at `course`.
+    """
 def output_bytes(spec: ScenarioSpec) -> int:
     """
     Bytes of the recorded series of one run of `spec`.

@@ -18,11 +18,20 @@ A Gauss–Markov position error (``noise.model = "gauss_markov"``) and a common 
 (``noise.common_fraction``) are appended to the loop as the noise's shaping state
 (docs/sensors.md); the velocity noise stays white. A constant measurement bias moves the mean
 of the slot errors, not their covariance, and is ignored here.
+
+A virtual leader's term pins the rigid motion: the equation is then solved on the whole state
+(dense). Under a radio that drops lost messages (``comm.on_loss = "drop"``, Bernoulli
+``comm.loss``, a message every step) the second moment of the randomly switched loop is solved
+instead (docs/design.md, "The covariance under loss").
+
+The result is the covariance array with the steady-state metrics a Monte Carlo study reports
+beside it: the RMS slot error per UAV and the expected formation error (docs/metrics.md).
 """
 
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -55,6 +64,86 @@ def consensus_state(scenario: Scenario) -> tuple[float, float, float]:
 
 
 METHODS = ("auto", "dense", "decomposed")
+#: Samples of the Gaussian steady state behind :attr:`SlotCovariance.formation_error`.
+FORMATION_ERROR_SAMPLES = 40_000
+
+
+class SlotCovariance(np.ndarray):
+    """The slot errors' steady-state covariance [m²] (an ndarray of shape ``(n, 3, 3)``, or
+    ``(3n, 3n)`` with ``joint=True``) with the steady-state metrics of docs/metrics.md:
+
+    * ``slot_error`` (n,): each UAV's RMS slot error, √trace of its block;
+    * ``formation_error``: the expected RMS formation error, √E[max_{i<j} |y_i − y_j|²]
+      over the Gaussian steady state (sampled, :data:`FORMATION_ERROR_SAMPLES` draws of a
+      fixed seed; ``formation_error_stderr`` its standard error) — the quantity a Monte Carlo
+      study's ``steady_state_error`` estimates once the transient has died out;
+    * ``loss``: the Bernoulli loss the covariance was solved under (0: none).
+    """
+
+    loss: float
+    _blocks: FloatArray  # (n, 3, 3)
+    _joint: Any  # the (3n, 3n) covariance, or a callable that computes it
+
+    def __array_finalize__(self, obj: object) -> None:
+        for key in ("loss", "_blocks", "_joint"):
+            if obj is not None and hasattr(obj, key):
+                setattr(self, key, getattr(obj, key))
+
+    @property
+    def joint_covariance(self) -> FloatArray:
+        """The (3n, 3n) joint covariance (computed on first use when not requested)."""
+        if callable(self._joint):
+            self._joint = self._joint()
+        return np.asarray(self._joint)
+
+    @property
+    def slot_error(self) -> FloatArray:
+        return np.sqrt(np.maximum(np.trace(self._blocks, axis1=1, axis2=2), 0.0))
+
+    def _formation(self) -> tuple[float, float]:
+        cached = getattr(self, "_formation_cache", None)
+        if cached is None:
+            cached = expected_formation_error(self.joint_covariance)
+            self._formation_cache = cached
+        return cached
+
+    @property
+    def formation_error(self) -> float:
+        return self._formation()[0]
+
+    @property
+    def formation_error_stderr(self) -> float:
+        return self._formation()[1]
+
+
+def expected_formation_error(
+    joint: FloatArray, samples: int = FORMATION_ERROR_SAMPLES, seed: int = 0
+) -> tuple[float, float]:
+    """(√E[E²], its standard error) for Gaussian slot errors y ~ N(0, joint) (3n × 3n,
+    UAV-major), E = max_{i<j} |y_i − y_j| the formation error of docs/metrics.md. Sampled with
+    a fixed seed; two UAVs are exact (E² = |y_1 − y_2|², its mean a trace)."""
+    J = np.asarray(joint, dtype=np.float64)
+    n = J.shape[0] // 3
+    if n < 2:
+        return 0.0, 0.0
+    if n == 2:
+        D = np.hstack([np.eye(3), -np.eye(3)])
+        return math.sqrt(max(float(np.trace(D @ J @ D.T)), 0.0)), 0.0
+    w, V = np.linalg.eigh(0.5 * (J + J.T))
+    root = V * np.sqrt(np.maximum(w, 0.0))
+    rng = np.random.default_rng(seed)
+    iu, ju = np.triu_indices(n, 1)
+    sq = np.empty(0)
+    chunk = max(1, 2_000_000 // (iu.size * 3))  # samples per block of the pair distances
+    for at in range(0, samples, chunk):
+        k = min(chunk, samples - at)
+        y = (rng.standard_normal((k, 3 * n)) @ root.T).reshape(k, n, 3)
+        d2 = ((y[:, iu] - y[:, ju]) ** 2).sum(axis=2)
+        sq = np.concatenate([sq, d2.max(axis=1)])
+    m2 = float(sq.mean())
+    se_m2 = float(sq.std(ddof=1)) / math.sqrt(sq.size)
+    rms = math.sqrt(m2)
+    return rms, se_m2 / (2.0 * rms) if rms > 0.0 else 0.0
 
 
 def noise_covariance(
@@ -63,7 +152,7 @@ def noise_covariance(
     course: float | None = None,
     joint: bool = False,
     method: str = "auto",
-) -> FloatArray:
+) -> SlotCovariance:
     """Steady-state covariance [m²] of the slot errors ``(ρ_i − s_i) − mean_j (ρ_j − s_j)``.
 
     Returns shape ``(n, 3, 3)``, UAV ``i``'s covariance in ground axes (x north, y east,
@@ -82,10 +171,18 @@ def noise_covariance(
 
     ``method``: ``"dense"`` solves the whole formation's equation, O((n·nx)³) with nx = 22
     (linear plant) or 6 (point mass), +6 with the estimator — any graph, a few seconds at
-    n = 30. ``"decomposed"`` needs symmetric weights (``a_ij = a_ji``): the Laplacian's
-    orthogonal eigenvectors decouple the dynamics and the noise into one small equation per
-    eigenvalue, O(n³ + n·nx³), thousands of UAVs. ``"auto"``: decomposed when the weights
-    are symmetric, else dense.
+    n = 30. ``"decomposed"`` needs symmetric weights (``a_ij = a_ji``) and no leader: the
+    Laplacian's orthogonal eigenvectors decouple the dynamics and the noise into one small
+    equation per eigenvalue, O(n³ + n·nx³), thousands of UAVs. ``"auto"``: decomposed when
+    the weights are symmetric and there is no leader, else dense.
+
+    A virtual leader is covered (dense). A radio with ``comm.on_loss = "drop"``, Bernoulli
+    ``comm.loss`` and a message every step is honoured: the steady second moment of the
+    randomly switched loop (docs/design.md, "The covariance under loss"; dense, ``method``
+    not used), :class:`NotStableError` when it is not mean-square stable.
+
+    Returns a :class:`SlotCovariance`: the array, with ``slot_error``, ``formation_error``
+    and ``loss``.
     """
     sc = _check(scenario)
     spec = build_spec(sc)
@@ -97,19 +194,47 @@ def noise_covariance(
         raise ValueError(f"method: expected one of {', '.join(METHODS)}, got {method!r}")
     if not isinstance(joint, bool):
         raise TypeError(f"joint: expected a bool, got {type(joint).__name__}")
-    r = _core.noise_covariance(spec, chi, getattr(_core.NoiseCovarianceMethod, method), joint)
-    out = np.asarray(r.slot if joint else r.uav, dtype=np.float64)
-    if not np.all(np.isfinite(out)) or not math.isfinite(r.residual):
-        raise NotStableError("noise covariance: the Stein equation produced non-finite values")
-    if joint:
-        return out
-    # (3, 3n) → (n, 3, 3): UAV i's block is columns 3i … 3i + 2.
-    return np.ascontiguousarray(out.reshape(3, sc.n, 3).transpose(1, 0, 2))
+    n = sc.n
+    loss = 0.0
+    J: Any
+    if _lossy(sc):
+        from .loss import loss_covariance
+
+        J = loss_covariance(sc, chi)
+        blocks = np.stack([J[3 * i : 3 * i + 3, 3 * i : 3 * i + 3] for i in range(n)])
+        loss = float(sc.comm.loss)
+    else:
+        m = getattr(_core.NoiseCovarianceMethod, method)
+        r = _core.noise_covariance(spec, chi, m, joint)
+        if not math.isfinite(r.residual):
+            raise NotStableError("noise covariance: the Stein equation produced non-finite values")
+        # (3, 3n) → (n, 3, 3): UAV i's block is columns 3i … 3i + 2.
+        blocks = np.asarray(r.uav, dtype=np.float64).reshape(3, n, 3).transpose(1, 0, 2)
+        if joint:
+            J = np.asarray(r.slot, dtype=np.float64)
+        else:  # computed when the formation error asks for it
+            J = lambda: np.asarray(_core.noise_covariance(spec, chi, m, True).slot)  # noqa: E731
+    if not np.all(np.isfinite(blocks)) or (joint and not np.all(np.isfinite(J))):
+        raise NotStableError("noise covariance: the steady state has non-finite values")
+    out = np.array(J, dtype=np.float64) if joint else np.ascontiguousarray(blocks)
+    res = out.view(SlotCovariance)
+    res.loss, res._blocks, res._joint = loss, np.ascontiguousarray(blocks), J
+    return res
+
+
+def _lossy(sc: Scenario) -> bool:
+    """Whether the radio drops lost messages at a Bernoulli rate above 0 (the one non-ideal
+    radio the covariance covers; any other is refused by the analysis, naming the field)."""
+    c = sc.comm
+    return c.on_loss == "drop" and c.loss_model == "bernoulli" and float(c.loss) > 0.0
 
 
 __all__ = [
+    "FORMATION_ERROR_SAMPLES",
     "METHODS",
     "NotStableError",
+    "SlotCovariance",
+    "expected_formation_error",
     "consensus_state",
     "noise_covariance",
 ]

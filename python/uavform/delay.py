@@ -115,20 +115,31 @@ class _Resolvent:
         n = self.A0.shape[0]
         return K @ np.linalg.solve(z * np.eye(n) - self.A0, self.B)
 
+    def many(self, K: np.ndarray, zs: np.ndarray) -> np.ndarray:
+        """The same at each s of ``zs``: shape (len(zs), m, m)."""
+        if not self.diagonal:
+            return np.stack([self(K, 0.0, complex(z)) for z in zs])
+        KV = K @ self.V
+        out = np.empty((zs.size, K.shape[0], self.B.shape[1]), dtype=np.complex128)
+        for at in range(0, zs.size, 1024):  # blocks of frequencies: bounded memory
+            d = 1.0 / (zs[at : at + 1024, None] - self.lam[None, :])
+            out[at : at + 1024] = np.einsum("ik,fk,kj->fij", KV, d, self.VB, optimize=True)
+        return out
 
-def _tracks(eig_at: Any, omega: np.ndarray) -> np.ndarray:
+
+def _tracks(eig_at: Any, omega: np.ndarray, first: np.ndarray | None = None) -> np.ndarray:
     """The eigenvalues of ``eig_at(ω)`` along the grid, each column one eigenvalue followed
     from ω to ω (matched to the nearest of the previous ones), so that a crossing of a
-    modulus is seen even where another eigenvalue crosses it the other way at once."""
+    modulus is seen even where another eigenvalue crosses it the other way at once.
+    ``first``: the eigenvalues at every ω already computed (rows), to be matched only."""
     from scipy.optimize import linear_sum_assignment
 
-    first = eig_at(omega[0])
-    out = np.empty((omega.size, first.size), dtype=np.complex128)
-    out[0] = first
+    raw = first if first is not None else np.stack([eig_at(w) for w in omega])
+    out = np.empty_like(raw)
+    out[0] = raw[0]
     for q in range(1, omega.size):
-        cur = eig_at(omega[q])
-        _, col = linear_sum_assignment(np.abs(out[q - 1][:, None] - cur[None, :]))
-        out[q] = cur[col]
+        _, col = linear_sum_assignment(np.abs(out[q - 1][:, None] - raw[q][None, :]))
+        out[q] = raw[q][col]
     return out
 
 
@@ -191,7 +202,8 @@ def _rhp_roots(R: _Resolvent, K1: np.ndarray, tau: float, sigma: float = 1e-7) -
     principle, minus the winding of f(s) = det(I − K1 (sI − A0)⁻¹ B1 e^{−sτ}) along
     s = σ + jω, ω ≥ 0, in units of π (f(σ − jω) is its conjugate and f → 1 far out). The
     grid resolves the delay's turn (steps below π/(16 τ)) and the loop's own frequencies, and
-    is refined where f turns by more than π/8 between neighbours."""
+    is refined where f turns by more than π/8 or |f| changes by more than a factor of 2
+    between neighbours (a root close to the contour)."""
     m = K1.shape[0]
 
     def f(w: float) -> complex:
@@ -200,21 +212,28 @@ def _rhp_roots(R: _Resolvent, K1: np.ndarray, tau: float, sigma: float = 1e-7) -
 
     # Far out, m |T| < 1/2 keeps f within a disc about 1 that holds no zero: nothing turns.
     top = OMEGA_MAX
-    for w in np.geomspace(OMEGA_MAX, 1e-2, 200):
-        if m * np.linalg.norm(R(K1, w), 2) >= 0.5:
-            top = w
-            break
+    far = np.geomspace(OMEGA_MAX, 1e-2, 200)
+    big = np.flatnonzero(m * np.linalg.norm(R.many(K1, 1j * far), 2, axis=(1, 2)) >= 0.5)
+    if big.size:
+        top = float(far[big[0]])
     step = math.pi / (16.0 * max(tau, 1e-9))
     grid = np.union1d(np.geomspace(sigma / 10, top, 800), np.arange(0.0, top, step)[:200000])
     grid = np.concatenate([[0.0], grid[grid > 0.0]])
-    vals = [f(float(w)) for w in grid]
+    zs = sigma + 1j * grid
+    vals = np.linalg.det(np.eye(m)[None] - R.many(K1, zs) * np.exp(-zs * tau)[:, None, None])
+    vals = vals.astype(complex).tolist()
     turn = 0.0
     pts = list(zip(grid.tolist(), vals, strict=True))
     stack = list(zip(pts[:-1], pts[1:], strict=True))[::-1]
     while stack:
         (w0, f0), (w1, f1) = stack.pop()
         d = math.atan2((f1 * f0.conjugate()).imag, (f1 * f0.conjugate()).real)
-        if abs(d) > math.pi / 8 and w1 - w0 > 1e-12 * max(1.0, w1):
+        # A root near the contour turns f by about π over a short span and dips |f|: a turn
+        # above π/8, or |f| changing by more than half between neighbours, is refined, so that
+        # a turn of nearly 2π is never read as a small one.
+        ratio = abs(f1) / max(abs(f0), 1e-300)
+        steep = abs(d) > math.pi / 8 or not 1 / 4.0 < ratio < 4.0
+        if steep and w1 - w0 > 1e-12 * max(1.0, w1):
             wm = 0.5 * (w0 + w1)
             fm = f(wm)
             stack.append(((wm, fm), (w1, f1)))
@@ -253,36 +272,105 @@ def _dense(spec: Any, sc: Scenario, where: str, extrapolate: bool) -> tuple[floa
     def gain(tau_k: float) -> np.ndarray:
         return np.kron(np.eye(n), K + tau_k * Kv if extrapolate else K)
 
-    def crossing(K1: np.ndarray) -> tuple[float, float | None]:
+    def crossing(K1: np.ndarray, near: float | None = None) -> tuple[float, float | None]:
+        """The smallest crossing delay and its frequency; with ``near``, the crossing delay
+        (τ + 2πk/ω over k ≥ 0) nearest to it."""
+
         def eig_at(w: float) -> np.ndarray:
             return np.linalg.eigvals(R(K1, w))
 
         best: tuple[float, float | None] = (math.inf, None)
-        for w, nu in _crossings(eig_at, omega, _tracks(eig_at, omega), 1.0):
+        raw = np.linalg.eigvals(R.many(K1, 1j * omega))  # every ω at once
+        for w, nu in _crossings(eig_at, omega, _tracks(eig_at, omega, raw), 1.0):
             tau = _tau(w, nu)
-            if tau < best[0]:
+            if near is not None:
+                tau += 2.0 * math.pi / w * max(0, round((near - tau) * w / (2.0 * math.pi)))
+                if abs(tau - near) < abs(best[0] - near):
+                    best = (tau, w)
+            elif tau < best[0]:
                 best = (tau, w)
         return best
 
     if not extrapolate:
         return crossing(gain(0.0))
-    # With dead reckoning the loop itself changes with τ: the first τ at which a root is
-    # in the right half-plane, by steps of 20 % and bisection on the root count.
+    # With dead reckoning the loop itself changes with τ. The root count brackets the first τ
+    # at which a root is in the right half-plane (steps of 20 % from 0.02 s, then bisection to
+    # 10⁻⁴ relative). Near the boundary the root that crosses is close to the contour and the
+    # count's grid can misread it, so τ* is then pinned on that root itself: found by Newton's
+    # method (on the eigenvalue of I − K R B1 e^{−sτ} nearest 0) from the deepest dip of |f| on
+    # the axis, followed in τ by the secant method on its real part to 10⁻¹⁰ relative in τ.
     unstable = lambda t: _rhp_roots(R, gain(t), t) > 0  # noqa: E731
     lo, hi = 0.0, 0.02
     while not unstable(hi):
         lo, hi = hi, hi * 1.2
         if hi > 1e3:
             return (math.inf, None)
-    while hi - lo > 1e-7 * max(1.0, hi):
+    while hi - lo > 1e-4 * max(1.0, hi):
         mid = 0.5 * (lo + hi)
         if unstable(mid):
             hi = mid
         else:
             lo = mid
-    # The crossing frequency: where the loop with M_τ* has its crossing at τ*.
-    tau_f, w = crossing(gain(hi))
+    root = _critical_root(R, gain, hi)
+    if root is not None and abs(root[0] - hi) < 0.05 * hi:
+        return root
+    tau_f, w = crossing(gain(hi), near=hi)
     return (hi, w if w is not None and abs(tau_f - hi) < 1e-3 * max(1.0, hi) else None)
+
+
+def _critical_root(R: _Resolvent, gain: Any, tau0: float) -> tuple[float, float] | None:
+    """(τ, ω) where the root of det(sI − A0 − B1 K(τ) e^{−sτ}) nearest the imaginary axis at
+    τ0 reaches it (Newton in s, secant in τ on Re s); None when either does not converge."""
+    m = gain(tau0).shape[0]
+
+    def mu(s: complex, t: float) -> complex:
+        """The eigenvalue of I − K R(s) B1 e^{−sτ} nearest 0: a root of the loop is a zero of
+        it, a simple one also where the root is a double one with two eigenvectors (as on a
+        graph with a repeated Laplacian eigenvalue), where the determinant's zero is double."""
+        e = np.linalg.eigvals(np.eye(m) - R(gain(t), 0.0, s) * np.exp(-s * t))
+        return complex(e[int(np.argmin(np.abs(e)))])
+
+    def newton(s: complex, t: float) -> complex | None:
+        for _ in range(40):
+            h = 1e-7 * max(1.0, abs(s))
+            f0 = mu(s, t)
+            d = (mu(s + h, t) - f0) / h
+            if d == 0.0:
+                return None
+            step = f0 / d
+            s -= step
+            # A double root's two eigenvalues near 0 trade places at about 1e-9: the limit.
+            if abs(step) < 1e-10 * max(1.0, abs(s)):
+                return s
+        return s if abs(mu(s, t)) < 1e-7 else None
+
+    omega = np.geomspace(1e-3, 1e2, 4000)
+    vals = np.abs(np.linalg.det(np.eye(m)[None] - R.many(gain(tau0), 1j * omega)
+                                * np.exp(-1j * omega * tau0)[:, None, None]))  # fmt: skip
+    # The deepest local dip of |f| (the rigid motion's roots at s = 0 make |f| small at the
+    # grid's low end, which is no dip).
+    dips = np.flatnonzero((vals[1:-1] < vals[:-2]) & (vals[1:-1] < vals[2:])) + 1
+    if dips.size == 0:
+        return None
+    s = newton(1j * float(omega[dips[int(np.argmin(vals[dips]))]]), tau0)
+    if s is None:
+        return None
+    t0, t1 = tau0, tau0 * (1.0 + 1e-3)
+    s1 = newton(s, t1)
+    if s1 is None:
+        return None
+    r0, r1 = s.real, s1.real
+    for _ in range(50):
+        if r1 == r0:
+            return None
+        t2 = t1 - r1 * (t1 - t0) / (r1 - r0)
+        s2 = newton(s1, t2)
+        if s2 is None:
+            return None
+        t0, r0, t1, r1, s1 = t1, r1, t2, s2.real, s2
+        if abs(t1 - t0) < 1e-10 * t1:
+            return (t1, abs(s1.imag))
+    return None
 
 
 def delay_margin(scenario: Scenario, placement: str | None = None) -> DelayMargin:

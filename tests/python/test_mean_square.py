@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import uavform
 from uavform import Scenario
-from uavform.loss import _disagreement
+from uavform.loss import _loop
 
 
 def _dropping(plant: str, scale: float, loss: float) -> Scenario:
@@ -25,7 +25,8 @@ def _dropping(plant: str, scale: float, loss: float) -> Scenario:
 def test_radius_equals_the_whole_operator(scale: float, loss: float) -> None:
     sc = _dropping("point_mass", scale, loss)
     got = uavform.mean_square_stability(sc)
-    mean, parts, _ = _disagreement(sc)
+    lp = _loop(sc, 0.0, loss, noise=False)
+    mean, parts = lp.mean, lp.parts
     v = loss * (1 - loss)
     T = np.kron(mean, mean) + v * sum(np.kron(P, P) for P in parts)
     assert got.spectral_radius == pytest.approx(np.abs(np.linalg.eigvals(T)).max(), rel=1e-7)

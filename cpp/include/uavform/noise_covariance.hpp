@@ -43,7 +43,9 @@ class NotStableError : public std::runtime_error {
 //   P_k = (F − λ_k M) P_k (F − λ_k M)ᵀ + (E_loc − λ_k E_cpl) W₀ (E_loc − λ_k E_cpl)ᵀ,
 // and Cov(y_i, y_j) = Σ_{k≠0} V_ik V_jk C_p P_k C_pᵀ; O(n³ + n·nx³), thousands of UAVs.
 // A shaped position error adds three states per mode (the common part is in the λ = 0 mode).
-// kAuto: kDecomposed when the weights are symmetric, else kDense.
+// kAuto: kDecomposed when the weights are symmetric and there is no virtual leader, else
+// kDense. A leader pins the rigid motion: the dense equation is then solved on the whole
+// state, with its term −b_i M_leader x_i and its noise input.
 enum class NoiseCovarianceMethod { kAuto, kDense, kDecomposed };
 
 struct NoiseCovarianceOptions {
@@ -79,11 +81,30 @@ struct NoiseCovariance {
 // the initial states' weighted mean).
 Eigen::Vector3d consensus_state(const ScenarioSpec& s);
 
+// One UAV's share of the sampled noise loop at `course`, as noise_covariance assembles it,
+// for loops built from it elsewhere (the packet-loss second moment, docs/design.md):
+//   x_i⁺ = F x_i − Σ_j a_ij M (x_i − x_j) − b_i M_leader x_i
+//          + local w_i − Σ_j a_ij coupled (w_i − w_j) − b_i leader w_i,
+// w_i = [ñ_p (3), ñ_v (3)], the position noise σ_p-white or shaped (e⁺ = φ e + drive ξ, UAV i's
+// √(1 − c) e_i + √c e_common; docs/sensors.md), the velocity noise σ_v-white. The same
+// scenarios as noise_covariance (std::invalid_argument naming the field otherwise).
+struct NoiseLoopParts {
+  Eigen::MatrixXd F, M, M_leader;          // nx × nx
+  Eigen::MatrixXd local, coupled, leader;  // nx × 6
+  Eigen::MatrixXd C_p;                     // 3 × nx, the true position deviation
+  Eigen::MatrixXd rigid_basis;             // nx × 6, one UAV's part of the rigid motion
+  double position_std = 0.0, velocity_std = 0.0;
+  bool shaped = false, common = false;  // a Gauss–Markov or common position error
+  double phi = 0.0, drive = 0.0, indep_weight = 1.0, common_weight = 0.0;
+};
+NoiseLoopParts noise_loop_parts(const ScenarioSpec& s, double course = 0.0);
+
 // Steady-state slot-error covariance. Throws std::invalid_argument for unsupported
 // scenarios (the stability analysis' restrictions: plant linear or point_mass, sync off or
-// estimator, ground-frame offsets, no leader), and NotStableError when the sampled loop
-// has no steady state. nx = 22 (linear plant), 6 (point mass), +6 with the estimator;
-// dense: n = 5 takes under 0.02 s, n = 30 a few seconds (bench/bench_noise_covariance.py).
+// estimator, ground-frame offsets; a virtual leader with the dense method only), and
+// NotStableError when the sampled loop has no steady state. nx = 22 (linear plant), 6 (point mass),
+// +6 with the estimator; dense: n = 5 takes under 0.02 s, n = 30 a few seconds
+// (bench/bench_noise_covariance.py).
 NoiseCovariance noise_covariance(const ScenarioSpec& s, const NoiseCovarianceOptions& opt = {});
 
 }  // namespace uavform

@@ -11,10 +11,10 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from . import airframe, covariance, montecarlo, run, stability, view
+from . import airframe, covariance, design, montecarlo, run, stability, view
 from .common import run_command
 
-_COMMANDS = (airframe, run, stability, covariance, montecarlo, view)
+_COMMANDS = (airframe, run, stability, covariance, design, montecarlo, view)
 
 
 def build_parser() -> argparse.ArgumentParser:
