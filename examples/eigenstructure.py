@@ -1,6 +1,6 @@
 """Pole placement fixes eigenvalues, not eigenvectors: the study of docs/eigenstructure.md.
 
-Run: `PYTHONPATH=python .venv/bin/python examples/eigenstructure.py` (about 10 s).
+Run: `PYTHONPATH=python .venv/bin/python examples/eigenstructure.py` (about 2 s).
 The paper scenario's inner loop is placed three ways on the same augmented pairs (Eq. 17)
 and the same requested poles: uavform's own robust placement, scipy's
 `place_poles(method="YT")` run to convergence, and the same stopped after one sweep
