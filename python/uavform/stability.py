@@ -86,6 +86,9 @@ class StabilityReport:
     sampled: bool = False
     dt: float | None = None
     duration: float | None = None  # the scenario's run length [s], for the verdict
+    # The radio analysed when it is not ideal (docs/stability.md, "A radio with a period and a
+    # delay"): what it does in steps and the size of the lifted loop; None on the ideal radio.
+    radio: str | None = None
 
     @property
     def time_constant(self) -> float:
@@ -145,6 +148,7 @@ class StabilityReport:
             "method": self.method,
             "sampled": self.sampled,
             "dt": self.dt,
+            "radio": self.radio,
             "gamma": self.gamma,
             "plant": self.plant,
             "conversion": self.conversion,
@@ -237,6 +241,16 @@ def _check(scenario: Any) -> Scenario:
     return scenario
 
 
+def _over_radio(scenario: Any) -> bool:
+    """Whether the scenario's radio is not ideal: the analyses then run on the lifted loop
+    over it (:mod:`uavform.radio_loop`), which refuses what it does not cover."""
+    from .radio_loop import radio_setting
+
+    sc = _check(scenario)
+    sc.validate()
+    return radio_setting(sc.comm, float(sc.dt)) is not None
+
+
 def _finite(value: Any, name: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise ValueError(f"{name}: expected a real number, got {value!r}")
@@ -285,6 +299,16 @@ def analyze_stability(
     ``sampled=True`` analyses the loop the simulator runs at ``scenario.dt`` (zero-order
     hold, Euler integrators); its eigenvalues ``z`` are reported as rates ``log(z)/dt``, so
     ``max_real_part`` keeps its meaning (1/s).
+
+    A radio that is not ideal but deterministic — ``comm.period`` a whole number of steps,
+    ``comm.delay`` and the links' delays, ``on_loss`` hold or drop, either ``placement``,
+    dead reckoning on or off; no loss, jitter, range limit or events — is answered from
+    the exact sampled loop over it (:func:`uavform.radio_loop.radio_stability`: the state
+    lifted with the held messages, its map over one period; docs/stability.md, "A radio with
+    a period and a delay"), whatever ``method`` and ``sampled`` say: the report has
+    ``sampled=True``, ``method="lifted"``, ``radio`` set, and the eigenvalues as rates
+    ``log(z)/(P dt)``. A random radio (loss, jitter, Gilbert–Elliott) is a ValueError naming
+    the field (:func:`uavform.mean_square_stability` covers Bernoulli loss with ``drop``).
     """
     if method not in METHODS:
         raise ValueError(f"method: expected one of {', '.join(METHODS)}, got {method!r}")
@@ -292,6 +316,10 @@ def analyze_stability(
     tolerance = _finite(tolerance, "tolerance")
     if tolerance < 0:
         raise ValueError(f"tolerance = {tolerance} must be >= 0")
+    if _over_radio(scenario):
+        from .radio_loop import radio_stability
+
+        return radio_stability(scenario, gamma=gamma, course=course, tolerance=tolerance)
     spec = _spec(scenario, gamma)
     r = _core.analyze_stability(spec, _METHOD[method], course, tolerance, bool(sampled))
     lap = np.asarray(r.laplacian_eigenvalues, dtype=np.complex128)
@@ -344,7 +372,9 @@ def critical_gamma(
     bandwidth), so ``samples`` points are scanned and the first unstable→stable change is
     bisected to ``xtol · max(1, high − low)``; a stable window narrower than the scan step
     can be missed. Returns ``low`` itself when the formation is already stable there.
-    ``sampled=True``: for the sampled loop at ``scenario.dt`` (see :func:`analyze_stability`)."""
+    ``sampled=True``: for the sampled loop at ``scenario.dt`` (see :func:`analyze_stability`).
+    Over a radio that is not ideal, the lifted loop over it at every γ scanned (always
+    sampled; each point costs one eigen-analysis of the lifted loop)."""
     low, high = _finite(low, "low"), _finite(high, "high")
     if not low < high:
         raise ValueError(f"critical_gamma: need low < high, got low = {low}, high = {high}")
@@ -353,6 +383,10 @@ def critical_gamma(
     xtol = _finite(xtol, "xtol")
     if xtol <= 0:
         raise ValueError(f"xtol = {xtol} must be > 0")
+    if _over_radio(scenario):
+        from .radio_loop import critical_gamma_over_radio
+
+        return critical_gamma_over_radio(scenario, low, high, int(samples), xtol)
     spec = _spec(scenario, None)
     out = _core.critical_gamma(spec, low, high, int(samples), xtol, 0.0, 1e-9, bool(sampled))
     return None if out is None else float(out)
@@ -373,7 +407,8 @@ def critical_leader_gain(
     never limited); 0: not stable at the smallest gain scanned, or some UAV hears neither
     the leader nor anyone who does. The linear plant's limit is its inner loop's: the
     leader's velocity gain γ b asks for more than the loop can follow. ValueError without a
-    leader."""
+    leader. Over a radio that is not ideal, the lifted loop over it at every gain scanned
+    (always sampled)."""
     high = _finite(high, "high")
     if not high > 0:
         raise ValueError(f"critical_leader_gain: high = {high} must be > 0")
@@ -384,6 +419,10 @@ def critical_leader_gain(
         raise ValueError(f"xtol = {xtol} must be > 0")
     if scenario.guidance.leader is None:
         raise ValueError("guidance.leader: critical_leader_gain needs a virtual leader")
+    if _over_radio(scenario):
+        from .radio_loop import critical_leader_gain_over_radio
+
+        return critical_leader_gain_over_radio(scenario, high, int(samples), xtol)
     spec = _spec(scenario, None)
     out = _core.critical_leader_gain(spec, high, int(samples), xtol, 1e-9, bool(sampled))
     return None if out is None else float(out)
@@ -416,11 +455,17 @@ def stability_margins(
     sampled: bool = False,
 ) -> FloatArray:
     """Stability margin (largest real part outside the rigid motion, 1/s) for every pair of
-    ``gammas`` (rows) and ``weights_scale`` (columns; factors on all weights ``a_ij``)."""
+    ``gammas`` (rows) and ``weights_scale`` (columns; factors on all weights ``a_ij``).
+    Over a radio that is not ideal, the lifted loop's (always sampled)."""
     g = _weights_scale(gammas, "gammas")
     s = _weights_scale(weights_scale, "weights_scale")
     if np.any(s <= 0):
         raise ValueError("weights_scale: entries must be > 0")
+    if _over_radio(scenario):
+        from .radio_loop import margin
+
+        return np.array([[margin(scenario, gamma=float(a), weights_scale=float(b)) for b in s]
+                         for a in g])  # fmt: skip
     spec = _spec(scenario, None)
     return np.asarray(_core.stability_margins(spec, g, s, 0.0, 1e-9, bool(sampled)))
 
