@@ -42,6 +42,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from .errors import ConfigError
 from .scenario import Scenario
 from .scenario.comm import Comm
 from .spec import build_spec
@@ -65,9 +66,9 @@ def radio_setting(comm: Comm, dt: float) -> tuple[str, str] | None:
     period = float(comm.period)
     if period > 0.0 and not period / dt < 1.5:
         return ("comm.period", f"{period:g} s")
-    for key in ("delay", "jitter", "loss"):
+    for key, unit in (("delay", " s"), ("jitter", " s"), ("loss", "")):
         if float(getattr(comm, key)) > 0.0:
-            return (f"comm.{key}", f"{float(getattr(comm, key)):g}")
+            return (f"comm.{key}", f"{float(getattr(comm, key)):g}{unit}")
     if comm.loss_model != "bernoulli":
         return ("comm.loss_model", repr(comm.loss_model))
     if math.isfinite(float(comm.range)):
@@ -122,7 +123,12 @@ class Radio:
 
     def describe(self) -> str:
         ds = sorted(set(self.delays.values()))
-        delay = f"delay {ds[0]} steps" if len(ds) == 1 else f"delays {ds[0]}–{ds[-1]} steps"
+        if not ds:
+            delay = "no links"
+        elif len(ds) == 1:
+            delay = f"delay {ds[0]} steps"
+        else:
+            delay = f"delays {ds[0]}–{ds[-1]} steps"
         where = (
             "placement all"
             if self.placement_all
@@ -134,52 +140,45 @@ class Radio:
         )
 
 
+def _refuse(path: str, value: str, why: str) -> ConfigError:
+    return ConfigError(f"{path}: {value} is not supported by the analysis: {why}", path=path)
+
+
 def deterministic_radio(scenario: Scenario) -> Radio:
-    """The scenario's radio in steps, or ValueError naming the ``comm`` field that makes it
-    random or not representable: loss (``comm.loss``, a link's ``loss``, the Gilbert–Elliott
-    model: see :func:`uavform.mean_square_stability`), ``comm.jitter``, a finite
-    ``comm.range``, a period that is not a whole number of steps, a ``comm.max_age`` set below
-    the largest age the radio reaches; also ``events``."""
+    """The scenario's radio in steps, or a ConfigError (a ValueError) whose ``path`` names
+    the field that makes it random or not one fixed loop: loss (``comm.loss``, a link's
+    ``loss``, the Gilbert–Elliott model: see :func:`uavform.mean_square_stability`),
+    ``comm.jitter``, a finite ``comm.range``, a period that is not a whole number of steps,
+    a ``comm.max_age`` below the largest age the radio reaches; also ``events``."""
     sc = scenario
     c, dt = sc.comm, float(sc.dt)
     if sc.events:
-        raise ValueError(
-            "events: the analysis covers one fixed loop; an event list changes it during the "
-            "run and needs a simulation (docs/network.md)"
-        )
-    if float(c.loss) > 0.0 or any(x.loss for x in c.links):
-        at = "comm.loss" if float(c.loss) > 0.0 else "comm.links[].loss"
-        raise ValueError(
-            f"{at}: lost messages make the loop random, which analyze_stability does not "
-            "cover; uavform.mean_square_stability analyses Bernoulli loss with on_loss = "
-            "'drop' (docs/design.md, \"Packet loss\")"
-        )
+        raise _refuse("events", "an event list", "it changes the loop during the run; its "
+                      "effect needs a simulation (docs/network.md)")  # fmt: skip
+    random = "lost messages make the loop random; uavform.mean_square_stability covers "
+    random += "Bernoulli loss with on_loss = 'drop' (docs/design.md, \"Packet loss\")"
+    if float(c.loss) > 0.0:
+        raise _refuse("comm.loss", f"{float(c.loss):g}", random)
+    for q, link in enumerate(c.links):
+        if link.loss is not None and float(link.loss) > 0.0:
+            raise _refuse(f"comm.links[{q}].loss", f"{float(link.loss):g}", random)
     if c.loss_model != "bernoulli":
-        raise ValueError(
-            f"comm.loss_model = {c.loss_model!r}: a Gilbert–Elliott channel loses messages at "
-            "random, which analyze_stability does not cover (uavform.mean_square_stability "
-            "covers independent Bernoulli loss)"
-        )
+        raise _refuse("comm.loss_model", repr(c.loss_model), "its channel loses messages at "
+                      "random (uavform.mean_square_stability covers independent Bernoulli "
+                      "loss)")  # fmt: skip
     if float(c.jitter) > 0.0:
-        raise ValueError(
-            f"comm.jitter = {float(c.jitter):g} s: random arrival times make the loop random, "
-            "which analyze_stability does not cover"
-        )
+        raise _refuse("comm.jitter", f"{float(c.jitter):g} s",
+                      "random arrival times make the loop random")  # fmt: skip
     if math.isfinite(float(c.range)):
-        raise ValueError(
-            f"comm.range = {float(c.range):g} m: a range limit makes the graph depend on where "
-            "the UAVs are; analyze_stability covers an unlimited range"
-        )
+        raise _refuse("comm.range", f"{float(c.range):g} m", "a range limit makes the graph "
+                      "depend on where the UAVs fly")  # fmt: skip
     period = float(c.period)
     ratio = period / dt
     if period > 0.0 and ratio >= 1.5:
         P = max(1, round(ratio))
         if abs(ratio - P) > _ROUNDING * P:
-            raise ValueError(
-                f"comm.period = {period:g} s is not a whole number of steps of dt = {dt:g} s "
-                f"({ratio:.6g}); the simulator rounds it to {P} steps: set comm.period = "
-                f"{P * dt:g}"
-            )
+            raise _refuse("comm.period", f"{period:g} s", f"it is not a whole number of "
+                          f"steps of dt = {dt:g} s ({ratio:.6g})")  # fmt: skip
     else:
         P = 1
     adj = sc.topology.adjacency
@@ -192,7 +191,8 @@ def deterministic_radio(scenario: Scenario) -> Radio:
     for q, link in enumerate(c.links):
         j, i = (int(v) for v in link.edge)
         if (j, i) not in delays:
-            raise ValueError(f"comm.links[{q}].edge = {link.edge}: not an edge of the topology")
+            raise ConfigError(f"comm.links[{q}].edge: {link.edge} is not an edge of the "
+                              "topology", path=f"comm.links[{q}].edge")  # fmt: skip
         if link.delay is not None:
             delays[(j, i)] = _steps_at_or_after(float(link.delay), dt)
     radio = Radio(P, delays, c.on_loss == "drop", c.placement == "all", bool(c.extrapolate))
@@ -200,11 +200,10 @@ def deterministic_radio(scenario: Scenario) -> Radio:
     if delays and math.isfinite(max_age):
         limit = math.floor(max_age / dt + _ROUNDING)  # network.cpp: ages counted in steps
         if radio.largest_age() > limit:
-            raise ValueError(
-                f"comm.max_age = {max_age:g} s is below the largest age the radio reaches, "
-                f"{radio.largest_age() * dt:g} s: the receivers forget links that still "
-                "work, a loop that switches; set it to at least that, or leave it automatic"
-            )
+            raise _refuse("comm.max_age", f"{max_age:g} s", "it is below the largest age "
+                          f"the radio reaches, {radio.largest_age() * dt:g} s, so the "
+                          "receivers forget links that still work (a loop that switches); "
+                          "set it to at least that, or leave it automatic")  # fmt: skip
     return radio
 
 
@@ -286,6 +285,7 @@ def radio_loop(
     sc = scenario.copy()
     if gamma is not None:
         sc.guidance.gamma = float(gamma)
+    sc.to_spec().validate()  # every field, the radio's too (the loop below is built without it)
     radio = deterministic_radio(sc)
     ideal = sc.copy()
     ideal.comm = Comm(placement=sc.comm.placement, extrapolate=sc.comm.extrapolate)
@@ -343,10 +343,10 @@ def radio_loop(
         keep += list(range(offset[j], offset[j] + depth0[j] * q[j]))
     keep_idx = np.asarray(keep, dtype=np.int64)
     if keep_idx.size > MAX_LIFTED_STATES:
-        raise ValueError(
-            f"comm.delay: the lifted loop has {keep_idx.size} states (delay over period, "
-            f"{n} UAVs of {nx} states), more than the {MAX_LIFTED_STATES} analysed densely"
-        )
+        raise _refuse("comm.delay", f"{float(sc.comm.delay):g} s", f"the loop lifted with "
+                      f"the held messages has {keep_idx.size} states ({n} UAVs of {nx} "
+                      f"states and {max(depth0)} messages held per UAV), more than the "
+                      f"{MAX_LIFTED_STATES} analysed densely")  # fmt: skip
 
     def xs(i: int) -> slice:
         return slice(i * nx, (i + 1) * nx)

@@ -247,8 +247,10 @@ def _over_radio(scenario: Any) -> bool:
     from .radio_loop import radio_setting
 
     sc = _check(scenario)
-    sc.validate()
-    return radio_setting(sc.comm, float(sc.dt)) is not None
+    try:
+        return radio_setting(sc.comm, float(sc.dt)) is not None
+    except (TypeError, ValueError, ZeroDivisionError):
+        return False  # not a valid scenario: the C++ checks say which field
 
 
 def _finite(value: Any, name: str) -> float:

@@ -482,7 +482,7 @@ def test_run_prints_findings_and_the_stability_line(
     assert "warning [" not in cap.err
     assert "stability           stable, margin -0.0465 1/s (time constant 21.5 s)" in cap.out
     assert main(["run", "paper", "--delay", "0.1"]) == 0
-    assert "stability           not analysed: comm.delay: 0.1 s is not supported" in (
+    assert "stability           not analysed: comm.delay: 0.1 s, a radio that is not ideal" in (
         capsys.readouterr().out
     )
 

@@ -90,12 +90,20 @@ def test_effective_max_age_values_and_errors() -> None:
 
 def test_the_ideal_paper_scenario_is_still_analysed() -> None:
     """The automatic max_age is no radio setting: the stability analysis takes the paper
-    scenario (and refuses a finite max_age set by hand, as it refuses any radio setting)."""
+    scenario on the ideal network's path. A finite max_age set by hand is a radio setting:
+    the analysis answers it from the loop over the radio (docs/stability.md, "A radio with a
+    period and a delay"), the same loop while no working link reaches it, and refuses it
+    below the largest age the radio reaches (the receivers would forget working links)."""
     sc = Scenario.paper()
     assert sc.comm.max_age is None
-    assert uavform.analyze_stability(sc).stable
+    ideal = uavform.analyze_stability(sc, sampled=True)
+    assert ideal.stable and ideal.radio is None
     hand = sc.copy()
     hand.comm.max_age = 1.0
+    lifted = uavform.analyze_stability(hand)
+    assert lifted.radio is not None
+    assert lifted.max_real_part == pytest.approx(ideal.max_real_part, rel=1e-9)
+    hand.comm.delay = 1.5  # ages of 1.5 s: beyond it
     with pytest.raises(ValueError, match="comm.max_age"):
         uavform.analyze_stability(hand)
 

@@ -417,21 +417,27 @@ def test_bad_inputs_name_the_field(paper: Scenario) -> None:
     sb = paper.copy()
     sb.guidance.speed_max = 37.0
     cases.append(("speed_min/max", lambda: analyze_stability(sb)))
-    # A radio that is not ideal, and events, change the loop: refused (by the covariance
-    # too), never analysed as if the network were ideal (a 3 s delay was called stable).
+    # A radio that is not ideal, and events, change the loop: never analysed as if the
+    # network were ideal (a 3 s delay was called stable). A random one is refused (by the
+    # covariance, any radio); a deterministic one is analysed from the lifted loop over it
+    # (tests/python/test_radio_stability.py).
     radios: list[tuple[str, Any]] = [
         ("comm.period: 0.1 s", lambda c: setattr(c, "period", 0.1)),
-        ("comm.delay: 3 s", lambda c: setattr(c, "delay", 3.0)),
+        ("comm.delay: 0.3 s", lambda c: setattr(c, "delay", 0.3)),
         ("comm.jitter: 0.01 s", lambda c: setattr(c, "jitter", 0.01)),
         ("comm.loss: 0.7", lambda c: setattr(c, "loss", 0.7)),
         ("comm.range: 500 m", lambda c: setattr(c, "range", 500.0)),
         ("comm.max_age: 1 s", lambda c: setattr(c, "max_age", 1.0)),
     ]
+    deterministic = ("comm.period", "comm.delay", "comm.max_age")
     for needle, edit in radios:
         sr = paper.copy()
         edit(sr.comm)
-        cases.append((needle, lambda sr=sr: analyze_stability(sr)))
         cases.append((needle, lambda sr=sr: uavform.noise_covariance(sr)))
+        if needle.startswith(deterministic):
+            assert analyze_stability(sr).radio is not None
+            continue
+        cases.append((needle, lambda sr=sr: analyze_stability(sr)))
         with pytest.raises(uavform.ConfigError) as refused:
             analyze_stability(sr)
         assert refused.value.path == needle.split(":")[0]

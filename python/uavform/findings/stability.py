@@ -13,11 +13,25 @@ if TYPE_CHECKING:
 
 def stability_of(scenario: Scenario) -> tuple[StabilityReport | None, str]:
     """The continuous-time stability analysis of ``scenario`` where it applies, or None and
-    why not (the analysis refuses radios that are not ideal, events, a leader's planned
-    path, ...). The nonlinear plant is analysed through its linearization (the ``linear`` plant)."""
+    why not (the analysis refuses events, a leader's planned path, ...). The nonlinear plant
+    is analysed through its linearization (the ``linear`` plant). A radio that is not ideal
+    is left out here: analyze_stability answers it from the lifted loop over the radio,
+    whose size grows with the delay over the period (seconds for a few hundred held
+    messages), too much to run before every simulation."""
+    from ..radio_loop import radio_setting
     from ..stability import analyze_stability
 
     sc = scenario
+    try:
+        radio = radio_setting(sc.comm, float(sc.dt))
+    except (TypeError, ValueError, ZeroDivisionError) as exc:
+        return None, str(exc)
+    if radio is not None:
+        return None, (
+            f"{radio[0]}: {radio[1]}, a radio that is not ideal (its loop is analysed on "
+            "request, by uavform.analyze_stability or `uavform stability`, not before every "
+            "run)"
+        )
     if sc.plant == "nonlinear":
         sc = scenario.copy()
         sc.plant = "linear"
