@@ -36,7 +36,7 @@ any other. The eigenvalues z of the rest are reported as rates ``log(z)/(P dt)``
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -50,7 +50,7 @@ from .spec import build_spec
 FloatArray = np.ndarray
 
 #: The lifted loop is analysed densely; beyond this many states it is refused (an
-#: eigen-analysis of 6,000 states takes about a minute on two cores).
+#: eigen-analysis of 6,000 states takes about two minutes on one core).
 MAX_LIFTED_STATES = 6000
 
 # A period or delay that is a whole number of steps up to rounding (docs/network.md).
@@ -132,12 +132,11 @@ class Radio:
         where = (
             "placement all"
             if self.placement_all
-            else "transmitted" + (" with dead reckoning" if self.extrapolate else ", not extrapolated")
+            else "transmitted"
+            + (" with dead reckoning" if self.extrapolate else ", not extrapolated")
         )
-        return (
-            f"a message every {self.period} steps, {delay}, "
-            f"{'drop' if self.drop else 'hold'}, {where}"
-        )
+        every = "every step" if self.period == 1 else f"every {self.period} steps"
+        return f"a message {every}, {delay}, {'drop' if self.drop else 'hold'}, {where}"
 
 
 def _refuse(path: str, value: str, why: str) -> ConfigError:
@@ -230,7 +229,6 @@ class RadioLoop:
     n: int
     states_per_uav: int
     dt: float
-    message_dims: list[int] = field(default_factory=list)
 
     @property
     def states(self) -> int:
@@ -241,7 +239,9 @@ class RadioLoop:
         return self.radio.period * self.dt
 
 
-def _sampled_factors(spec: Any, course: float) -> tuple[Any, FloatArray, FloatArray, FloatArray]:
+def _sampled_factors(
+    spec: Any, course: float
+) -> tuple[Any, FloatArray, FloatArray, FloatArray, FloatArray]:
     """(m, F, B^d, K_y, C_y) of one UAV, with ``B^d K_y C_y = M^d(γ)`` asserted."""
     m = _core.linearize_uav(spec, course)
     d = _core.sample_uav(spec, course)
@@ -355,6 +355,9 @@ def radio_loop(
         s = offset[j] + (lag - 1) * q[j]
         return slice(s, s + q[j])
 
+    by_phase: list[list[tuple[int, int, float, int, int]]] = [[] for _ in range(P)]
+    for phase, i, j, w, lag, age in reads:
+        by_phase[phase].append((i, j, w, lag, age))
     steps = []
     for phase in range(P):
         S = np.zeros((size, size))
@@ -362,9 +365,7 @@ def radio_loop(
             S[xs(i), xs(i)] = F
             if pin[i] != 0.0:
                 S[xs(i), xs(i)] -= pin[i] * (B @ KL)
-        for ph, i, j, w, lag, age in reads:
-            if ph != phase:
-                continue
+        for i, j, w, lag, age in by_phase[phase]:
             BK = w * B @ Ky
             if radio.placement_all:
                 # −a K_y (y_i − y_j), both of the send step.
@@ -408,9 +409,7 @@ def radio_loop(
     else:
         U = np.asarray(m.rigid_basis)
         stale = (
-            not radio.placement_all
-            and not radio.extrapolate
-            and any(age > 0 for *_, age in reads)
+            not radio.placement_all and not radio.extrapolate and any(age > 0 for *_, age in reads)
         )
         if stale:
             # The translations: the combinations of U that move no velocity.
@@ -441,7 +440,6 @@ def radio_loop(
         n=n,
         states_per_uav=nx,
         dt=dt,
-        message_dims=[q[j] * depth0[j] for j in range(n)],
     )
 
 
@@ -465,7 +463,7 @@ def _spectrum(loop: RadioLoop) -> _Spectrum:
         return _Spectrum(_rates(np.linalg.eigvals(Psi), loop.period_time), 0, 0.0)
     Q, _ = np.linalg.qr(Wr, mode="complete")
     T = Q.T @ Psi @ Q
-    residual = float(np.linalg.norm(T[k:, :k]) / max(np.linalg.norm(Psi), 1e-300))
+    residual = float(np.linalg.norm(T[k:, :k])) / max(float(np.linalg.norm(Psi)), 1e-300)
     if residual > 1e-9:
         raise RuntimeError(
             f"radio_loop: the lifted rigid motion is not invariant (residual {residual:.2g})"
@@ -481,12 +479,18 @@ def margin(
     leader_scale: float = 1.0,
 ) -> float:
     """The largest real part [1/s] outside the rigid motion of the radio loop (0 at the
-    least without a spanning tree, whose extra groups' motion nothing corrects)."""
-    loop = radio_loop(
-        scenario, gamma=gamma, weights_scale=weights_scale, leader_scale=leader_scale
-    )
+    least when the graph has no spanning tree, or some UAV hears neither the leader nor
+    anyone who does: a motion nothing corrects)."""
+    loop = radio_loop(scenario, gamma=gamma, weights_scale=weights_scale, leader_scale=leader_scale)
     s = _spectrum(loop)
-    return float(s.rates.real.max()) if s.rates.size else -math.inf
+    top = float(s.rates.real.max()) if s.rates.size else -math.inf
+    leader = scenario.guidance.leader
+    if leader is None:
+        reached = scenario.topology.has_spanning_tree()
+    else:
+        pinned = [i for i, b in enumerate(leader.weights) if b > 0.0]
+        reached = len(scenario.topology.reached_from(pinned)) == scenario.n
+    return top if reached else max(top, 0.0)
 
 
 def _stable(
@@ -499,9 +503,7 @@ def _stable(
 ) -> bool:
     """The verdict of :func:`radio_stability` at one point (the graph's spanning tree, or
     every UAV hearing the leader, checked by the caller)."""
-    loop = radio_loop(
-        scenario, gamma=gamma, weights_scale=weights_scale, leader_scale=leader_scale
-    )
+    loop = radio_loop(scenario, gamma=gamma, weights_scale=weights_scale, leader_scale=leader_scale)
     rates = _spectrum(loop).rates
     if not rates.size:
         return True

@@ -321,7 +321,8 @@ def analyze_stability(
     if _over_radio(scenario):
         from .radio_loop import radio_stability
 
-        return radio_stability(scenario, gamma=gamma, course=course, tolerance=tolerance)
+        g = None if gamma is None else _finite(gamma, "gamma")
+        return radio_stability(scenario, gamma=g, course=course, tolerance=tolerance)
     spec = _spec(scenario, gamma)
     r = _core.analyze_stability(spec, _METHOD[method], course, tolerance, bool(sampled))
     lap = np.asarray(r.laplacian_eigenvalues, dtype=np.complex128)

@@ -239,10 +239,13 @@ def _small_start(sc: Scenario, eps: float) -> Scenario:
     return out
 
 
-def _envelope_rate(r: uavform.SimulationResult, lo: float, hi: float, after: float) -> float:
+def _envelope_rate(
+    r: uavform.SimulationResult, lo: float, hi: float, after: float, jordan: bool = False
+) -> float:
     """The slope [1/s] of log(formation error) fitted through the maxima of 20 s windows that
     lie between lo and hi [m], after the time ``after`` (an oscillating decay is judged by
-    its envelope)."""
+    its envelope); ``jordan``: of log(error / t), for a mode in a Jordan block of two, whose
+    error grows as t·e^{λt}."""
     t, e = np.asarray(r.time), np.asarray(r.formation_error)
     peaks, times = [], []
     for a in np.arange(after, t[-1] - 20.0 + 1e-9, 20.0):
@@ -252,7 +255,8 @@ def _envelope_rate(r: uavform.SimulationResult, lo: float, hi: float, after: flo
             peaks.append(e[k])
             times.append(t[k])
     assert len(peaks) >= 8, "too few windows to fit"
-    return float(np.polyfit(times, np.log(peaks), 1)[0])
+    y = np.log(peaks) - (np.log(times) if jordan else 0.0)
+    return float(np.polyfit(times, y, 1)[0])
 
 
 @pytest.mark.parametrize(
@@ -278,16 +282,22 @@ def test_the_simulated_formation_decays_at_the_predicted_rate(radio: dict, durat
 
 
 def test_a_radio_the_analysis_calls_unstable_grows_in_the_simulator() -> None:
-    """Placement all, a message every 0.2 s, 2 s late: margin ≈ +0.038 1/s."""
+    """Placement all, a message every 0.2 s, 2 s late: margin ≈ +0.038 1/s, from a start
+    small enough for the run to stay linear. The critical eigenvalue is double, from the
+    paper graph's defective Laplacian eigenvalue 0.06 (docs/stability.md §6): the error
+    grows as t·e^{λt} (its plain log-slope over 120–270 s is 0.042)."""
     sc = _radio(_small_start(Scenario.paper(), 1e-7), period=0.2, delay=2.0, placement="all")
     sc.duration, sc.record_every = 500.0, 5
     rep = uavform.analyze_stability(sc)
     assert rep.verdict == "unstable" and rep.max_real_part > 0.02
+    crit = rep.critical_eigenvalue
+    assert crit is not None and np.sum(np.abs(rep.eigenvalues - crit) < 1e-6) == 2
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         run = uavform.simulate(sc)
     assert run.formation_error.max() > 1e4 * run.formation_error[0]
-    assert _envelope_rate(run, 1e-8, 1.0, after=100.0) > 0.5 * rep.max_real_part
+    rate = _envelope_rate(run, 1e-8, 1.0, after=100.0, jordan=True)
+    assert rate == pytest.approx(rep.max_real_part, rel=0.1)
 
 
 # --------------------------------------------------------------------------- the interface

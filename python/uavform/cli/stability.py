@@ -89,10 +89,15 @@ def cmd_stability(args: argparse.Namespace) -> int:
                   f"{lead_gain[1]:g})")  # fmt: skip
         roots = ", ".join(map(str, rep.spanning_tree_roots)) or "none (no spanning tree)"
         print(f"spanning-tree roots {roots}")
-        if sc.guidance.leader is None:
-            print(f"rigid-motion eigenvalues: {RIGID_MOTION_COUNT} at 0 (translation, velocity)")
-        else:
+        rigid = rep.rigid_motion_eigenvalues.size
+        if sc.guidance.leader is not None:
             print("rigid-motion eigenvalues: none (the virtual leader pins the formation)")
+        elif rigid == RIGID_MOTION_COUNT:
+            print(f"rigid-motion eigenvalues: {rigid} at 0 (translation, velocity)")
+        else:  # the radio without dead reckoning: a velocity change is seen late, not rigid
+            print(f"rigid-motion eigenvalues: {rigid} at 0 (translation)")
+        if rep.radio is not None:
+            print(f"radio               {rep.radio}")
         print("Laplacian eigenvalues: " + ", ".join(_fmt(z) for z in rep.laplacian_eigenvalues))
         if margin_of is not None:
             print(margin_of.summary())
