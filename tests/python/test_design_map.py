@@ -104,7 +104,8 @@ def test_overrides_and_the_leader_gain_axis(gm: Scenario) -> None:
     assert e2 == pytest.approx(2.0 * e1, rel=1e-9)  # the loop is linear in the noise
     led = gm.copy()
     v = led.trim_airspeed
-    led.guidance.leader = Leader([0.0, 0, 500], [v * math.cos(CHI), v * math.sin(CHI), 0], [0.1, 0, 0, 0, 0])  # fmt: skip
+    vel = [v * math.cos(CHI), v * math.sin(CHI), 0.0]
+    led.guidance.leader = Leader([0.0, 0, 500], vel, [0.1, 0, 0, 0, 0])
     m = uavform.design_map(led, [6.0], [1.0], leader_gain=[0.05, 0.1, 0.4], delay=False)
     assert dict(m.dataset.sizes) == {"gamma": 1, "weight_scale": 1, "leader_gain": 3}
     b = uavform.critical_leader_gain(led)
