@@ -51,13 +51,17 @@ class DelayMargin:
     """:func:`delay_margin`: ``tau`` [s] the smallest uniform delay at which the loop has a
     root on the imaginary axis (inf: no delay destabilizes it), ``frequency`` [rad/s] of that
     root, ``laplacian_eigenvalue`` μ of its block (``all``; None for ``transmitted``), and
-    the ``placement`` and ``extrapolate`` analysed."""
+    the ``placement`` and ``extrapolate`` analysed. ``sampled``: the margin of the sampled loop
+    with the delay in whole steps (``steps`` of ``dt``: the smallest delay the simulator flies
+    unstably), not of the continuous one."""
 
     tau: float
     frequency: float | None
     laplacian_eigenvalue: complex | None
     placement: str
     extrapolate: bool
+    sampled: bool = False
+    steps: int | None = None
 
     def summary(self) -> str:
         if math.isinf(self.tau):
@@ -69,7 +73,8 @@ class DelayMargin:
         )
         dr = ", dead reckoning" if self.extrapolate else ""
         at = "" if self.frequency is None else f" at {self.frequency:.4g} rad/s"
-        return f"delay margin tau* = {self.tau:.4g} s{at}{mu} (placement {self.placement}{dr})"
+        how = f", sampled: {self.steps} steps" if self.sampled else ""
+        return f"delay margin tau* = {self.tau:.4g} s{at}{mu} (placement {self.placement}{dr}{how})"
 
 
 def _loop(spec: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -311,7 +316,10 @@ def _dense(spec: Any, sc: Scenario, where: str, extrapolate: bool) -> tuple[floa
             hi = mid
         else:
             lo = mid
-    root = _critical_root(R, gain, hi)
+    try:
+        root = _critical_root(R, gain, hi)
+    except (np.linalg.LinAlgError, OverflowError, ZeroDivisionError):
+        root = None  # Newton's or the secant's iterate left the region where they converge
     if root is not None and abs(root[0] - hi) < 0.05 * hi:
         return root
     tau_f, w = crossing(gain(hi), near=hi)
@@ -339,6 +347,8 @@ def _critical_root(R: _Resolvent, gain: Any, tau0: float) -> tuple[float, float]
                 return None
             step = f0 / d
             s -= step
+            if not (math.isfinite(s.real) and math.isfinite(s.imag)) or abs(s) > 1e4:
+                return None
             # A double root's two eigenvalues near 0 trade places at about 1e-9: the limit.
             if abs(step) < 1e-10 * max(1.0, abs(s)):
                 return s
@@ -364,6 +374,8 @@ def _critical_root(R: _Resolvent, gain: Any, tau0: float) -> tuple[float, float]
         if r1 == r0:
             return None
         t2 = t1 - r1 * (t1 - t0) / (r1 - r0)
+        if not 0.5 * tau0 < t2 < 2.0 * tau0:
+            return None
         s2 = newton(s1, t2)
         if s2 is None:
             return None
@@ -373,7 +385,9 @@ def _critical_root(R: _Resolvent, gain: Any, tau0: float) -> tuple[float, float]
     return None
 
 
-def delay_margin(scenario: Scenario, placement: str | None = None) -> DelayMargin:
+def delay_margin(
+    scenario: Scenario, placement: str | None = None, *, sampled: bool = False
+) -> DelayMargin:
     """The delay margin τ* [s] of ``scenario``'s linearized formation: the smallest uniform
     message delay at which it has a root on the imaginary axis (docs/design.md).
 
@@ -386,7 +400,13 @@ def delay_margin(scenario: Scenario, placement: str | None = None) -> DelayMargi
     Laplacian (any number of UAVs); ``transmitted`` is dense, up to
     :data:`TRANSMITTED_MAX_N` UAVs. A virtual leader's term (the UAV's own state against the
     planned path) is not delayed; with one the loop is dense for both placements.
-    :class:`NotStableError` when the formation is not stable without delay."""
+    :class:`NotStableError` when the formation is not stable without delay.
+
+    ``sampled=True``: the loop the simulator runs, with the delay in whole steps of ``dt``
+    (the exact sampled loop lifted with the messages in flight, docs/stability.md, "A radio
+    with a period and a delay"): the smallest number of steps at which it is not stable,
+    searched from the continuous margin outwards. Exact for the simulator, and slower (the
+    lifted state grows with the delay: about 7 s per step count near the paper's 3.9 s)."""
     if not isinstance(scenario, Scenario):
         raise TypeError(f"scenario: expected uavform.Scenario, got {type(scenario).__name__}")
     where = placement if placement is not None else scenario.comm.placement
@@ -402,6 +422,8 @@ def delay_margin(scenario: Scenario, placement: str | None = None) -> DelayMargi
     spec = build_spec(ideal)
     if where == "all" and not leader:
         tau, w, mu = _all(spec, ideal)
+        if sampled:
+            return _sampled(ideal, where, False, tau)
         return DelayMargin(tau, w, mu, where, False)
     if scenario.n > TRANSMITTED_MAX_N:
         what = "with a virtual leader" if leader else "'transmitted'"
@@ -411,7 +433,38 @@ def delay_margin(scenario: Scenario, placement: str | None = None) -> DelayMargi
             "number"
         )
     tau, w = _dense(spec, ideal, where, extrapolate)
+    if sampled:
+        return _sampled(ideal, where, extrapolate, tau)
     return DelayMargin(tau, w, None, where, extrapolate)
+
+
+def _sampled(sc: Scenario, where: str, extrapolate: bool, tau: float) -> DelayMargin:
+    """The sampled loop's margin in whole steps, from the continuous margin ``tau`` outwards."""
+    if math.isinf(tau):
+        return DelayMargin(math.inf, None, None, where, extrapolate, True, None)
+    dt = float(sc.dt)
+
+    def report(steps: int) -> Any:
+        s = sc.copy()
+        s.comm = Comm(placement=where, extrapolate=sc.comm.extrapolate, delay=steps * dt,
+                      max_age=math.inf)  # fmt: skip
+        return analyze_stability(s)
+
+    steps = max(1, round(tau / dt))
+    rep = report(steps)
+    if rep.stable:
+        while rep.stable:
+            steps += 1
+            rep = report(steps)
+    else:
+        while steps > 1:
+            below = report(steps - 1)
+            if below.stable:
+                break
+            steps, rep = steps - 1, below
+    z = rep.critical_eigenvalue
+    w = None if z is None else abs(float(np.imag(z)))
+    return DelayMargin(steps * dt, w, None, where, extrapolate, True, steps)
 
 
 __all__ = ["PLACEMENTS", "TRANSMITTED_MAX_N", "DelayMargin", "delay_margin"]

@@ -17,7 +17,9 @@ given, every non-zero leader weight set to the leader gain; then
   the UAVs under the scenario's noise model — white, Gauss–Markov or with a common part — and
   its loss (:func:`noise_covariance`).
 
-A quantity that does not exist at a point (no steady state, not stable) is NaN there.
+A quantity that does not exist at a point (no steady state, not stable) is NaN there. With
+turbulence the errors are not analysed (NaN, and the dataset's ``errors_not_analysed`` says
+why): it is a disturbance of the air, not a measurement noise, and needs a study.
 """
 
 from __future__ import annotations
@@ -91,7 +93,7 @@ def _point(sc: Scenario, with_delay: bool) -> dict[str, float]:
         out["ms_radius"] = mean_square_stability(sc).spectral_radius
     else:
         out["ms_radius"] = math.exp(2.0 * rep.max_real_part * sc.dt)
-    if out["ms_radius"] < 1.0 and rep.stable:
+    if out["ms_radius"] < 1.0 and rep.stable and _analytic_errors(sc) is None:
         try:
             P = noise_covariance(sc)
         except NotStableError:
@@ -99,6 +101,17 @@ def _point(sc: Scenario, with_delay: bool) -> dict[str, float]:
         out["formation_error"] = P.formation_error
         out["slot_error"] = float(np.sqrt(np.mean(P.slot_error**2)))
     return out
+
+
+def _analytic_errors(sc: Scenario) -> str | None:
+    """Why the expected errors cannot be computed for ``sc`` (None: they can): the covariance
+    propagates the measurement noise only (docs/synchronization.md)."""
+    if sc.turbulence.model != "none":
+        return (
+            "turbulence is not a measurement noise: its share of the error needs a Monte Carlo "
+            "study (the margins are still mapped)"
+        )
+    return None
 
 
 class DesignMap:
@@ -192,12 +205,12 @@ class DesignMap:
             ds = ds.sel(leader_gain=b, method="nearest")
         g, w = ds["gamma"].values, ds["weight_scale"].values
         panels = [
-            ("formation_error", "expected formation error [m]", "viridis", True),
+            ("formation_error", "expected formation error [m]", "viridis_r", True),
             ("delay_margin", "delay margin [s]", "magma", False),
-            ("time_constant", "time constant [s]", "cividis", True),
+            ("time_constant", "time constant [s]", "cividis_r", True),
             ("ms_radius", "mean-square radius per step", "coolwarm", False),
         ]
-        fig, axes = plt.subplots(2, 2, figsize=(11, 8.5), constrained_layout=True)
+        fig, axes = plt.subplots(2, 2, figsize=(11, 9), layout="constrained")
         try:
             pick = self.best(max_error, min_delay_margin, min_margin)
         except ValueError:
@@ -205,16 +218,26 @@ class DesignMap:
         for ax, (var, label, cmap, log) in zip(axes.ravel(), panels, strict=True):
             z = np.asarray(ds[var].values, dtype=float).T  # rows: weight scale
             z = np.where(np.isfinite(z), z, np.nan)
-            if log:
-                z = np.log10(z)
-                label = f"log10 {label}"
-            norm = None
-            if var == "ms_radius" and np.nanmin(z) < 1.0 < np.nanmax(z):
-                from matplotlib.colors import TwoSlopeNorm
+            from matplotlib.colors import LogNorm, TwoSlopeNorm
 
+            norm: Any = None
+            extend = "neither"
+            finite = z[np.isfinite(z)]
+            if log and finite.size and finite.min() > 0.0:
+                # The interesting range: from the best value to four times it (beyond is
+                # the colour of the end, the colour bar's arrow).
+                top = min(float(finite.max()), 4.0 * float(finite.min()))
+                norm = LogNorm(vmin=float(finite.min()), vmax=max(top, 1.001 * finite.min()))
+                extend = "max" if finite.max() > top else "neither"
+            elif var == "ms_radius" and finite.size and finite.min() < 1.0 < finite.max():
                 norm = TwoSlopeNorm(vcenter=1.0)  # blue: mean-square stable, red: not
             mesh = ax.pcolormesh(g, w, z, shading="nearest", cmap=cmap, norm=norm)
-            fig.colorbar(mesh, ax=ax, label=label)
+            cb = fig.colorbar(mesh, ax=ax, label=label, extend=extend)
+            if isinstance(norm, LogNorm):
+                from matplotlib.ticker import FormatStrFormatter
+
+                cb.ax.yaxis.set_major_formatter(FormatStrFormatter("%.3g"))
+                cb.ax.yaxis.set_minor_formatter(FormatStrFormatter("%.3g"))
             self._boundaries(ax, ds, max_error, min_delay_margin, min_margin)
             ax.plot(self.paper["gamma"], self.paper["weight_scale"], marker="*", ms=16,
                     color="white", mec="black", ls="none", label="scenario's design")  # fmt: skip
@@ -224,9 +247,25 @@ class DesignMap:
             ax.set_xlabel("guidance gain γ")
             ax.set_ylabel("weight scale")
             if w.size > 1 and w.max() / w.min() > 8:
+                from matplotlib.ticker import FormatStrFormatter, NullFormatter
+
                 ax.set_yscale("log")
+                ax.set_yticks(w)
+                ax.yaxis.set_major_formatter(FormatStrFormatter("%.3g"))
+                ax.yaxis.set_minor_formatter(NullFormatter())
             ax.set_title(label)
-        axes[0, 0].legend(loc="upper right", fontsize=8, framealpha=0.85)
+        from matplotlib.lines import Line2D
+
+        handles, _ = axes[0, 0].get_legend_handles_labels()
+        for color, name, on in (("black", "stability boundary", True),
+                                ("red", f"max error {max_error} m", max_error is not None),
+                                ("orange", f"min delay margin {min_delay_margin} s",
+                                 min_delay_margin is not None),
+                                ("cyan", f"min decay rate {min_margin} 1/s",
+                                 min_margin is not None)):  # fmt: skip
+            if on:
+                handles.append(Line2D([], [], color=color, lw=1.8, label=name))
+        fig.legend(handles=handles, loc="outside lower center", ncol=3, fontsize=9)
         if path is not None:
             fig.savefig(path, dpi=110)
         return fig
@@ -256,7 +295,8 @@ class DesignMap:
             if var != "stable":
                 z = np.where(np.isfinite(z), z, np.nanmax(np.where(np.isfinite(z), z, 0)) * 10)
             if np.nanmin(z) < float(level) < np.nanmax(z):
-                ax.contour(g, w, z, levels=[float(level)], colors=color, linewidths=1.8)
+                ax.contour(g, w, z, levels=[float(level)], colors=color, linewidths=1.8,
+                           linestyles="solid")  # fmt: skip
 
 
 def design_map(
@@ -301,6 +341,9 @@ def design_map(
         coords["leader_gain"] = b
     ds = xr.Dataset({k: (dims, v, {"units": VARIABLES[k]}) for k, v in data.items()}, coords=coords)
     ds["stable"] = ds["stable"] > 0.5
+    why = _analytic_errors(base)
+    if why is not None:
+        ds.attrs["errors_not_analysed"] = why
     ds.attrs.update(
         {
             "title": "uavform design map",

@@ -176,3 +176,36 @@ def test_leader_delay_margin_against_the_simulator(placement: str) -> None:
     above = uavform.simulate(_delayed(sc, 1.25 * d.tau, placement))
     assert below.status == "ok" and _decay_rate(below) < 0.0
     assert above.status == "diverged" or _decay_rate(above) > 0.0
+
+
+def test_the_dense_sweep_on_the_all_matrices_is_the_decomposed_one() -> None:
+    """``all`` without a leader through the dense loop (A0 = I ⊗ A, B1 = −L ⊗ B) against
+    the per-eigenvalue sweep, on the paper graph and a random digraph."""
+    import uavform.delay as D
+
+    rng = np.random.default_rng(3)
+    edges = [(j, i, float(rng.uniform(0.02, 0.2))) for i in range(6) for j in range(6)
+             if i != j and rng.random() < 0.35]  # fmt: skip
+    topo = Topology.from_edges(6, edges)
+    assert topo.has_spanning_tree()
+    for sc in (Scenario.paper(), Scenario.build("line_abreast", 6, topology=topo)):
+        sc.plant = "point_mass"
+        spec = D.build_spec(sc)
+        dense = D._dense(spec, sc, "all", False)
+        assert dense[0] == pytest.approx(D._all(spec, sc)[0], rel=1e-7)
+
+
+def test_the_sampled_margin_is_in_whole_steps_near_the_continuous_one() -> None:
+    sc = Scenario.paper()
+    cont = uavform.delay_margin(sc, placement="all")
+    d = uavform.delay_margin(sc, placement="all", sampled=True)
+    assert d.sampled and d.steps is not None and d.tau == pytest.approx(d.steps * sc.dt)
+    assert abs(d.tau - cont.tau) < 0.03 * cont.tau  # the hold's lag: 1.46 s against 1.442 s
+    below = sc.copy()
+    below.comm.placement, below.comm.delay, below.comm.max_age = (
+        "all",
+        (d.steps - 1) * sc.dt,
+        math.inf,
+    )
+    assert uavform.analyze_stability(below).stable
+    assert "sampled: 73 steps" in d.summary()

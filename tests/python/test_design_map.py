@@ -123,8 +123,9 @@ def test_overrides_and_the_leader_gain_axis(gm: Scenario) -> None:
 def test_the_plot_marks_the_designs(grid: uavform.DesignMap, tmp_path) -> None:
     fig = grid.plot(min_delay_margin=3.0, path=str(tmp_path / "map.png"))
     assert (tmp_path / "map.png").stat().st_size > 10_000
-    labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
-    assert labels == ["scenario's design", "best under constraints"]
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert labels == ["scenario's design", "best under constraints", "stability boundary",
+                      "min delay margin 3.0 s"]  # fmt: skip
 
 
 def test_the_command_line(tmp_path, capsys) -> None:

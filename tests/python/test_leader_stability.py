@@ -51,8 +51,10 @@ def _decay_rate(r: uavform.SimulationResult) -> float:
 
 def test_critical_leader_gain_against_the_simulator() -> None:
     sc = _led([0.1, 0.0, 0.0, 0.0, 0.0])
-    b = uavform.critical_leader_gain(sc)
-    assert b is not None and 0.15 < b < 0.3
+    cont = uavform.critical_leader_gain(sc)
+    b = uavform.critical_leader_gain(sc, sampled=True)  # the loop the simulator flies
+    assert cont is not None and 0.2 < cont < 0.25
+    assert b is not None and 0.13 < b < 0.16
     for factor, settles in [(0.8, True), (1.25, False)]:
         s = sc.copy()
         assert s.guidance.leader is not None
