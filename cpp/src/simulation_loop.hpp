@@ -13,6 +13,7 @@
 #include "air.hpp"
 #include "network.hpp"
 #include "position_error.hpp"
+#include "proximity.hpp"
 #include "uavform/dynamics.hpp"
 #include "uavform/guidance.hpp"
 #include "uavform/noise.hpp"
@@ -186,6 +187,7 @@ struct SimulationWorkspace {
   std::vector<NeighbourState> received;
   std::vector<const NeighbourState*> heard;
   Eigen::Matrix3Xd slot, rel;  // record phase scratch
+  proximity::Workspace prox;   // the farthest and closest pairs' (record phase)
   SimulationOutput out;        // rows [0, out.records) are valid
   loop::NetworkWork net;       // the radio's and the events' state (network.hpp)
   Eigen::Index k = 0;          // steps done

@@ -162,6 +162,11 @@ void allocate(const SimulationModel& m, SimulationWorkspace& w) {
   }
   w.slot.resize(3, m.n);
   w.rel.resize(3, m.n);
+  w.prox.points.resize(3, m.n);
+  w.prox.candidates.reserve(static_cast<std::size_t>(m.n));
+  w.prox.grid.scratch.reserve(static_cast<std::size_t>(m.n));
+  w.prox.grid.key.reserve(static_cast<std::size_t>(m.n));
+  w.prox.grid.index.reserve(static_cast<std::size_t>(m.n));
   SimulationOutput& out = w.out;
   const Eigen::Index N = m.records;
   const auto n3 = 3 * static_cast<Eigen::Index>(m.n);

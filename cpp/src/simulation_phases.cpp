@@ -237,6 +237,7 @@ double* row(SimulationOutput::Series& s, Eigen::Index r) { return s.data() + r *
 // largest slot error. Compiled apart for the two cases, so the paper's runs test nothing.
 // Also the smallest distance between two UAVs of the formation and the pair (lowest i, then
 // j, on a tie) into the row's min_separation and closest_pair (+inf and −1 below two UAVs).
+// Both pairs without comparing every pair (proximity.hpp).
 template <bool Events>
 [[gnu::always_inline]] inline double slot_errors(const SimulationModel& m, SimulationWorkspace& w,
                                                  Eigen::Index r, double& fe) {
@@ -248,30 +249,20 @@ template <bool Events>
   double* pos_r = row(out.position, r);
   double* slot_r = row(out.slot_error, r);
   double worst_slot = 0.0;
-  fe = 0.0;
-  double closest = std::numeric_limits<double>::infinity();
-  int pair_i = -1, pair_j = -1;
   for (int i = 0; i < m.n; ++i) {
     const UavWork& u = w.uav[i];
     for (int a = 0; a < 3; ++a) pos_r[3 * i + a] = u.pos[a];
+    w.prox.points.col(i) = u.pos;
     if (Events && !act[i]) {
       slot_r[i] = std::numeric_limits<double>::quiet_NaN();
       continue;
     }
     slot_r[i] = w.rel.col(i).norm();
     worst_slot = std::max(worst_slot, slot_r[i]);
-    const Eigen::Vector3d si = w.slot.col(i);
-    for (int j = i + 1; j < m.n; ++j) {
-      if (Events && !act[j]) continue;
-      fe = std::max(fe, (si - w.slot.col(j)).squaredNorm());
-      const double d2 = (u.pos - w.uav[j].pos).squaredNorm();
-      if (d2 < closest) {
-        closest = d2;
-        pair_i = i;
-        pair_j = j;
-      }
-    }
   }
+  fe = proximity::farthest_squared(w.slot, slot_r, act, w.prox);
+  int pair_i = -1, pair_j = -1;
+  const double closest = proximity::closest_squared(w.prox.points, act, w.prox, pair_i, pair_j);
   out.min_separation[r] = std::sqrt(closest);
   out.closest_pair(r, 0) = pair_i;
   out.closest_pair(r, 1) = pair_j;
