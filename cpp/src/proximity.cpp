@@ -20,7 +20,60 @@ double squared(const Eigen::Matrix3Xd& p, int i, int j) {
   return i < j ? (p.col(i) - p.col(j)).squaredNorm() : (p.col(j) - p.col(i)).squaredNorm();
 }
 
+// Beyond this many candidates for the farthest pair, a tree prunes their pairs.
+constexpr std::size_t kTreeFrom = 256;
+constexpr int kLeaf = 12;
+
+// The largest squared distance between a point of box a and one of box b.
+double box_far(const Tree::Node& a, const Tree::Node& b) {
+  double d2 = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const double d = std::max(a.hi[k] - b.lo[k], b.hi[k] - a.lo[k]);
+    d2 += d * d;
+  }
+  return d2;
+}
+
 }  // namespace
+
+void Tree::build(const Eigen::Matrix3Xd& points) {
+  nodes.clear();
+  // Depth-first: a node's box, then its split at the median of its widest axis.
+  stack.clear();
+  nodes.push_back(Node{});
+  nodes.back().first = 0;
+  nodes.back().last = static_cast<int>(order.size());
+  stack.emplace_back(0, 0);
+  while (!stack.empty()) {
+    const int id = stack.back().first;
+    stack.pop_back();
+    Node& nd = nodes[static_cast<std::size_t>(id)];
+    nd.lo = Eigen::Vector3d::Constant(kInf);
+    nd.hi = Eigen::Vector3d::Constant(-kInf);
+    for (int s = nd.first; s < nd.last; ++s) {
+      nd.lo = nd.lo.cwiseMin(points.col(order[static_cast<std::size_t>(s)]));
+      nd.hi = nd.hi.cwiseMax(points.col(order[static_cast<std::size_t>(s)]));
+    }
+    if (nd.last - nd.first <= kLeaf) continue;
+    int axis = 0;
+    (nd.hi - nd.lo).maxCoeff(&axis);
+    const int first = nd.first, last = nd.last, mid = (first + last) / 2;
+    std::nth_element(order.begin() + first, order.begin() + mid, order.begin() + last,
+                     [&](int a, int b) { return points(axis, a) < points(axis, b); });
+    const int left = static_cast<int>(nodes.size());
+    nodes[static_cast<std::size_t>(id)].left = left;
+    nodes[static_cast<std::size_t>(id)].right = left + 1;
+    Node l, r;
+    l.first = first;
+    l.last = mid;
+    r.first = mid;
+    r.last = last;
+    nodes.push_back(l);
+    nodes.push_back(r);
+    stack.emplace_back(left, 0);
+    stack.emplace_back(left + 1, 0);
+  }
+}
 
 std::int64_t Grid::axis(double x, int a) const {
   const std::int64_t n = a == 0 ? nx : (a == 1 ? ny : nz);
@@ -78,7 +131,7 @@ double farthest_squared(const Eigen::Matrix3Xd& p, const double* r, const std::u
     ++count;
     if (far < 0 || r[i] > r[far]) far = i;
   }
-  if (count < 2) return 0.0;
+  if (count < 2 || r[far] == 0.0) return 0.0;  // every point at the centre: no distance
   if (count <= kPairwise) {
     double best = 0.0;
     for (int i = 0; i < n; ++i) {
@@ -117,9 +170,56 @@ double farthest_squared(const Eigen::Matrix3Xd& p, const double* r, const std::u
   }
   double best = bound;
   const std::size_t c = ws.candidates.size();
-  for (std::size_t a = 0; a < c; ++a) {
-    for (std::size_t b = a + 1; b < c; ++b) {
-      best = std::max(best, squared(p, ws.candidates[a], ws.candidates[b]));
+  if (c < kTreeFrom) {
+    for (std::size_t a = 0; a < c; ++a) {
+      for (std::size_t b = a + 1; b < c; ++b) {
+        best = std::max(best, squared(p, ws.candidates[a], ws.candidates[b]));
+      }
+    }
+    return best;
+  }
+  // Many candidates: pairs of tree nodes whose boxes cannot be farther apart than the best
+  // pair so far are left out (their every pair is at most that far).
+  Tree& t = ws.tree;
+  t.order.assign(ws.candidates.begin(), ws.candidates.end());
+  t.build(p);
+  t.stack.clear();
+  t.stack.emplace_back(0, 0);
+  while (!t.stack.empty()) {
+    const auto [ia, ib] = t.stack.back();
+    t.stack.pop_back();
+    const Tree::Node& a = t.nodes[static_cast<std::size_t>(ia)];
+    const Tree::Node& b = t.nodes[static_cast<std::size_t>(ib)];
+    if (!(box_far(a, b) > best)) continue;
+    const bool leaf_a = a.left < 0, leaf_b = b.left < 0;
+    if (leaf_a && leaf_b) {
+      for (int s = a.first; s < a.last; ++s) {
+        const int i = t.order[static_cast<std::size_t>(s)];
+        for (int u = (ia == ib ? s + 1 : b.first); u < b.last; ++u) {
+          best = std::max(best, squared(p, i, t.order[static_cast<std::size_t>(u)]));
+        }
+      }
+      continue;
+    }
+    if (ia == ib) {  // a node with itself: its children with themselves and each other
+      t.stack.emplace_back(a.left, a.left);
+      t.stack.emplace_back(a.right, a.right);
+      t.stack.emplace_back(a.left, a.right);
+      continue;
+    }
+    // Split the larger node (a leaf is never split); the farther child pair last, so first.
+    const bool split_a = !leaf_a && (leaf_b || a.last - a.first >= b.last - b.first);
+    const int keep = split_a ? ib : ia;
+    const int c0 = split_a ? a.left : b.left, c1 = split_a ? a.right : b.right;
+    const Tree::Node& k = t.nodes[static_cast<std::size_t>(keep)];
+    const double f0 = box_far(t.nodes[static_cast<std::size_t>(c0)], k);
+    const double f1 = box_far(t.nodes[static_cast<std::size_t>(c1)], k);
+    if (f0 < f1) {
+      t.stack.emplace_back(c0, keep);
+      t.stack.emplace_back(c1, keep);
+    } else {
+      t.stack.emplace_back(c1, keep);
+      t.stack.emplace_back(c0, keep);
     }
   }
   return best;

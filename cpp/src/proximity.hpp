@@ -11,7 +11,9 @@
 // * Closest: the smallest distance between two points of consecutive index is an upper bound
 //   h on the minimum; on a grid of cells of side h (or larger) every pair at most h apart is in
 //   the same or in adjacent cells, so only those are compared.
-// * Within a radius (the avoidance): the same grid with cells of the radius.
+//   Where that leaves many points (slot positions on a circle or a sphere about their centre),
+//   a k-d tree over them compares only the pairs of boxes that can be farther apart than the
+//   best pair found (a dual-tree branch and bound).
 // The workspace is sized once per run; the calls allocate nothing after the first.
 #pragma once
 
@@ -41,8 +43,23 @@ struct Grid {
   [[nodiscard]] std::int64_t axis(double x, int a) const;
 };
 
+// A k-d tree over a set of points: nodes with their bounding boxes, leaves of a few points.
+struct Tree {
+  struct Node {
+    Eigen::Vector3d lo, hi;
+    int first = 0, last = 0;    // the node's points: order[first, last)
+    int left = -1, right = -1;  // children (−1: a leaf)
+  };
+  std::vector<Node> nodes;
+  std::vector<int> order;
+  std::vector<std::pair<int, int>> stack;  // node pairs still to compare
+  // The tree over the points `order` holds (indices into `points`).
+  void build(const Eigen::Matrix3Xd& points);
+};
+
 struct Workspace {
   Grid grid;
+  Tree tree;
   std::vector<int> candidates;
   Eigen::Matrix3Xd points;  // gathered positions (the UAVs' are not contiguous)
 };

@@ -110,6 +110,20 @@ TEST(Proximity, TiesAndCoincidentPointsKeepThePairwiseRule) {
     sphere.col(i) = 50.0 * v.normalized();
   }
   check(sphere, nullptr, ws);
+  // A circle of slot positions (a ring formation's slots turned against its positions), with
+  // and without rounding-level noise: the tree's case.
+  for (const double noise : {0.0, 1e-9}) {
+    Eigen::Matrix3Xd circle(3, 3000);
+    for (int i = 0; i < 3000; ++i) {
+      const double a = 2.0 * M_PI * i / 3000.0;
+      circle.col(i) =
+          Eigen::Vector3d(800.0 * std::cos(a), 800.0 * std::sin(a), 500.0 + noise * g(rng));
+    }
+    check(circle, nullptr, ws);
+    std::vector<std::uint8_t> mask(3000, 1);
+    mask[0] = mask[1500] = 0;
+    check(circle, &mask, ws);
+  }
 }
 
 }  // namespace
