@@ -32,7 +32,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ._extras import require
-from .covariance import NotStableError, noise_covariance
+from .covariance import NotStableError, _lossy, noise_covariance
 from .delay import delay_margin
 from .loss import _check_radio, mean_square_stability
 from .montecarlo.overrides import WEIGHT_SCALE, apply_overrides
@@ -64,11 +64,6 @@ def _axis(values: Any, name: str, positive: bool) -> FloatArray:
     if np.unique(a).size != a.size:
         raise ValueError(f"{name}: the values must be distinct")
     return a
-
-
-def _lossy(sc: Scenario) -> bool:
-    c = sc.comm
-    return c.on_loss == "drop" and c.loss_model == "bernoulli" and float(c.loss) > 0.0
 
 
 def _point(sc: Scenario, with_delay: bool) -> dict[str, float]:
