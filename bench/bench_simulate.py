@@ -114,10 +114,48 @@ def marginal_run(n: int, duration: float, repeat: int, plant: str, air: str) -> 
     return run
 
 
+def front_end(n: int) -> dict:
+    """Where the time of a 2-step `uavform.simulate` of an n-UAV ring goes (its front end:
+    the spec, the copy, the findings; the C++ set-up; the run; the result), recording every
+    step so that the formation error and the separation are searched at every sample."""
+    from uavform.findings import run_findings
+    from uavform.simulation import _result
+
+    sc = uavform.Scenario.build("ring", n, topology=("ring", 2), plant="linear", duration=0.04)
+    sc.record_every = 1
+    parts = {}
+    t0 = time.perf_counter()
+    spec = build_spec(sc)
+    parts["build_spec"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    copy = sc.copy()
+    parts["copy"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    run_findings(sc, spec)
+    parts["findings"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    sim = _core.Simulation(spec, 0, 0)
+    parts["core_setup"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    sim.run()
+    parts["run"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    _result(sim.take_result(), copy, 0, [])
+    parts["result"] = time.perf_counter() - t0
+    total = sum(parts.values())
+    return {"name": "ring_front_end", "uavs": n, "steps": 2, "seconds": total,
+            "ns_per_uav_step": parts["run"] / (2 * n) * 1e9, "parts": parts}  # fmt: skip
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default="bench/results_simulate.json")
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument(
+        "--scale",
+        action="store_true",
+        help="only the large rings' front end and set-up (10,000, 40,000 and 100,000 UAVs)",
+    )
     ap.add_argument(
         "--numerics",
         action="store_true",
@@ -125,7 +163,11 @@ def main() -> None:
         "(docs/performance.md)",
     )
     args = ap.parse_args()
-    if args.numerics:
+    if args.scale:
+        results = [front_end(n) for n in (10_000, 40_000, 100_000)]
+        for r in results:
+            print(r["uavs"], {k: round(v, 3) for k, v in r["parts"].items()})
+    elif args.numerics:
         results = [
             marginal_run(10_000, duration, 3, plant, air)
             for plant, duration in (("linear", 4.0), ("nonlinear", 2.0))

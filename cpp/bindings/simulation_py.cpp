@@ -102,16 +102,16 @@ void bind_simulator(py::module_& m) {
   m.def(
       "simulate",
       [](const ScenarioSpec& s, std::uint64_t seed, std::uint64_t run,
-         std::optional<std::uint64_t> max_output_bytes) {
+         std::optional<std::uint64_t> max_output_bytes, int threads) {
         auto o = std::make_unique<SimulationOutput>();
         {
           py::gil_scoped_release release;
-          *o = simulate(s, seed, run, max_output_bytes);
+          *o = simulate(s, seed, run, max_output_bytes, threads);
         }
         return output_dict(std::move(o));
       },
       py::arg("spec"), py::arg("seed") = 0, py::arg("run") = 0,
-      py::arg("max_output_bytes") = py::none(),
+      py::arg("max_output_bytes") = py::none(), py::arg("threads") = 1,
       "Run one simulation (GIL released); returns a dict of arrays and metrics.");
   m.def("output_bytes", &output_bytes, py::arg("spec"),
         "Bytes of the recorded series of one run of `spec`.");
@@ -119,12 +119,13 @@ void bind_simulator(py::module_& m) {
         "Memory the system can still hand out (MemAvailable).");
   py::class_<Simulation>(m, "Simulation", "One run that steps (GIL released inside a step).")
       .def(py::init([](const ScenarioSpec& s, std::uint64_t seed, std::uint64_t run,
-                       std::optional<std::uint64_t> max_output_bytes) {
+                       std::optional<std::uint64_t> max_output_bytes, int threads) {
              py::gil_scoped_release release;
-             return std::make_unique<Simulation>(s, seed, run, max_output_bytes);
+             return std::make_unique<Simulation>(s, seed, run, max_output_bytes, threads);
            }),
            py::arg("spec"), py::arg("seed") = 0, py::arg("run") = 0,
-           py::arg("max_output_bytes") = py::none())
+           py::arg("max_output_bytes") = py::none(), py::arg("threads") = 1)
+      .def_property_readonly("threads", &Simulation::threads)
       .def(
           "step",
           [](Simulation& sim, std::int64_t k) {

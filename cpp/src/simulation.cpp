@@ -14,14 +14,22 @@
 namespace uavform {
 
 Simulation::Simulation(const ScenarioSpec& spec, std::uint64_t seed, std::uint64_t run,
-                       std::optional<std::uint64_t> max_output_bytes)
-    : Simulation(make_simulation_model(spec), seed, run, max_output_bytes) {}
+                       std::optional<std::uint64_t> max_output_bytes, int threads)
+    : Simulation(make_simulation_model(spec), seed, run, max_output_bytes, threads) {}
 
 Simulation::Simulation(std::shared_ptr<const SimulationModel> model, std::uint64_t seed,
-                       std::uint64_t run, std::optional<std::uint64_t> max_output_bytes)
+                       std::uint64_t run, std::optional<std::uint64_t> max_output_bytes,
+                       int threads)
     : work_(std::make_unique<SimulationWorkspace>()) {
+  if (threads < 1 || threads > 1024) {
+    throw std::invalid_argument("threads = " + std::to_string(threads) +
+                                " must be between 1 and 1024");
+  }
+  if (threads > 1) work_->pool = std::make_unique<loop::Pool>(threads);
   reset(std::move(model), seed, run, max_output_bytes);
 }
+
+int Simulation::threads() const { return work_->pool ? work_->pool->size() : 1; }
 
 Simulation::Simulation(Simulation&&) noexcept = default;
 Simulation& Simulation::operator=(Simulation&&) noexcept = default;
@@ -144,8 +152,8 @@ SimulationOutput Simulation::take_result() {
 }
 
 SimulationOutput simulate(const ScenarioSpec& s, std::uint64_t seed, std::uint64_t run,
-                          std::optional<std::uint64_t> max_output_bytes) {
-  Simulation sim(s, seed, run, max_output_bytes);
+                          std::optional<std::uint64_t> max_output_bytes, int threads) {
+  Simulation sim(s, seed, run, max_output_bytes, threads);
   sim.run();
   return sim.take_result();
 }

@@ -6,12 +6,14 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "air.hpp"
 #include "network.hpp"
+#include "pool.hpp"
 #include "position_error.hpp"
 #include "proximity.hpp"
 #include "uavform/dynamics.hpp"
@@ -188,9 +190,13 @@ struct SimulationWorkspace {
   std::vector<const NeighbourState*> heard;
   Eigen::Matrix3Xd slot, rel;  // record phase scratch
   proximity::Workspace prox;   // the farthest and closest pairs' (record phase)
-  SimulationOutput out;        // rows [0, out.records) are valid
-  loop::NetworkWork net;       // the radio's and the events' state (network.hpp)
-  Eigen::Index k = 0;          // steps done
+  // The run's thread team (none: one thread) and, per part, the first vehicle fault found.
+  std::unique_ptr<loop::Pool> pool;
+  std::vector<int> part_fault;
+  std::vector<std::string> part_why;
+  SimulationOutput out;   // rows [0, out.records) are valid
+  loop::NetworkWork net;  // the radio's and the events' state (network.hpp)
+  Eigen::Index k = 0;     // steps done
   double initial_max_slot = 0.0;
   bool finished = false;
   // The common part of the formation's position error (docs/sensors.md).

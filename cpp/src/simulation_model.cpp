@@ -162,6 +162,9 @@ void allocate(const SimulationModel& m, SimulationWorkspace& w) {
   }
   w.slot.resize(3, m.n);
   w.rel.resize(3, m.n);
+  const std::size_t parts = w.pool ? static_cast<std::size_t>(w.pool->size()) : 1;
+  w.part_fault.assign(parts, -1);
+  w.part_why.resize(parts);
   w.prox.points.resize(3, m.n);
   w.prox.candidates.reserve(static_cast<std::size_t>(m.n));
   w.prox.grid.scratch.reserve(static_cast<std::size_t>(m.n));

@@ -498,20 +498,35 @@ void point_mass_step(const SimulationModel& m, const Eigen::Vector3d& a,
 
 }  // namespace
 
+// body(part, begin, end) over the UAVs, on the run's threads when it has them: each UAV's
+// work in a phase reads only what the phases before left (docs/architecture.md, "Threads").
+template <class Body>
+void for_uavs(const SimulationModel& m, SimulationWorkspace& w, const Body& body) {
+  if (w.pool) {
+    w.pool->run(m.n, body);
+  } else {
+    body(0, 0, m.n);
+  }
+}
+
 template <bool C>
 void observe_steps(const SimulationModel& m, SimulationWorkspace& w) {
   if (m.leader) w.leader = m.leader_path.at(static_cast<double>(w.k) * m.dt);
   if ((C && m.net.events)) apply_events(m, w);
   if ((C && m.position_error.active)) advance_common_error(m.position_error, w.k, w.common_error);
-  for (int i = 0; i < m.n; ++i) {
-    measure<C>(m, w, i, w.uav[i]);
-    broadcast<C>(m, w, i);
-  }
+  for_uavs(m, w, [&](int, int begin, int end) {
+    for (int i = begin; i < end; ++i) {
+      measure<C>(m, w, i, w.uav[i]);
+      broadcast<C>(m, w, i);
+    }
+  });
   network<C>(m, w);
-  for (int i = 0; i < m.n; ++i) {
-    formation_view<C>(m, w, i);
-    synchronize<C>(m, w, i, consensus<C>(m, w, i));
-  }
+  for_uavs(m, w, [&](int, int begin, int end) {
+    for (int i = begin; i < end; ++i) {
+      formation_view<C>(m, w, i);
+      synchronize<C>(m, w, i, consensus<C>(m, w, i));
+    }
+  });
   if (w.k % m.spec.record_every == 0) record<C>(m, w);
   if (w.out.diverged) {
     w.out.diverged_at = static_cast<double>(w.k) * m.dt;
@@ -525,28 +540,40 @@ void observe_steps(const SimulationModel& m, SimulationWorkspace& w) {
 template <bool C>
 void advance_steps(const SimulationModel& m, SimulationWorkspace& w) {
   const double t = static_cast<double>(w.k) * m.dt;
-  AirMotion air;  // the wind at the UAV, held over the step (still air when off)
+  // Per part the first faulty UAV; the lowest part's is reported (the first UAV found).
+  for (int& f : w.part_fault) f = -1;
+  for_uavs(m, w, [&](int part, int begin, int end) {
+    AirMotion air;  // the wind at the UAV, held over the step (still air when off)
+    int& faulty = w.part_fault[static_cast<std::size_t>(part)];
+    for (int i = begin; i < end; ++i) {
+      UavWork& u = w.uav[i];
+      Eigen::Vector3d a = guidance<C>(m, w, i);
+      advance_sync(m, u);
+      if ((C && m.air.on)) {
+        air.wind = u.air.wind;
+        if (!m.kinematic) air::estimate_wind(m, u);
+      }
+      if (m.point_mass) {
+        point_mass_step(m, a, air, u);
+      } else {
+        if (m.bank_limited) a = bank_limited(m, a, m.kinematic ? u.meas_v : u.v_desired);
+        const RateCommand rc = conversion<C>(m, a, u);
+        const ServoCommand cmd = servo<C>(m, u);
+        plant_step<C>(m, cmd, air, u);
+        references<C>(m, rc, a, cmd, u);
+      }
+      if (faulty < 0 && vehicle_fault(m, u, w.part_why[static_cast<std::size_t>(part)])) {
+        faulty = i;
+      }
+    }
+  });
   int faulty = -1;
   std::string why;
-  for (int i = 0; i < m.n; ++i) {
-    UavWork& u = w.uav[i];
-    Eigen::Vector3d a = guidance<C>(m, w, i);
-    advance_sync(m, u);
-    if ((C && m.air.on)) {
-      air.wind = u.air.wind;
-      if (!m.kinematic) air::estimate_wind(m, u);
+  for (std::size_t p = 0; p < w.part_fault.size() && faulty < 0; ++p) {
+    if (w.part_fault[p] >= 0) {
+      faulty = w.part_fault[p];
+      why = w.part_why[p];
     }
-    if (m.point_mass) {
-      point_mass_step(m, a, air, u);
-    } else {
-      if (m.bank_limited) a = bank_limited(m, a, m.kinematic ? u.meas_v : u.v_desired);
-      const RateCommand rc = conversion<C>(m, a, u);
-      const ServoCommand cmd = servo<C>(m, u);
-      plant_step<C>(m, cmd, air, u);
-      references<C>(m, rc, a, cmd, u);
-    }
-    // The first UAV found is reported.
-    if (faulty < 0 && vehicle_fault(m, u, why)) faulty = i;
   }
   if ((C && m.air.on)) air::update(m, w, t + m.dt);  // the wind at t_k+1 (docs/wind.md)
   ++w.k;

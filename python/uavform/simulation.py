@@ -380,17 +380,28 @@ class Simulation:
     (``warnings``). Before anything is allocated the recorded series are sized: beyond
     ``max_output_bytes`` (None: the available memory) a :class:`~uavform.ConfigError`
     starting ``"record_every: "`` names the bytes needed and a ``record_every`` that fits.
+    ``threads`` (1 to 1024) run the per-UAV phases of each step; the results are the same bit
+    for bit for any number (docs/architecture.md, "Threads"). Worth it from a few thousand
+    UAVs; the Monte Carlo batch parallelizes over runs instead.
     """
 
-    def __init__(self, scenario: Scenario, seed: int = 0, max_output_bytes: int | None = None):
+    def __init__(
+        self,
+        scenario: Scenario,
+        seed: int = 0,
+        max_output_bytes: int | None = None,
+        *,
+        threads: int = 1,
+    ):
         self._seed = _check_seed(seed)
         limit = _check_limit(max_output_bytes)
+        threads = _check_threads(threads)
         spec = build_spec(scenario)
         self._scenario = scenario.copy()
         self._final: SimulationResult | None = None
         # Scenario errors (the output budget at record_every, an uncountable duration)
         # arrive as ConfigError with their key path.
-        self._sim = _core.Simulation(spec, self._seed, 0, limit)
+        self._sim = _core.Simulation(spec, self._seed, 0, limit, threads)
         # The scenario's warning-level findings, each issued once, pointing at the caller.
         self._warnings = issue(run_findings(scenario, spec))
 
@@ -439,14 +450,22 @@ class Simulation:
 
 
 def simulate(
-    scenario: Scenario, seed: int = 0, max_output_bytes: int | None = None
+    scenario: Scenario, seed: int = 0, max_output_bytes: int | None = None, *, threads: int = 1
 ) -> SimulationResult:
     """Run ``scenario`` once with noise seed ``seed`` (same seed ⇒ bit-identical arrays).
 
-    A :class:`Simulation` run to its end; ``max_output_bytes`` as there. The scenario's
-    warning-level findings (:func:`uavform.check`) are issued once as
+    A :class:`Simulation` run to its end; ``max_output_bytes`` and ``threads`` as there. The
+    scenario's warning-level findings (:func:`uavform.check`) are issued once as
     :class:`~uavform.UavformWarning` and kept in the result's ``warnings``."""
-    return Simulation(scenario, seed, max_output_bytes=max_output_bytes).run()
+    return Simulation(scenario, seed, max_output_bytes=max_output_bytes, threads=threads).run()
+
+
+def _check_threads(threads: Any) -> int:
+    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)):
+        raise TypeError(f"threads: expected an integer, got {type(threads).__name__}")
+    if not 1 <= int(threads) <= 1024:
+        raise ValueError(f"threads = {threads} must be between 1 and 1024")
+    return int(threads)
 
 
 #: The columns of ``SimulationResult.link_stats`` and their dtypes.

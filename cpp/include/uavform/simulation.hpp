@@ -58,7 +58,8 @@ struct SimulationOutput {
 // OutputTooLarge (below) before allocating when the recorded series would need more
 // than max_output_bytes (default: the available memory).
 SimulationOutput simulate(const ScenarioSpec& s, std::uint64_t seed, std::uint64_t run = 0,
-                          std::optional<std::uint64_t> max_output_bytes = std::nullopt);
+                          std::optional<std::uint64_t> max_output_bytes = std::nullopt,
+                          int threads = 1);
 
 // Per-axis estimator gains K3, K4 from two error-dynamics poles (s^2 + K3 s + K4).
 std::pair<double, double> estimator_gains(double pole1, double pole2);
@@ -104,10 +105,13 @@ class Simulation {
   // One run: the noise of UAV i is drawn from NormalStream(stream_key(seed, run, i)). Throws
   // OutputTooLarge, before allocating, when the recorded series need more than
   // max_output_bytes (default: the available memory).
+  // `threads` (>= 1) run the per-UAV phases of each step (docs/architecture.md, "Threads");
+  // the results are the same bit for bit for any number.
   Simulation(const ScenarioSpec& spec, std::uint64_t seed, std::uint64_t run = 0,
-             std::optional<std::uint64_t> max_output_bytes = std::nullopt);
+             std::optional<std::uint64_t> max_output_bytes = std::nullopt, int threads = 1);
   Simulation(std::shared_ptr<const SimulationModel> model, std::uint64_t seed,
-             std::uint64_t run = 0, std::optional<std::uint64_t> max_output_bytes = std::nullopt);
+             std::uint64_t run = 0, std::optional<std::uint64_t> max_output_bytes = std::nullopt,
+             int threads = 1);
   Simulation(Simulation&&) noexcept;
   Simulation& operator=(Simulation&&) noexcept;
   ~Simulation();
@@ -116,6 +120,7 @@ class Simulation {
   // (the output budget is checked again when they would grow, or with an explicit limit).
   void reset(std::shared_ptr<const SimulationModel> model, std::uint64_t seed,
              std::uint64_t run = 0, std::optional<std::uint64_t> max_output_bytes = std::nullopt);
+  [[nodiscard]] int threads() const;
 
   // Advance k steps of dt (k >= 0), stopping early at the end or at a divergence. Returns
   // whether the run can go on: false once finished, and a no-op then.
