@@ -1955,7 +1955,7 @@ class Simulation:
     """
     One run that steps (GIL released inside a step).
     """
-    def __init__(self, spec: ScenarioSpec, seed: typing.SupportsInt | typing.SupportsIndex = 0, run: typing.SupportsInt | typing.SupportsIndex = 0, max_output_bytes: typing.SupportsInt | typing.SupportsIndex | None = None) -> None:
+    def __init__(self, spec: ScenarioSpec, seed: typing.SupportsInt | typing.SupportsIndex = 0, run: typing.SupportsInt | typing.SupportsIndex = 0, max_output_bytes: typing.SupportsInt | typing.SupportsIndex | None = None, threads: typing.SupportsInt | typing.SupportsIndex = 1) -> None:
         ...
     def result(self) -> dict:
         """
@@ -1982,6 +1982,9 @@ class Simulation:
         ...
     @property
     def steps_done(self) -> int:
+        ...
+    @property
+    def threads(self) -> int:
         ...
     @property
     def time(self) -> float:
@@ -2469,7 +2472,7 @@ def servo_step_response(params: AirframeParams, trim_point: TrimPoint, linear_mo
     """
     One UAV under the inner loop after reference steps; returns (series, diverged, diverged_at, reason).
     """
-def simulate(spec: ScenarioSpec, seed: typing.SupportsInt | typing.SupportsIndex = 0, run: typing.SupportsInt | typing.SupportsIndex = 0, max_output_bytes: typing.SupportsInt | typing.SupportsIndex | None = None) -> dict:
+def simulate(spec: ScenarioSpec, seed: typing.SupportsInt | typing.SupportsIndex = 0, run: typing.SupportsInt | typing.SupportsIndex = 0, max_output_bytes: typing.SupportsInt | typing.SupportsIndex | None = None, threads: typing.SupportsInt | typing.SupportsIndex = 1) -> dict:
     """
     Run one simulation (GIL released); returns a dict of arrays and metrics.
     """
