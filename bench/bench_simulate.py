@@ -147,10 +147,30 @@ def front_end(n: int) -> dict:
             "ns_per_uav_step": parts["run"] / (2 * n) * 1e9, "parts": parts}  # fmt: skip
 
 
+def threads_run(n: int, threads: int, repeat: int) -> dict:
+    """Per-UAV-step cost of an n-UAV ring (linear plant, noise, estimator, recording every 50
+    steps) on `threads` threads, without the set-up: 2 s of flight less 0.04 s."""
+    sc = uavform.Scenario.build("ring", n, topology=("ring", 2), plant="linear", duration=2.0)
+    sc.sync.mode, sc.record_every = "estimator", 50
+    spec = build_spec(sc)
+    sc.duration = 0.04
+    short = build_spec(sc)
+    steps = round(2.0 / sc.dt) - 2
+    t_long = best_of(lambda: _core.simulate(spec, 1, 0, None, threads), repeat)
+    t_short = best_of(lambda: _core.simulate(short, 1, 0, None, threads), repeat)
+    return {"name": f"ring_threads_{threads}", "uavs": n, "steps": steps, "seconds": t_long,
+            "ns_per_uav_step": (t_long - t_short) / (steps * n) * 1e9}  # fmt: skip
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default="bench/results_simulate.json")
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument(
+        "--threads",
+        action="store_true",
+        help="only the rings on 1 and 2 threads (10,000 and 40,000 UAVs)",
+    )
     ap.add_argument(
         "--scale",
         action="store_true",
@@ -163,7 +183,9 @@ def main() -> None:
         "(docs/performance.md)",
     )
     args = ap.parse_args()
-    if args.scale:
+    if args.threads:
+        results = [threads_run(n, k, 3) for n in (10_000, 40_000) for k in (1, 2)]
+    elif args.scale:
         results = [front_end(n) for n in (10_000, 40_000, 100_000)]
         for r in results:
             print(r["uavs"], {k: round(v, 3) for k, v in r["parts"].items()})
