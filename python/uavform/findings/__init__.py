@@ -73,13 +73,13 @@ def _check(scenario: Scenario, spec: Any, stability: bool) -> list[Finding]:
 
 def run_findings(scenario: Scenario, spec: Any = None) -> list[Finding]:
     """The findings ``simulate``, ``Simulation`` and ``monte_carlo`` compute before a run:
-    :func:`check`'s, remembered per scenario content (:meth:`Scenario.hash`) so that a sweep
+    :func:`check`'s, remembered per scenario content (a digest of it) so that a sweep
     of seeds pays once, and without the stability analysis beyond
     :data:`RUN_STABILITY_MAX_N` UAVs (an info finding ``stability_not_checked`` says so).
     ``spec``: the scenario's :func:`~uavform.spec.build_spec` if the caller has it, so that
     the scenario is not built again to be validated."""
     try:
-        key = scenario.hash()
+        key = scenario._content_key()
     except (TypeError, ValueError, OverflowError):
         return _checked(scenario, spec, True)  # not a valid scenario: raises its ConfigError
     if key in _RUN_CACHE:

@@ -65,7 +65,21 @@ def number_list(value: Any, where: str) -> FloatArray:
     return np.array([as_float(v, f"{where}[{k}]") for k, v in enumerate(value)], dtype=np.float64)
 
 
+def _finite_array(value: Any, shape: tuple[int | None, ...]) -> bool:
+    """A real (not bool) numpy array of that shape (None: any length) with finite values:
+    taken as it is, without checking it number by number."""
+    return (
+        isinstance(value, np.ndarray)
+        and value.dtype.kind in "fiu"
+        and value.ndim == len(shape)
+        and all(want is None or got == want for got, want in zip(value.shape, shape, strict=True))
+        and bool(np.isfinite(value).all())
+    )
+
+
 def vector(value: Any, where: str, size: int = 3) -> FloatArray:
+    if _finite_array(value, (size,)):
+        return np.array(value, dtype=np.float64)
     if isinstance(value, np.ndarray):
         value = value.tolist()
     if not _is_sequence(value):
@@ -78,6 +92,8 @@ def vector(value: Any, where: str, size: int = 3) -> FloatArray:
 def rows(value: Any, where: str, cols: int = 3, count: int | None = None) -> FloatArray:
     """A list of rows of ``cols`` numbers; ``count`` fixes the number of rows (a shape
     the type has, e.g. a 2 × 8 gain), otherwise the C++ check compares it with the UAVs."""
+    if _finite_array(value, (count, cols)):
+        return np.array(value, dtype=np.float64).reshape(value.shape[0], cols)
     if isinstance(value, np.ndarray):
         value = value.tolist()
     if not _is_sequence(value):

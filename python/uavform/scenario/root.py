@@ -42,6 +42,7 @@ from .servo import ServoSpec
 from .sync import Sync
 from .turbulence import Turbulence
 from .uavs import UavInitial, uavs_from_list, uavs_to_spec
+from .uavs import _plain as _plain_uavs
 from .wind import Wind
 
 #: The optional tables: name → section class.
@@ -88,6 +89,16 @@ def _array_from(value: Any, where: str, section: Any) -> list[Any]:
     if not isinstance(value, list):
         fail(where, f"expected an array of tables [[{where.rsplit('.', 1)[-1]}]]")
     return [section.from_dict(x, f"{where}[{k}]") for k, x in enumerate(value)]
+
+
+def _digest(*arrays: np.ndarray) -> str:
+    """SHA-256 of arrays' shapes, dtypes and bytes."""
+    h = hashlib.sha256()
+    for a in arrays:
+        a = np.ascontiguousarray(a)
+        h.update(f"{a.shape}{a.dtype.str}".encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
 
 
 @dataclass
@@ -248,17 +259,33 @@ class Scenario(Strict):
 
     # ---------------------------------------------------------------- TOML mapping
     def to_dict(self) -> dict[str, Any]:
+        return self._as_dict(compact=False)
+
+    def _as_dict(self, compact: bool) -> dict[str, Any]:
+        """The TOML layout; ``compact``: the UAVs, the offsets and the edges as digests of
+        their arrays (for in-memory caches: the same content gives the same digests, and a
+        100,000-UAV scenario costs milliseconds instead of seconds of JSON)."""
         d = run_to_dict(self)
         if not isinstance(self.airframe, Airframe):
             fail("airframe", "expected uavform.Airframe")
         d["airframe"] = (
             AIRFRAME_DEFAULT if self.airframe == Airframe.paper_uav() else self.airframe.to_dict()
         )
-        d["uavs"] = [u.to_dict() for u in self.uavs]
-        d["formation"] = self.formation.to_dict()
+        plain = _plain_uavs(self.uavs) if compact and isinstance(self.uavs, list) else None
+        if plain is not None:
+            d["uavs"] = _digest(*plain)
+            d["formation"] = {"frame": self.formation.frame,
+                              "offsets": _digest(np.asarray(self.formation.offsets))}  # fmt: skip
+        else:
+            d["uavs"] = [u.to_dict() for u in self.uavs]
+            d["formation"] = self.formation.to_dict()
         if not isinstance(self.topology, Topology):
             fail("topology", "expected uavform.Topology")
-        d["topology"] = topology_to_dict(self.topology)
+        if compact:
+            edges = np.asarray(self.topology._core.edges(), dtype=np.float64)
+            d["topology"] = {"n": self.topology.n, "edges": _digest(edges)}
+        else:
+            d["topology"] = topology_to_dict(self.topology)
         # A section whose value has ``is_default()`` true (the air, when still) is left out,
         # so that a scenario without it keeps its file and hash.
         for name in SECTIONS:
@@ -311,6 +338,12 @@ class Scenario(Strict):
     def hash(self) -> str:
         """A stable SHA-256 of the scenario's content (for checkpoints and result files)."""
         blob = json.dumps(self.to_dict(), sort_keys=True, default=repr).encode()
+        return hashlib.sha256(blob).hexdigest()
+
+    def _content_key(self) -> str:
+        """A digest of the content for in-memory caches (never stored; files use
+        :meth:`hash`): equal for equal content, the large arrays digested as bytes."""
+        blob = json.dumps(self._as_dict(compact=True), sort_keys=True, default=repr).encode()
         return hashlib.sha256(blob).hexdigest()
 
     def __eq__(self, other: object) -> bool:

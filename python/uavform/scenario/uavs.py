@@ -29,6 +29,15 @@ class UavInitial(Strict):
     def __post_init__(self) -> None:
         self.position = np.asarray(self.position, dtype=np.float64)
 
+    def __deepcopy__(self, memo: dict[int, Any]) -> UavInitial:
+        # The fields are a position array and numbers: copied directly, without the generic
+        # deep copy's bookkeeping (a scenario of 100,000 UAVs is copied for every result).
+        out = UavInitial.__new__(UavInitial)
+        out.__dict__.update(self.__dict__)
+        out.position = np.array(self.position, dtype=np.float64, copy=True)
+        memo[id(self)] = out
+        return out
+
     @classmethod
     def from_dict(cls, table: Mapping[str, Any], where: str) -> UavInitial:
         t = as_table(table, where)
@@ -65,10 +74,45 @@ def uavs_from_list(value: Any, where: str) -> list[UavInitial]:
     return [UavInitial.from_dict(u, f"{where}[{k}]") for k, u in enumerate(value)]
 
 
+def _plain(uavs: list[Any]) -> tuple[FloatArray, FloatArray] | None:
+    """(positions (n, 3), [airspeed, flight path, course] (n, 3)) when every UAV is a
+    UavInitial of finite numbers, checked at once; None otherwise (the UAV-by-UAV path then
+    names the offending field)."""
+    if not all(type(u) is UavInitial for u in uavs):
+        return None
+    try:
+        pos = np.array([u.position for u in uavs], dtype=np.float64)
+        rest = np.array([(u.airspeed, u.flight_path_angle, u.course) for u in uavs],
+                        dtype=np.float64)  # fmt: skip
+    except (TypeError, ValueError):
+        return None
+    if pos.shape != (len(uavs), 3) or not (np.isfinite(pos).all() and np.isfinite(rest).all()):
+        return None
+    # Numbers only (a bool or a string that numpy would convert is the slow path's error).
+    numbers = (int, float, np.integer, np.floating)
+    for u in uavs:
+        for x in (u.airspeed, u.flight_path_angle, u.course):
+            if isinstance(x, bool) or not isinstance(x, numbers):
+                return None
+        if u.position.dtype != np.float64:
+            return None
+    return pos, rest
+
+
 def uavs_to_spec(uavs: list[UavInitial], spec: Any, where: str) -> None:
     if not isinstance(uavs, list):
         fail(where, f"expected a list of uavform.scenario.UavInitial, got {type(uavs).__name__}")
+    plain = _plain(uavs)
     out = []
+    if plain is not None:
+        pos, rest = plain
+        for k in range(len(uavs)):
+            u = _core.UavInit()
+            u.position = pos[k]
+            u.airspeed, u.flight_path_angle, u.course = rest[k]
+            out.append(u)
+        spec.uavs = out
+        return
     for k, u in enumerate(uavs):
         if not isinstance(u, UavInitial):
             fail(f"{where}[{k}]", f"expected uavform.scenario.UavInitial, got {type(u).__name__}")
