@@ -107,10 +107,10 @@ def uavs_to_spec(uavs: list[UavInitial], spec: Any, where: str) -> None:
     if plain is not None:
         pos, rest = plain
         for k in range(len(uavs)):
-            u = _core.UavInit()
-            u.position = pos[k]
-            u.airspeed, u.flight_path_angle, u.course = rest[k]
-            out.append(u)
+            init = _core.UavInit()
+            init.position = pos[k]
+            init.airspeed, init.flight_path_angle, init.course = rest[k]
+            out.append(init)
         spec.uavs = out
         return
     for k, u in enumerate(uavs):
