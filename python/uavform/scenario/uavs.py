@@ -84,7 +84,7 @@ def _plain(uavs: list[Any]) -> tuple[FloatArray, FloatArray] | None:
         pos = np.array([u.position for u in uavs], dtype=np.float64)
         rest = np.array([(u.airspeed, u.flight_path_angle, u.course) for u in uavs],
                         dtype=np.float64)  # fmt: skip
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         return None
     if pos.shape != (len(uavs), 3) or not (np.isfinite(pos).all() and np.isfinite(rest).all()):
         return None
