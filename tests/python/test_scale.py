@@ -18,10 +18,7 @@ def test_a_100000_uav_ring_runs_and_measures_its_pairs() -> None:
     # consecutive UAVs, from the recorded positions.
     p = r.position[0]
     gaps = np.linalg.norm(p - np.roll(p, 1, axis=0), axis=1)
-    assert (
-        r.min_separation[0] == np.float64(gaps.min())
-        or abs(r.min_separation[0] - gaps.min()) < 1e-9 * gaps.min()
-    )
+    assert abs(r.min_separation[0] - gaps.min()) <= 1e-9 * gaps.min()
     i, j = r.closest_pair[0]
     assert j - i == 1 or (i, j) == (0, 99_999)
     # Started in their slots: every slot position is the same point, up to rounding.
