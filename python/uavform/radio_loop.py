@@ -529,22 +529,31 @@ def critical_gamma_over_radio(
     def stable_at(g: float) -> bool:
         return _stable(scenario, g, tolerance)
 
-    prev = low
-    for k in range(samples):
-        g = high if k + 1 == samples else low + (high - low) * k / (samples - 1)
-        if stable_at(g):
-            if k == 0:
-                return g
-            lo, hi = prev, g
-            tol = xtol * max(1.0, high - low)
-            while hi - lo > tol:
-                mid = 0.5 * (lo + hi)
-                if stable_at(mid):
-                    hi = mid
-                else:
-                    lo = mid
-            return hi
-        prev = g
+    grid = [high if k + 1 == samples else low + (high - low) * k / (samples - 1)
+            for k in range(samples)]  # fmt: skip
+    change = _first_change(stable_at, grid, True, xtol * max(1.0, high - low))
+    return None if change is None else change[1]  # the smallest stable γ found
+
+
+def _first_change(
+    stable_at: Any, grid: list[float], to_stable: bool, tol: float
+) -> tuple[float, float] | None:
+    """The first point of ``grid`` where the verdict becomes ``to_stable``, bisected with the
+    point before it to ``tol``: (the last point without it, the first with it); (x, x) when
+    the grid's first point x already has it; None when no point does."""
+    for k, x in enumerate(grid):
+        if stable_at(x) != to_stable:
+            continue
+        if k == 0:
+            return x, x
+        before, at = grid[k - 1], x  # the verdict changes in between
+        while abs(at - before) > tol:
+            mid = 0.5 * (before + at)
+            if stable_at(mid) == to_stable:
+                at = mid
+            else:
+                before = mid
+        return before, at
     return None
 
 
@@ -571,23 +580,12 @@ def critical_leader_gain_over_radio(
     def stable_at(b: float) -> bool:
         return _stable(scenario, None, tolerance, leader_scale=b / largest)
 
-    prev = 0.0
-    for k in range(1, samples + 1):
-        b = high * k / samples
-        if not stable_at(b):
-            if k == 1:
-                return 0.0
-            lo, hi = prev, b
-            tol = xtol * max(1.0, high)
-            while hi - lo > tol:
-                mid = 0.5 * (lo + hi)
-                if stable_at(mid):
-                    lo = mid
-                else:
-                    hi = mid
-            return lo
-        prev = b
-    return None
+    grid = [high * k / samples for k in range(1, samples + 1)]
+    change = _first_change(stable_at, grid, False, xtol * max(1.0, high))
+    if change is None:
+        return None
+    before, at = change
+    return 0.0 if before == at else before  # the largest stable gain found
 
 
 def radio_stability(
