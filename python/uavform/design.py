@@ -17,9 +17,10 @@ given, every non-zero leader weight set to the leader gain; then
   the UAVs under the scenario's noise model — white, Gauss–Markov or with a common part — and
   its loss (:func:`noise_covariance`).
 
-A quantity that does not exist at a point (no steady state, not stable) is NaN there. With
-turbulence the errors are not analysed (NaN, and the dataset's ``errors_not_analysed`` says
-why): it is a disturbance of the air, not a measurement noise, and needs a study.
+A quantity that does not exist at a point (no steady state, not stable) is NaN there. Where
+the covariance does not analyse the scenario (turbulence, a disturbance of the air rather than
+a measurement noise, which needs a study) the errors are NaN and the dataset's
+``errors_not_analysed`` holds the covariance's reason.
 """
 
 from __future__ import annotations
@@ -34,7 +35,8 @@ from numpy.typing import NDArray
 from ._extras import require
 from .covariance import NotStableError, _lossy, noise_covariance
 from .delay import delay_margin
-from .loss import _check_radio, mean_square_stability
+from .errors import ConfigError
+from .loss import mean_square_stability
 from .montecarlo.overrides import WEIGHT_SCALE, apply_overrides
 from .scenario import Scenario
 from .stability import analyze_stability
@@ -66,8 +68,10 @@ def _axis(values: Any, name: str, positive: bool) -> FloatArray:
     return a
 
 
-def _point(sc: Scenario, with_delay: bool) -> dict[str, float]:
-    """The map's values at one design (NaN where a value does not exist)."""
+def _point(sc: Scenario, with_delay: bool) -> tuple[dict[str, float], str | None]:
+    """The map's values at one design (NaN where a value does not exist), and why the
+    covariance does not analyse the scenario's errors (its refusal, naming the field: e.g.
+    turbulence, which is not a measurement noise), or None."""
     nan = math.nan
     out = dict.fromkeys(VARIABLES, nan)
     ideal = sc
@@ -84,29 +88,19 @@ def _point(sc: Scenario, with_delay: bool) -> dict[str, float]:
         except NotStableError:
             pass
     if _lossy(sc):
-        _check_radio(sc)
         out["ms_radius"] = mean_square_stability(sc).spectral_radius
     else:
         out["ms_radius"] = math.exp(2.0 * rep.max_real_part * sc.dt)
-    if out["ms_radius"] < 1.0 and rep.stable and _analytic_errors(sc) is None:
+    if out["ms_radius"] < 1.0 and rep.stable:
         try:
             P = noise_covariance(sc)
         except NotStableError:
-            return out
+            return out, None
+        except ConfigError as exc:
+            return out, str(exc)
         out["formation_error"] = P.formation_error
         out["slot_error"] = float(np.sqrt(np.mean(P.slot_error**2)))
-    return out
-
-
-def _analytic_errors(sc: Scenario) -> str | None:
-    """Why the expected errors cannot be computed for ``sc`` (None: they can): the covariance
-    propagates the measurement noise only (docs/synchronization.md)."""
-    if sc.turbulence.model != "none":
-        return (
-            "turbulence is not a measurement noise: its share of the error needs a Monte Carlo "
-            "study (the margins are still mapped)"
-        )
-    return None
+    return out, None
 
 
 class DesignMap:
@@ -321,6 +315,7 @@ def design_map(
         raise ValueError("leader_gain: the scenario has no virtual leader (guidance.leader)")
     shape = (g.size, w.size) + (() if b is None else (b.size,))
     data = {v: np.full(shape, math.nan) for v in VARIABLES}
+    why: str | None = None
     for idx in np.ndindex(*shape):
         over: dict[str, Any] = {"guidance.gamma": float(g[idx[0]]), WEIGHT_SCALE: float(w[idx[1]])}
         sc = apply_overrides(base, over)
@@ -328,7 +323,9 @@ def design_map(
             lead = sc.guidance.leader
             assert lead is not None
             lead.weights = np.where(np.asarray(lead.weights) > 0.0, float(b[idx[2]]), 0.0)
-        for key, value in _point(sc, delay).items():
+        values, refused = _point(sc, delay)
+        why = why or refused
+        for key, value in values.items():
             data[key][idx] = value
     dims = ["gamma", "weight_scale"] + ([] if b is None else ["leader_gain"])
     coords: dict[str, Any] = {"gamma": g, "weight_scale": w}
@@ -336,7 +333,6 @@ def design_map(
         coords["leader_gain"] = b
     ds = xr.Dataset({k: (dims, v, {"units": VARIABLES[k]}) for k, v in data.items()}, coords=coords)
     ds["stable"] = ds["stable"] > 0.5
-    why = _analytic_errors(base)
     if why is not None:
         ds.attrs["errors_not_analysed"] = why
     ds.attrs.update(
