@@ -60,15 +60,13 @@ def paper_steps(repeat: int) -> dict:
             "seconds": t, "ns_per_uav_step": t / (steps * sc.n) * 1e9}  # fmt: skip
 
 
-def large_run(
-    n: int, duration: float, repeat: int, plant: str = "linear", air: str = "still"
-) -> dict:
-    """A ring with chords of n UAVs; `air` "still", or "turbulence": a 5 m/s wind and
-    moderate Dryden turbulence, independent per UAV (the wind's angles and the normals' path)."""
+def ring_scenario(n: int, plant: str = "linear", air: str = "still") -> uavform.Scenario:
+    """A ring with chords of n UAVs (4 neighbours), recording every 100 steps; `air` "still",
+    or "turbulence": a 5 m/s wind and moderate Dryden turbulence, independent per UAV (the
+    wind's angles and the normals' path)."""
     sc = uavform.Scenario.paper()
     sc.sync.mode = "estimator"
     sc.plant = plant
-    sc.duration = duration
     sc.record_every = 100
     # Rows of 10 at 10 m spacing; each UAV starts within a few metres of its slot, so that the
     # run measures flying the formation for its whole duration (it never diverges).
@@ -93,6 +91,15 @@ def large_run(
         sc.turbulence.model = "dryden"
         sc.turbulence.intensity = "moderate"
         sc.turbulence.correlation = "independent"
+    return sc
+
+
+def large_run(
+    n: int, duration: float, repeat: int, plant: str = "linear", air: str = "still"
+) -> dict:
+    """ring_scenario(n, plant, air) flown for `duration` s."""
+    sc = ring_scenario(n, plant, air)
+    sc.duration = duration
     spec = build_spec(sc)
     steps = round(sc.duration / sc.dt)
     out = _core.simulate(spec, 1, 0)

@@ -1,5 +1,6 @@
 // Bindings for simulation.hpp: one run, at once or step by step.
 #include <pybind11/eigen.h>
+#include <pybind11/functional.h>
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
@@ -31,18 +32,21 @@ py::dict output_dict(std::unique_ptr<SimulationOutput> owned) {
   SimulationOutput* o = owned.release();
   py::capsule owner(o, [](void* p) { delete static_cast<SimulationOutput*>(p); });
   const auto N = static_cast<py::ssize_t>(o->records);
+  // The per-UAV series' rows: records [first, N) (first > 0 only in a streamed run).
+  const auto R = static_cast<py::ssize_t>(o->records - o->first);
   const auto n = static_cast<py::ssize_t>(o->n);
   py::dict d;
+  d["first"] = static_cast<py::ssize_t>(o->first);
   d["time"] = view(o->time.data(), {N}, owner);
-  d["position"] = view(o->position.data(), {N, n, 3}, owner);
-  d["cross_coupled_error"] = view(o->cross_coupled.data(), {N, n, 3}, owner);
-  d["airspeed"] = view(o->airspeed.data(), {N, n}, owner);
-  d["flight_path_angle"] = view(o->flight_path_angle.data(), {N, n}, owner);
-  d["course"] = view(o->course.data(), {N, n}, owner);
-  d["pitch"] = view(o->pitch.data(), {N, n}, owner);
-  d["heading"] = view(o->heading.data(), {N, n}, owner);
-  d["bank"] = view(o->bank.data(), {N, n}, owner);
-  d["slot_error"] = view(o->slot_error.data(), {N, n}, owner);
+  d["position"] = view(o->position.data(), {R, n, 3}, owner);
+  d["cross_coupled_error"] = view(o->cross_coupled.data(), {R, n, 3}, owner);
+  d["airspeed"] = view(o->airspeed.data(), {R, n}, owner);
+  d["flight_path_angle"] = view(o->flight_path_angle.data(), {R, n}, owner);
+  d["course"] = view(o->course.data(), {R, n}, owner);
+  d["pitch"] = view(o->pitch.data(), {R, n}, owner);
+  d["heading"] = view(o->heading.data(), {R, n}, owner);
+  d["bank"] = view(o->bank.data(), {R, n}, owner);
+  d["slot_error"] = view(o->slot_error.data(), {R, n}, owner);
   d["formation_error"] = view(o->formation_error.data(), {N}, owner);
   d["min_separation"] = view(o->min_separation.data(), {N}, owner);
   d["closest_pair"] = view(o->closest_pair.data(), {N, 2}, owner);
@@ -52,8 +56,8 @@ py::dict output_dict(std::unique_ptr<SimulationOutput> owned) {
   // The series of features that are off are None.
   const auto optional = [&](const SimulationOutput::Series& s, py::ssize_t per_uav) {
     if (s.size() == 0) return py::object(py::none());
-    if (per_uav == 1) return py::object(view(s.data(), {N, n}, owner));
-    return py::object(view(s.data(), {N, n, per_uav}, owner));
+    if (per_uav == 1) return py::object(view(s.data(), {R, n}, owner));
+    return py::object(view(s.data(), {R, n, per_uav}, owner));
   };
   d["wind"] = optional(o->wind, 3);
   d["ground_speed"] = optional(o->ground_speed, 1);
@@ -119,12 +123,27 @@ void bind_simulator(py::module_& m) {
         "Memory the system can still hand out (MemAvailable).");
   py::class_<Simulation>(m, "Simulation", "One run that steps (GIL released inside a step).")
       .def(py::init([](const ScenarioSpec& s, std::uint64_t seed, std::uint64_t run,
-                       std::optional<std::uint64_t> max_output_bytes, int threads) {
+                       std::optional<std::uint64_t> max_output_bytes, int threads,
+                       std::int64_t stream_records, std::optional<py::function> sink) {
+             OutputStream stream;
+             if (sink) {
+               stream.records = stream_records;
+               // The chunk as a dict of copies, made with the GIL held (the loop runs
+               // without it).
+               stream.sink = [f = std::move(*sink)](const SimulationOutput& o) {
+                 py::gil_scoped_acquire hold;
+                 f(output_dict(std::make_unique<SimulationOutput>(o)));
+               };
+             }
              py::gil_scoped_release release;
-             return std::make_unique<Simulation>(s, seed, run, max_output_bytes, threads);
+             return std::make_unique<Simulation>(make_simulation_model(s), seed, run,
+                                                 max_output_bytes, threads, std::move(stream));
            }),
            py::arg("spec"), py::arg("seed") = 0, py::arg("run") = 0,
-           py::arg("max_output_bytes") = py::none(), py::arg("threads") = 1)
+           py::arg("max_output_bytes") = py::none(), py::arg("threads") = 1,
+           py::arg("stream_records") = 0, py::arg("sink") = py::none(),
+           "With `sink`, the run streams: sink(chunk) gets the output (a dict as take_result's) "
+           "whenever its per-UAV series hold `stream_records` records and another is due.")
       .def_property_readonly("threads", &Simulation::threads)
       .def(
           "step",

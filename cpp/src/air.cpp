@@ -204,8 +204,8 @@ void allocate(const SimulationModel& m, SimulationWorkspace& w) {
     out.ground_speed.resize(0, 0);
     return;
   }
-  out.wind.resize(m.records, 3 * static_cast<Eigen::Index>(m.n));
-  out.ground_speed.resize(m.records, m.n);
+  out.wind.resize(w.window, 3 * static_cast<Eigen::Index>(m.n));  // one chunk when streamed
+  out.ground_speed.resize(w.window, m.n);
   if (m.air.turbulence && m.air.correlation == TurbulenceCorrelation::kFrozen) {
     const auto n = static_cast<Eigen::Index>(m.n);
     AcrossMixing& x = w.air.across;
@@ -605,9 +605,9 @@ void estimate_wind(const SimulationModel& m, UavWork& u) {
   u.air.estimate += m.air.estimate_gain * (u.meas_v - air_velocity(u) - u.air.estimate);
 }
 
-void record(const SimulationModel& m, SimulationWorkspace& w, Eigen::Index r) {
-  double* wind_r = w.out.wind.data() + r * w.out.wind.cols();
-  double* gs_r = w.out.ground_speed.data() + r * w.out.ground_speed.cols();
+void record(const SimulationModel& m, SimulationWorkspace& w, Eigen::Index q) {
+  double* wind_r = w.out.wind.data() + q * w.out.wind.cols();
+  double* gs_r = w.out.ground_speed.data() + q * w.out.ground_speed.cols();
   for (int i = 0; i < m.n; ++i) {
     const UavWork& u = w.uav[static_cast<std::size_t>(i)];
     for (int a = 0; a < 3; ++a) wind_r[3 * i + a] = u.air.wind[a];

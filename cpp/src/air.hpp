@@ -148,8 +148,8 @@ void update(const SimulationModel& m, SimulationWorkspace& w, double t);
 // The UAV's wind estimate ŵ over the step (`integrated` conversion): a first-order low-pass
 // of measured ground velocity minus air-relative velocity.
 void estimate_wind(const SimulationModel& m, loop::UavWork& u);
-// Row r of the wind and ground-speed series.
-void record(const SimulationModel& m, SimulationWorkspace& w, Eigen::Index r);
+// Row q of the wind and ground-speed series (per-UAV series: q counts from out.first).
+void record(const SimulationModel& m, SimulationWorkspace& w, Eigen::Index q);
 // Bytes those series add to one record.
 std::uint64_t bytes_per_record(const SimulationModel& m);
 

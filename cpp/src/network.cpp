@@ -180,8 +180,8 @@ void allocate_network(const SimulationModel& m, SimulationWorkspace& w) {
   }
   for (auto* v : {&st.sent, &st.delivered, &st.lost}) v->resize(links);
   for (auto* v : {&st.mean_age, &st.max_age}) v->resize(links);
-  out.message_age.resize(m.records, m.n);
-  if (nm.events) out.active.resize(m.records, m.n);
+  out.message_age.resize(w.window, m.n);  // per-UAV series: one chunk when streamed
+  if (nm.events) out.active.resize(w.window, m.n);
 }
 
 void start_network(const SimulationModel& m, std::uint64_t seed, std::uint64_t run,
@@ -550,11 +550,11 @@ Eigen::Vector3d active_centre(const SimulationModel& m, const SimulationWorkspac
   return count ? Eigen::Vector3d(c / count) : c;
 }
 
-void record_network(const SimulationModel& m, SimulationWorkspace& w, Eigen::Index r) {
-  double* age_r = w.out.message_age.data() + r * m.n;
+void record_network(const SimulationModel& m, SimulationWorkspace& w, Eigen::Index q) {
+  double* age_r = w.out.message_age.data() + q * m.n;
   for (int i = 0; i < m.n; ++i) age_r[i] = w.net.age_now[i];
   if (m.net.events) {
-    double* act_r = w.out.active.data() + r * m.n;
+    double* act_r = w.out.active.data() + q * m.n;
     for (int i = 0; i < m.n; ++i) act_r[i] = w.net.active[i] ? 1.0 : 0.0;
   }
   finish_link_stats(m, w);

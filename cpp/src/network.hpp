@@ -142,9 +142,9 @@ void apply_events(const SimulationModel& m, SimulationWorkspace& w);
 // each receiver uses into SimulationWorkspace::received.
 void radio(const SimulationModel& m, SimulationWorkspace& w);
 // The record phase's part: the mean slot position of the UAVs still in the formation, and
-// the rows of message_age and active with the links' statistics so far.
+// row q (counted from out.first) of message_age and active with the links' statistics so far.
 Eigen::Vector3d active_centre(const SimulationModel& m, const SimulationWorkspace& w);
-void record_network(const SimulationModel& m, SimulationWorkspace& w, Eigen::Index r);
+void record_network(const SimulationModel& m, SimulationWorkspace& w, Eigen::Index q);
 // The per-link statistics so far (mean ages from the sums), into the counts of `st`, whose
 // links (sender, receiver, sizes) are those of the run's output.
 void link_stats(const SimulationModel& m, const SimulationWorkspace& w,

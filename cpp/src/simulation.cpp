@@ -20,10 +20,25 @@ Simulation::Simulation(const ScenarioSpec& spec, std::uint64_t seed, std::uint64
 Simulation::Simulation(std::shared_ptr<const SimulationModel> model, std::uint64_t seed,
                        std::uint64_t run, std::optional<std::uint64_t> max_output_bytes,
                        int threads)
+    : Simulation(std::move(model), seed, run, max_output_bytes, threads, OutputStream{}) {}
+
+Simulation::Simulation(std::shared_ptr<const SimulationModel> model, std::uint64_t seed,
+                       std::uint64_t run, std::optional<std::uint64_t> max_output_bytes,
+                       int threads, OutputStream stream)
     : work_(std::make_unique<SimulationWorkspace>()) {
   if (threads < 1 || threads > 1024) {
     throw std::invalid_argument("threads = " + std::to_string(threads) +
                                 " must be between 1 and 1024");
+  }
+  // OutputStream{} (records 0, no sink): the whole output in memory.
+  if (stream.records != 0 || stream.sink) {
+    if (stream.records < 1) {
+      throw std::invalid_argument("stream.records = " + std::to_string(stream.records) +
+                                  " must be >= 1");
+    }
+    if (!stream.sink) throw std::invalid_argument("stream.sink: must be set");
+    work_->chunk = stream.records;
+    work_->sink = std::move(stream.sink);
   }
   if (threads > 1) work_->pool = std::make_unique<loop::Pool>(threads);
   reset(std::move(model), seed, run, max_output_bytes);
@@ -40,7 +55,7 @@ void Simulation::reset(std::shared_ptr<const SimulationModel> model, std::uint64
   if (!model) throw std::invalid_argument("model: must not be null");
   // Checked before the buffers grow (a run that fits where the last one did is not).
   if (!model_ || max_output_bytes || model->output_bytes > model_->output_bytes) {
-    loop::check_output_budget(*model, max_output_bytes);
+    loop::check_output_budget(*model, max_output_bytes, work_ ? work_->chunk : 0);
   }
   model_ = std::move(model);
   if (!work_) work_ = std::make_unique<SimulationWorkspace>();
@@ -95,28 +110,29 @@ FleetState Simulation::state() const {
 
 SimulationOutput Simulation::result() const {
   const SimulationOutput& o = work_->out;
-  const Eigen::Index N = o.records;
+  const Eigen::Index N = o.records, rows = N - o.first;  // rows: of the per-UAV series
   SimulationOutput r;
   r.n = o.n;
   r.records = N;
+  r.first = o.first;
   r.time = o.time.head(N);
   r.formation_error = o.formation_error.head(N);
   r.min_separation = o.min_separation.head(N);
   r.closest_pair = o.closest_pair.topRows(N);
-  r.position = o.position.topRows(N);
-  r.cross_coupled = o.cross_coupled.topRows(N);
-  r.airspeed = o.airspeed.topRows(N);
-  r.flight_path_angle = o.flight_path_angle.topRows(N);
-  r.course = o.course.topRows(N);
-  r.pitch = o.pitch.topRows(N);
-  r.heading = o.heading.topRows(N);
-  r.bank = o.bank.topRows(N);
-  r.slot_error = o.slot_error.topRows(N);
+  if (o.leader_position.size() != 0) r.leader_position = o.leader_position.topRows(N);
+  r.position = o.position.topRows(rows);
+  r.cross_coupled = o.cross_coupled.topRows(rows);
+  r.airspeed = o.airspeed.topRows(rows);
+  r.flight_path_angle = o.flight_path_angle.topRows(rows);
+  r.course = o.course.topRows(rows);
+  r.pitch = o.pitch.topRows(rows);
+  r.heading = o.heading.topRows(rows);
+  r.bank = o.bank.topRows(rows);
+  r.slot_error = o.slot_error.topRows(rows);
   for (auto [from, to] :
        {std::pair{&o.wind, &r.wind}, std::pair{&o.ground_speed, &r.ground_speed},
-        std::pair{&o.active, &r.active}, std::pair{&o.message_age, &r.message_age},
-        std::pair{&o.leader_position, &r.leader_position}}) {
-    if (from->size() != 0) *to = from->topRows(N);
+        std::pair{&o.active, &r.active}, std::pair{&o.message_age, &r.message_age}}) {
+    if (from->size() != 0) *to = from->topRows(rows);
   }
   r.links = o.links;
   if (model_->net.on) loop::link_stats(*model_, *work_, r.links);
@@ -134,16 +150,20 @@ SimulationOutput Simulation::take_result() {
   work_->out = SimulationOutput{};
   work_->out.n = out.n;
   // Cut the buffers at the last record.
-  const Eigen::Index N = out.records;
+  const Eigen::Index N = out.records, rows = N - out.first;
   if (N < out.time.size()) {
     out.time.conservativeResize(N);
     out.formation_error.conservativeResize(N);
     out.min_separation.conservativeResize(N);
-    for (auto* s :
-         {&out.closest_pair, &out.leader_position, &out.airspeed, &out.flight_path_angle,
-          &out.course, &out.pitch, &out.heading, &out.bank, &out.slot_error, &out.position,
-          &out.cross_coupled, &out.wind, &out.ground_speed, &out.active, &out.message_age}) {
+    for (auto* s : {&out.closest_pair, &out.leader_position}) {
       if (s->size() != 0) s->conservativeResize(N, Eigen::NoChange);
+    }
+  }
+  if (rows < out.position.rows()) {
+    for (auto* s : {&out.airspeed, &out.flight_path_angle, &out.course, &out.pitch, &out.heading,
+                    &out.bank, &out.slot_error, &out.position, &out.cross_coupled, &out.wind,
+                    &out.ground_speed, &out.active, &out.message_age}) {
+      if (s->size() != 0) s->conservativeResize(rows, Eigen::NoChange);
     }
   }
   if (!work_->finished) loop::metrics(model_->spec, out);

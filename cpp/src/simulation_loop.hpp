@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -171,6 +172,7 @@ struct SimulationModel {
   std::vector<int> link_sender;        // per link: the UAV heard
   loop::NetworkModel net;              // the radio and the events (network.hpp); off: ideal
   std::uint64_t record_row_bytes = 0;  // every series of one record
+  std::uint64_t fleet_row_bytes = 0;   // of it, the fleet's series (SimulationOutput)
   std::uint64_t output_bytes = 0;      // all records, saturated at the uint64 range
   // Gauss–Markov and common-mode position error (docs/sensors.md).
   loop::PositionErrorModel position_error;
@@ -194,7 +196,11 @@ struct SimulationWorkspace {
   std::unique_ptr<loop::Pool> pool;
   std::vector<int> part_fault;
   std::vector<std::string> part_why;
-  SimulationOutput out;   // rows [0, out.records) are valid
+  SimulationOutput out;   // rows [0, out.records) are valid (per-UAV: from out.first)
+  // Streamed output (OutputStream): records per chunk (0: not streamed) and the sink; `window`
+  // is the rows of the per-UAV series (every record of the run when not streamed).
+  Eigen::Index chunk = 0, window = 0;
+  std::function<void(const SimulationOutput&)> sink;
   loop::NetworkWork net;  // the radio's and the events' state (network.hpp)
   Eigen::Index k = 0;     // steps done
   double initial_max_slot = 0.0;
@@ -208,8 +214,10 @@ struct SimulationWorkspace {
 namespace loop {
 
 // Workspace set-up (simulation_model.cpp). check_output_budget throws OutputTooLarge when the
-// model's records exceed the limit (default: the available memory).
-void check_output_budget(const SimulationModel& m, std::optional<std::uint64_t> limit);
+// model's records (per-UAV series: `chunk` of them when streamed, > 0) exceed the limit
+// (default: the available memory).
+void check_output_budget(const SimulationModel& m, std::optional<std::uint64_t> limit,
+                         Eigen::Index chunk = 0);
 void allocate(const SimulationModel& m, SimulationWorkspace& w);
 void start_run(const SimulationModel& m, std::uint64_t seed, std::uint64_t run,
                SimulationWorkspace& w);

@@ -3,6 +3,7 @@
 // a run set to the initial states of docs/scenarios.md.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -19,10 +20,12 @@ namespace {
 // Steps beyond 2^53 cannot be counted exactly in the double time t = k dt.
 constexpr double kMaxSteps = 9007199254740992.0;
 
-// Entries of one record row: time, formation error, minimum separation and its pair,
-// positions and e* (3 per UAV), the six flight variables and the slot error (1 per UAV each).
+// Entries of one record row: time, formation error, minimum separation and its pair (the
+// fleet's), positions and e* (3 per UAV), the six flight variables and the slot error (1 per
+// UAV each).
+constexpr std::uint64_t kFleetEntries = 5;
 std::uint64_t bytes_per_record(int n) {
-  return sizeof(double) * (5 + 13 * static_cast<std::uint64_t>(n));
+  return sizeof(double) * (kFleetEntries + 13 * static_cast<std::uint64_t>(n));
 }
 
 Eigen::Index step_count(const ScenarioSpec& s) {
@@ -133,14 +136,25 @@ std::shared_ptr<const SimulationModel> make_simulation_model(const ScenarioSpec&
   m.record_row_bytes =
       bytes_per_record(m.n) + air::bytes_per_record(m) +
       sizeof(double) * ((m.net.on ? n : 0) + (m.net.events ? n : 0) + (m.leader ? 3 : 0));
+  m.fleet_row_bytes = sizeof(double) * (kFleetEntries + (m.leader ? 3 : 0));
   m.output_bytes = record_bytes(m.records, m.record_row_bytes);
   return model;
 }
 
 namespace loop {
 
-void check_output_budget(const SimulationModel& m, std::optional<std::uint64_t> limit) {
+void check_output_budget(const SimulationModel& m, std::optional<std::uint64_t> limit,
+                         Eigen::Index chunk) {
   const std::uint64_t cap = limit ? *limit : available_memory_bytes();
+  if (chunk > 0) {  // streamed: the fleet's series whole, one chunk of the per-UAV ones
+    constexpr std::uint64_t kMax = std::numeric_limits<std::uint64_t>::max();
+    const std::uint64_t fleet = record_bytes(m.records, m.fleet_row_bytes);
+    const std::uint64_t per_uav =
+        record_bytes(std::min(chunk, m.records), m.record_row_bytes - m.fleet_row_bytes);
+    const std::uint64_t bytes = fleet > kMax - per_uav ? kMax : fleet + per_uav;
+    if (bytes > cap) throw OutputTooLarge(bytes, cap, 0);
+    return;
+  }
   if (m.output_bytes <= cap) return;
   const std::uint64_t fitting_records = cap / m.record_row_bytes;
   const std::int64_t fit =
@@ -172,14 +186,17 @@ void allocate(const SimulationModel& m, SimulationWorkspace& w) {
   w.prox.grid.index.reserve(static_cast<std::size_t>(m.n));
   SimulationOutput& out = w.out;
   const Eigen::Index N = m.records;
+  // The per-UAV series hold one chunk of records when the run streams, else every record.
+  w.window = w.chunk > 0 ? std::min(w.chunk, N) : N;
+  const Eigen::Index W = w.window;
   const auto n3 = 3 * static_cast<Eigen::Index>(m.n);
   // Every recorded entry is written, so the buffers are not zero-filled.
   out.time.resize(N);
-  out.position.resize(N, n3);
-  out.cross_coupled.resize(N, n3);
+  out.position.resize(W, n3);
+  out.cross_coupled.resize(W, n3);
   for (auto* s : {&out.airspeed, &out.flight_path_angle, &out.course, &out.pitch, &out.heading,
                   &out.bank, &out.slot_error}) {
-    s->resize(N, m.n);
+    s->resize(W, m.n);
   }
   out.formation_error.resize(N);
   out.min_separation.resize(N);
@@ -235,6 +252,7 @@ void start_run(const SimulationModel& m, std::uint64_t seed, std::uint64_t run,
   SimulationOutput& out = w.out;
   out.n = m.n;
   out.records = 0;
+  out.first = 0;
   out.diverged = false;
   out.diverged_at = 0.0;
   out.diverged_uav = -1;

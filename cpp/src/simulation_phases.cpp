@@ -232,7 +232,7 @@ void slot_positions(const SimulationModel& m, SimulationWorkspace& w) {
 double* row(SimulationOutput::Series& s, Eigen::Index r) { return s.data() + r * s.cols(); }
 
 // Positions, slot errors and the squared formation error (the largest squared distance
-// between two slot positions) into row r, over every UAV or, with events, over the UAVs
+// between two slot positions) into record r (row q of the per-UAV series), over every UAV or, with events, over the UAVs
 // still in the formation (docs/metrics.md; a lost UAV's slot error is NaN). Returns the
 // largest slot error. Compiled apart for the two cases, so the paper's runs test nothing.
 // Also the smallest distance between two UAVs of the formation and the pair (lowest i, then
@@ -240,14 +240,15 @@ double* row(SimulationOutput::Series& s, Eigen::Index r) { return s.data() + r *
 // Both pairs without comparing every pair (proximity.hpp).
 template <bool Events>
 [[gnu::always_inline]] inline double slot_errors(const SimulationModel& m, SimulationWorkspace& w,
-                                                 Eigen::Index r, double& fe) {
+                                                 Eigen::Index r, Eigen::Index q,
+                                                 double& fe) {
   SimulationOutput& out = w.out;
   const std::uint8_t* act = Events ? w.net.active.data() : nullptr;
   const Eigen::Vector3d centre =
       Events ? active_centre(m, w) : Eigen::Vector3d(w.slot.rowwise().mean());
   w.rel = w.slot.colwise() - centre;
-  double* pos_r = row(out.position, r);
-  double* slot_r = row(out.slot_error, r);
+  double* pos_r = row(out.position, q);
+  double* slot_r = row(out.slot_error, q);
   double worst_slot = 0.0;
   for (int i = 0; i < m.n; ++i) {
     const UavWork& u = w.uav[i];
@@ -269,27 +270,37 @@ template <bool Events>
   return worst_slot;
 }
 
+// A streamed run's full chunk to its sink; the per-UAV series then start again at record r.
+[[gnu::noinline]] void hand_over(SimulationWorkspace& w, Eigen::Index r) {
+  w.sink(w.out);
+  w.out.first = r;
+}
+
 // Positions, slot and formation errors (docs/metrics.md), flight variables and e* at t_k
-// into row k / record_every; a slot error beyond the limit ends the run as diverged.
+// into record r = k / record_every (row r - out.first of the per-UAV series, which a
+// streamed run first hands over when they are full); a slot error beyond the limit ends the
+// run as diverged.
 template <bool C>
 [[gnu::always_inline]] inline void record(const SimulationModel& m, SimulationWorkspace& w) {
   SimulationOutput& out = w.out;
   const Eigen::Index r = w.k / m.spec.record_every;
+  if (r - out.first == w.window) hand_over(w, r);
+  const Eigen::Index q = r - out.first;
   slot_positions<C>(m, w);
   out.time[r] = static_cast<double>(w.k) * m.dt;
   double fe = 0.0;
-  const double worst_slot =
-      (C && m.net.events) ? slot_errors<true>(m, w, r, fe) : slot_errors<false>(m, w, r, fe);
-  const double* slot_r = row(out.slot_error, r);
+  const double worst_slot = (C && m.net.events) ? slot_errors<true>(m, w, r, q, fe)
+                                                : slot_errors<false>(m, w, r, q, fe);
+  const double* slot_r = row(out.slot_error, q);
   const std::uint8_t* act = (C && m.net.events) ? w.net.active.data() : nullptr;
   out.formation_error[r] = std::sqrt(fe);
-  double* estar_r = row(out.cross_coupled, r);
-  double* V_r = row(out.airspeed, r);
-  double* gamma_r = row(out.flight_path_angle, r);
-  double* chi_r = row(out.course, r);
-  double* theta_r = row(out.pitch, r);
-  double* psi_r = row(out.heading, r);
-  double* phi_r = row(out.bank, r);
+  double* estar_r = row(out.cross_coupled, q);
+  double* V_r = row(out.airspeed, q);
+  double* gamma_r = row(out.flight_path_angle, q);
+  double* chi_r = row(out.course, q);
+  double* theta_r = row(out.pitch, q);
+  double* psi_r = row(out.heading, q);
+  double* phi_r = row(out.bank, q);
   for (int i = 0; i < m.n; ++i) {
     const FlightVariables f = flight_variables<C>(m, w.uav[i]);
     V_r[i] = f.airspeed;
@@ -307,8 +318,8 @@ template <bool C>
   if (m.leader) {
     for (int a = 0; a < 3; ++a) out.leader_position(r, a) = w.leader.position[a];
   }
-  if ((C && m.air.on)) air::record(m, w, r);
-  if ((C && m.net.on)) record_network(m, w, r);
+  if ((C && m.air.on)) air::record(m, w, q);
+  if ((C && m.net.on)) record_network(m, w, q);
   out.records = r + 1;
   if (w.k == 0) w.initial_max_slot = worst_slot;
   // Divergence of the formation (slot errors), reported with the UAV.

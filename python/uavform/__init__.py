@@ -37,6 +37,7 @@ from .stability import (
     critical_gamma,
     critical_leader_gain,
 )
+from .streaming import StreamedRun
 from .topology import Topology
 
 __version__: str = _core.__version__
@@ -57,6 +58,7 @@ __all__ = [
     "ServoStepResponse",
     "Simulation",
     "SafetyReport",
+    "StreamedRun",
     "SimulationResult",
     "StabilityReport",
     "analyze_stability",

@@ -1955,8 +1955,10 @@ class Simulation:
     """
     One run that steps (GIL released inside a step).
     """
-    def __init__(self, spec: ScenarioSpec, seed: typing.SupportsInt | typing.SupportsIndex = 0, run: typing.SupportsInt | typing.SupportsIndex = 0, max_output_bytes: typing.SupportsInt | typing.SupportsIndex | None = None, threads: typing.SupportsInt | typing.SupportsIndex = 1) -> None:
-        ...
+    def __init__(self, spec: ScenarioSpec, seed: typing.SupportsInt | typing.SupportsIndex = 0, run: typing.SupportsInt | typing.SupportsIndex = 0, max_output_bytes: typing.SupportsInt | typing.SupportsIndex | None = None, threads: typing.SupportsInt | typing.SupportsIndex = 1, stream_records: typing.SupportsInt | typing.SupportsIndex = 0, sink: collections.abc.Callable | None = None) -> None:
+        """
+        With `sink`, the run streams: sink(chunk) gets the output (a dict as take_result's) whenever its per-UAV series hold `stream_records` records and another is due.
+        """
     def result(self) -> dict:
         """
         A copy of what has been recorded so far.

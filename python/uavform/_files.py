@@ -13,7 +13,7 @@ import errno
 import json
 import os
 import uuid
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -37,20 +37,29 @@ _HOLDS = {SIMULATION: "a single run (SimulationResult)",
 MONTE_CARLO_TITLE = "uavform Monte Carlo study"
 
 
-def write_atomically(path: str | os.PathLike[str], write: Callable[[Path], None]) -> None:
-    """Call ``write`` on a fresh temporary name beside ``path`` and rename it over ``path``:
-    a failed or interrupted write leaves ``path`` as it was and no temporary file behind, and
-    two writers never share a temporary name. Creates the parent directory."""
+@contextlib.contextmanager
+def replaced_atomically(path: str | os.PathLike[str]) -> Iterator[Path]:
+    """A fresh temporary name beside ``path`` to write, renamed over ``path`` when the block
+    ends normally: a failed or interrupted write leaves ``path`` as it was and no temporary
+    file behind, and two writers never share a temporary name. Creates the parent directory.
+    (Only a killed process leaves its ``.NAME.<hex>.tmp`` behind, never in ``path``'s place.)"""
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
     tmp = p.with_name(f".{p.name}.{uuid.uuid4().hex}.tmp")
     try:
-        write(tmp)
+        yield tmp
         os.replace(tmp, p)
     except BaseException:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
         raise
+
+
+def write_atomically(path: str | os.PathLike[str], write: Callable[[Path], None]) -> None:
+    """Call ``write`` on a temporary name and rename it over ``path``
+    (:func:`replaced_atomically`)."""
+    with replaced_atomically(path) as tmp:
+        write(tmp)
 
 
 def format_attrs(kind: str) -> dict[str, Any]:

@@ -12,7 +12,7 @@ import importlib
 import math
 import os
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any, overload
 
 import numpy as np
 from numpy.typing import NDArray
@@ -34,6 +34,9 @@ from ._files import (
 from .findings import Finding, issue, run_findings
 from .scenario import Scenario
 from .spec import InnerLoop, build_spec, inner_loop
+
+if TYPE_CHECKING:
+    from .streaming import StreamedRun
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -147,7 +150,14 @@ class SimulationResult:
         return plots.plot_simulation(self, kind=kind, ax=ax)
 
     def to_xarray(self) -> Any:
-        from . import __version__
+        """The run as an xarray Dataset: the series, the per-link counts and the run's
+        scalars and scenario as attributes (what :meth:`to_netcdf` writes)."""
+        ds = self._series_dataset()
+        ds.attrs.update(self._file_attrs())
+        return ds
+
+    def _series_dataset(self) -> Any:
+        """The series and the per-link counts with their units, without the attributes."""
         from ._extras import require
 
         xr = require("xarray", "io", "to_xarray needs xarray")
@@ -189,28 +199,31 @@ class SimulationResult:
                 ds[k].attrs["description"] = text
         ds["position"].attrs["frame"] = "G: x north, y east, z up"
         ds["wind"].attrs["frame"] = "G: x north, y east, z up"
-        ds.attrs.update(
-            {
-                **format_attrs(SIMULATION),
-                "uavform_version": __version__,
-                "seed": self.seed,
-                "scenario_hash": self.scenario.hash(),
-                "scenario_toml": _toml_text(self.scenario),
-                "status": self.status,
-                "diverged_at": -1.0 if self.diverged_at is None else self.diverged_at,
-                "diverged_uav": -1 if self.diverged_uav is None else self.diverged_uav,
-                "reason": self.reason,
-                "settling_time": -1.0 if self.settling_time is None else self.settling_time,
-                "steady_state_error": (
-                    -1.0 if self.steady_state_error is None else self.steady_state_error
-                ),
-                "plant": self.scenario.plant,
-                "sync_mode": self.scenario.sync.mode,
-                "conversion": self.scenario.guidance.conversion,
-                WARNINGS_ATTR: findings_json(self.warnings),
-            }
-        )
         return ds
+
+    def _file_attrs(self) -> dict[str, Any]:
+        """The file's attributes: its kind, the run's scalars, the scenario, the findings."""
+        from . import __version__
+
+        return {
+            **format_attrs(SIMULATION),
+            "uavform_version": __version__,
+            "seed": self.seed,
+            "scenario_hash": self.scenario.hash(),
+            "scenario_toml": _toml_text(self.scenario),
+            "status": self.status,
+            "diverged_at": -1.0 if self.diverged_at is None else self.diverged_at,
+            "diverged_uav": -1 if self.diverged_uav is None else self.diverged_uav,
+            "reason": self.reason,
+            "settling_time": -1.0 if self.settling_time is None else self.settling_time,
+            "steady_state_error": (
+                -1.0 if self.steady_state_error is None else self.steady_state_error
+            ),
+            "plant": self.scenario.plant,
+            "sync_mode": self.scenario.sync.mode,
+            "conversion": self.scenario.guidance.conversion,
+            WARNINGS_ATTR: findings_json(self.warnings),
+        }
 
     def to_netcdf(self, path: str | os.PathLike[str]) -> None:
         """Write atomically: a temporary file renamed over ``path``, removed if the write
@@ -449,15 +462,61 @@ class Simulation:
         return self._final
 
 
+@overload
 def simulate(
-    scenario: Scenario, seed: int = 0, max_output_bytes: int | None = None, *, threads: int = 1
-) -> SimulationResult:
+    scenario: Scenario,
+    seed: int = 0,
+    max_output_bytes: int | None = None,
+    *,
+    threads: int = 1,
+    out: None = None,
+    chunk_records: int | None = None,
+) -> SimulationResult: ...
+@overload
+def simulate(
+    scenario: Scenario,
+    seed: int = 0,
+    max_output_bytes: int | None = None,
+    *,
+    threads: int = 1,
+    out: str | os.PathLike[str],
+    chunk_records: int | None = None,
+) -> StreamedRun: ...
+def simulate(
+    scenario: Scenario,
+    seed: int = 0,
+    max_output_bytes: int | None = None,
+    *,
+    threads: int = 1,
+    out: str | os.PathLike[str] | None = None,
+    chunk_records: int | None = None,
+) -> SimulationResult | StreamedRun:
     """Run ``scenario`` once with noise seed ``seed`` (same seed ⇒ bit-identical arrays).
 
     A :class:`Simulation` run to its end; ``max_output_bytes`` and ``threads`` as there. The
     scenario's warning-level findings (:func:`uavform.check`) are issued once as
-    :class:`~uavform.UavformWarning` and kept in the result's ``warnings``."""
-    return Simulation(scenario, seed, max_output_bytes=max_output_bytes, threads=threads).run()
+    :class:`~uavform.UavformWarning` and kept in the result's ``warnings``.
+
+    With ``out`` (a ``.nc`` path; the ``[io]`` extra) the run streams: its recorded series go
+    to the file in chunks of ``chunk_records`` records (None: about 64 MiB of them) while
+    it runs, memory stays that of one chunk for any duration, and a
+    :class:`~uavform.streaming.StreamedRun` is returned (metrics, the fleet's series, the
+    last chunk). The file is renamed into place when the run ends, so a run cut short never
+    replaces a good file; it equals what :meth:`SimulationResult.to_netcdf` writes."""
+    if out is None:
+        if chunk_records is not None:
+            raise ValueError("chunk_records: only a streamed run (out=...) has chunks")
+        return Simulation(scenario, seed, max_output_bytes=max_output_bytes, threads=threads).run()
+    from .streaming import stream_run
+
+    return stream_run(
+        scenario,
+        _check_seed(seed),
+        _check_limit(max_output_bytes),
+        _check_threads(threads),
+        out,
+        chunk_records,
+    )
 
 
 def _check_threads(threads: Any) -> int:

@@ -216,3 +216,53 @@ TEST(SimulationStep, OutputBeyondTheLimitIsRefusedWithAFittingStride) {
     EXPECT_EQ(std::string(e.what()).rfind("duration: ", 0), 0u) << e.what();
   }
 }
+
+// Streamed output: the chunks handed to the sink, followed by the rows left at the end, are
+// the in-memory run's per-UAV series row for row; the fleet's series and the metrics are the
+// whole run's; a reset streamed workspace streams the next run the same way.
+TEST(SimulationStep, StreamedChunksAreTheInMemoryRun) {
+  for (const ScenarioSpec& s : cases()) {
+    const SimulationOutput whole = simulate(s, 5);
+    for (const Eigen::Index chunk : {Eigen::Index{1}, Eigen::Index{4}, whole.records}) {
+      SimulationOutput::Series position(whole.records, whole.position.cols());
+      SimulationOutput::Series slot(whole.records, whole.slot_error.cols());
+      int calls = 0;
+      Eigen::Index next = 0;  // the first record not yet seen
+      auto keep = [&](const SimulationOutput& o) {
+        ++calls;
+        ASSERT_EQ(o.first, next);
+        const Eigen::Index rows = o.records - o.first;
+        ASSERT_LE(rows, chunk);
+        ASSERT_LE(o.position.rows(), chunk);  // the buffers hold one chunk
+        position.middleRows(o.first, rows) = o.position.topRows(rows);
+        slot.middleRows(o.first, rows) = o.slot_error.topRows(rows);
+        next = o.records;
+      };
+      auto model = make_simulation_model(s);
+      Simulation sim(model, 5, 0, std::nullopt, 1, OutputStream{chunk, keep});
+      for (int pass = 0; pass < 2; ++pass) {  // a fresh workspace, then the same one reset
+        calls = 0;
+        next = 0;
+        sim.run();
+        SimulationOutput tail = sim.take_result();
+        keep(tail);
+        EXPECT_EQ(calls, (whole.records + chunk - 1) / chunk);
+        EXPECT_EQ(position, whole.position);
+        EXPECT_EQ(slot, whole.slot_error);
+        EXPECT_EQ(tail.time, whole.time);
+        EXPECT_EQ(tail.formation_error, whole.formation_error);
+        EXPECT_EQ(tail.settling_time, whole.settling_time);
+        EXPECT_EQ(tail.steady_state_error, whole.steady_state_error);
+        sim.reset(model, 5);
+      }
+    }
+  }
+}
+
+TEST(SimulationStep, AStreamNeedsRecordsAndASink) {
+  auto model = make_simulation_model(cases()[0]);
+  EXPECT_THROW(Simulation(model, 0, 0, std::nullopt, 1, OutputStream{0, [](auto&) {}}),
+               std::invalid_argument);
+  EXPECT_THROW(Simulation(model, 0, 0, std::nullopt, 1, OutputStream{3, {}}),
+               std::invalid_argument);
+}

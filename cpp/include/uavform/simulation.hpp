@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -20,9 +21,15 @@
 
 namespace uavform {
 
+// What a run records (docs/metrics.md). The series of the fleet (time, formation error,
+// minimum separation and its pair, the leader) hold rows [0, records). The per-UAV series
+// (positions, e*, flight variables, slot errors, wind, ground speed, in-formation flags,
+// message ages) hold records [first, records) in rows [0, records - first): first is 0
+// unless the run streams its output (OutputStream below).
 struct SimulationOutput {
   int n = 0;
   Eigen::Index records = 0;
+  Eigen::Index first = 0;
   using Series = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   Eigen::VectorXd time;  // (N)
   Series position;       // (N, 3 n): row r holds x, y, z of UAV 0, 1, ...
@@ -94,6 +101,17 @@ std::shared_ptr<const SimulationModel> make_simulation_model(const ScenarioSpec&
 
 struct SimulationWorkspace;  // defined inside the library
 
+// A run that streams its output (docs/architecture.md, "Streamed output"): the per-UAV
+// series hold at most `records` records (>= 1). When they are full and the next record is
+// due, `sink` is called with the output (rows [0, records - first) of its per-UAV series are
+// records [first, records); the fleet series hold every record so far) and the per-UAV rows
+// are emptied: memory stays O(n · records) for any duration, plus a few scalars a record. An
+// exception from the sink leaves the chunk in place and propagates out of step().
+struct OutputStream {
+  Eigen::Index records = 0;
+  std::function<void(const SimulationOutput&)> sink;
+};
+
 // The state of every UAV now (columns / entries are UAVs; G: north, east, up).
 struct FleetState {
   Eigen::Matrix3Xd position, velocity;  // true position [m] and velocity [m/s] in G
@@ -112,6 +130,10 @@ class Simulation {
   Simulation(std::shared_ptr<const SimulationModel> model, std::uint64_t seed,
              std::uint64_t run = 0, std::optional<std::uint64_t> max_output_bytes = std::nullopt,
              int threads = 1);
+  // A run that streams its output into `stream.sink` (OutputStream above); the budget then
+  // covers the fleet series and one chunk.
+  Simulation(std::shared_ptr<const SimulationModel> model, std::uint64_t seed, std::uint64_t run,
+             std::optional<std::uint64_t> max_output_bytes, int threads, OutputStream stream);
   Simulation(Simulation&&) noexcept;
   Simulation& operator=(Simulation&&) noexcept;
   ~Simulation();
@@ -133,12 +155,14 @@ class Simulation {
   [[nodiscard]] bool finished() const;
   [[nodiscard]] const ScenarioSpec& spec() const;
   [[nodiscard]] FleetState state() const;
-  // The buffers: rows [0, records) hold what has been recorded so far; settling time and
-  // steady-state error are set once the run has finished.
+  // The buffers: rows [0, records) hold what has been recorded so far (the per-UAV series from
+  // `first`, see SimulationOutput); settling time and steady-state error are set once the run
+  // has finished.
   [[nodiscard]] const SimulationOutput& output() const;
   // A copy of the rows recorded so far, with the metrics of those rows.
   [[nodiscard]] SimulationOutput result() const;
-  // The output itself, cut at the last record; ends the run (its output is left empty).
+  // The output itself, cut at the last record; ends the run (its output is left empty). A
+  // streamed run's per-UAV series hold the records not yet handed to the sink.
   SimulationOutput take_result();
 
  private:

@@ -12,13 +12,14 @@ import numpy as np
 
 from ..findings import stability_of
 from ..simulation import SimulationResult, simulate
+from ..streaming import StreamedRun
 from .air import add_air_options, describe_air
 from .common import EXIT_FAILED, EXIT_OK, add_scenario, scenario_from, use_file_backend
 from .network import add_network, network_summary
 from .view import add_replay_options, write_replay
 
 
-def mission_summary(r: SimulationResult) -> list[str]:
+def mission_summary(r: SimulationResult | StreamedRun) -> list[str]:
     """The leader's plan and the closest approach of the run (docs/missions.md)."""
     lines = []
     lead = r.scenario.guidance.leader
@@ -35,8 +36,10 @@ def mission_summary(r: SimulationResult) -> list[str]:
     return lines
 
 
-def _print_summary(r: SimulationResult) -> None:
+def _print_summary(r: SimulationResult | StreamedRun) -> None:
+    """The run's summary; of a streamed run, the UAVs' last row from its last chunk."""
     sc = r.scenario
+    final = r.last if isinstance(r, StreamedRun) else r
     print(
         f"Scenario: {sc.n} UAVs, plant {sc.plant}, conversion {sc.guidance.conversion}, "
         f"sync {sc.sync.mode}, position noise sigma {sc.noise.position_std:g} m, seed {r.seed}"
@@ -63,23 +66,29 @@ def _print_summary(r: SimulationResult) -> None:
     )
     for i in range(r.n):
         print(
-            f"{'U' + str(i + 1):>4} {r.airspeed[-1, i]:9.3f} "
-            f"{math.degrees(r.flight_path_angle[-1, i]):12.3f} "
-            f"{math.degrees(r.course[-1, i]):13.3f} {r.slot_error[-1, i]:13.4f}"
+            f"{'U' + str(i + 1):>4} {final.airspeed[-1, i]:9.3f} "
+            f"{math.degrees(final.flight_path_angle[-1, i]):12.3f} "
+            f"{math.degrees(final.course[-1, i]):13.3f} {final.slot_error[-1, i]:13.4f}"
         )
 
 
 def cmd_run(args: argparse.Namespace) -> int:
     sc = scenario_from(args)
-    r = simulate(sc, seed=args.seed)  # its findings go to stderr (common.findings_on_stderr)
+    # Its findings go to stderr (common.findings_on_stderr). With --out the run streams to
+    # the file (memory: one chunk); the figures and the replay then read it back.
+    r: SimulationResult | StreamedRun
+    if args.out:
+        r = simulate(sc, seed=args.seed, out=Path(args.out))
+    else:
+        r = simulate(sc, seed=args.seed)
     _print_summary(r)
+    if isinstance(r, StreamedRun):
+        print(f"results streamed to {r.path} ({r.records} records, {r.chunks} chunks)")
+        if not (args.html or args.plots):
+            return EXIT_OK if r.status == "ok" else EXIT_FAILED
+        r = r.load()
     if args.html:
         write_replay(r, args)
-    if args.out:
-        out = Path(args.out)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        r.to_netcdf(out)
-        print(f"results written to {out}")
     if args.plots:
         use_file_backend()
         from ..plots import save_simulation_figures
@@ -97,6 +106,8 @@ def register(sub: Any) -> None:
     add_air_options(p)
     p.add_argument("--seed", type=int, default=0, help="noise seed")
     add_replay_options(p)
-    p.add_argument("--out", metavar="FILE.nc", help="write the results as netCDF")
+    p.add_argument(
+        "--out", metavar="FILE.nc", help="stream the results to a netCDF file as the run goes"
+    )
     p.add_argument("--plots", metavar="DIR", help="write every figure of the run here (PNG)")
     p.set_defaults(func=cmd_run)
