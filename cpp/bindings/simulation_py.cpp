@@ -146,6 +146,17 @@ void bind_simulator(py::module_& m) {
            "whenever its per-UAV series hold `stream_records` records and another is due.")
       .def_property_readonly("threads", &Simulation::threads)
       .def(
+          "reset",
+          [](Simulation& sim, const ScenarioSpec& s, std::uint64_t seed, std::uint64_t run,
+             std::optional<std::uint64_t> max_output_bytes) {
+            py::gil_scoped_release release;
+            sim.reset(make_simulation_model(s), seed, run, max_output_bytes);
+          },
+          py::arg("spec"), py::arg("seed") = 0, py::arg("run") = 0,
+          py::arg("max_output_bytes") = py::none(),
+          "Start again as run `run` of `seed` on `spec`, reusing the workspace (the UAVs, the "
+          "messages, the thread team; the output buffers when they were not taken).")
+      .def(
           "step",
           [](Simulation& sim, std::int64_t k) {
             py::gil_scoped_release release;

@@ -1959,6 +1959,10 @@ class Simulation:
         """
         With `sink`, the run streams: sink(chunk) gets the output (a dict as take_result's) whenever its per-UAV series hold `stream_records` records and another is due.
         """
+    def reset(self, spec: ScenarioSpec, seed: typing.SupportsInt | typing.SupportsIndex = 0, run: typing.SupportsInt | typing.SupportsIndex = 0, max_output_bytes: typing.SupportsInt | typing.SupportsIndex | None = None) -> None:
+        """
+        Start again as run `run` of `seed` on `spec`, reusing the workspace (the UAVs, the messages, the thread team; the output buffers when they were not taken).
+        """
     def result(self) -> dict:
         """
         A copy of what has been recorded so far.

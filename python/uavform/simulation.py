@@ -11,6 +11,7 @@ from __future__ import annotations
 import importlib
 import math
 import os
+import threading
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, overload
 
@@ -414,7 +415,7 @@ class Simulation:
         self._final: SimulationResult | None = None
         # Scenario errors (the output budget at record_every, an uncountable duration)
         # arrive as ConfigError with their key path.
-        self._sim = _core.Simulation(spec, self._seed, 0, limit, threads)
+        self._sim = _take_workspace(spec, self._seed, limit, threads)
         # The scenario's warning-level findings, each issued once, pointing at the caller.
         self._warnings = issue(run_findings(scenario, spec))
 
@@ -506,7 +507,10 @@ def simulate(
     if out is None:
         if chunk_records is not None:
             raise ValueError("chunk_records: only a streamed run (out=...) has chunks")
-        return Simulation(scenario, seed, max_output_bytes=max_output_bytes, threads=threads).run()
+        sim = Simulation(scenario, seed, max_output_bytes=max_output_bytes, threads=threads)
+        result = sim.run()
+        _spare.sim = sim._sim  # its output taken: the rest of its workspace for the next run
+        return result
     from .streaming import stream_run
 
     return stream_run(
@@ -517,6 +521,22 @@ def simulate(
         out,
         chunk_records,
     )
+
+
+#: Per thread, the C++ run that the last ``simulate`` call finished: its workspace (the UAVs,
+#: the messages, the radio's state, the thread team) serves the next run of the same thread
+#: count on this thread, so repeated calls do not allocate it again.
+_spare = threading.local()
+
+
+def _take_workspace(spec: Any, seed: int, limit: int | None, threads: int) -> Any:
+    sim = getattr(_spare, "sim", None)
+    _spare.sim = None
+    if sim is None or sim.threads != threads:
+        return _core.Simulation(spec, seed, 0, limit, threads)
+    # The budget is checked against the memory available now, as for a new run.
+    sim.reset(spec, seed, 0, _core.available_memory_bytes() if limit is None else limit)
+    return sim
 
 
 def _check_threads(threads: Any) -> int:

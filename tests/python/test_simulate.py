@@ -189,3 +189,33 @@ def test_a_failed_netcdf_write_leaves_the_old_file_and_no_debris(
     with pytest.raises(OSError):
         r.to_netcdf(tmp_path / "d.nc")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["d.nc", "run.nc"]
+
+
+def test_repeated_simulate_calls_reuse_the_workspace_and_give_fresh_runs() -> None:
+    """simulate keeps the finished run's workspace for the next call on the thread: whatever
+    ran before (another size, a diverged run, a refused budget, other threads), a run is the
+    same as in a fresh interpreter's first call, and the results handed out stay intact."""
+    import uavform.simulation as simulation
+    from uavform import Scenario
+
+    paper = Scenario.paper()
+    simulation._spare.sim = None
+    first = uavform.simulate(paper, seed=5)
+    kept = first.position.copy()
+    spare = simulation._spare.sim
+    assert spare is not None
+    diverging = Scenario.paper()
+    diverging.guidance.gamma = 400.0
+    ring = Scenario.build("ring", 12, topology=("ring", 2), duration=5.0)
+    with pytest.warns(uavform.UavformWarning):
+        assert uavform.simulate(diverging, seed=5).status == "diverged"
+    uavform.simulate(ring, seed=1)
+    with pytest.raises(uavform.ConfigError, match="record_every"):
+        uavform.simulate(paper, seed=5, max_output_bytes=1000)
+    uavform.simulate(ring, seed=1, threads=2)
+    again = uavform.simulate(paper, seed=5)
+    assert simulation._spare.sim is not None
+    for name in ("position", "slot_error", "formation_error", "airspeed", "cross_coupled_error"):
+        assert np.array_equal(getattr(again, name), getattr(first, name)), name
+    assert np.array_equal(first.position, kept)  # the first result was not written over
+    assert again.steady_state_error == first.steady_state_error
