@@ -35,6 +35,10 @@ if TYPE_CHECKING:
 
 #: A chunk's per-UAV series hold about this many bytes by default (``chunk_records=None``).
 DEFAULT_CHUNK_BYTES = 64 * 2**20
+#: The netCDF library's cache of file chunks per variable while a run streams [bytes]: its
+#: default (64 MiB) would let the seventeen series' caches hold up to a gigabyte of what has
+#: been written already; a chunk of the file is one record, written whole.
+STREAM_CHUNK_CACHE = 2**20
 #: The fleet's series: one entry a record, kept whole (SimulationOutput in C++).
 _FLEET = ("time", "formation_error", "min_separation", "closest_pair", "leader_position")
 
@@ -110,6 +114,10 @@ class _ChunkWriter:
         self.tmp, self.scenario, self.seed, self.found = tmp, scenario, seed, found
         self.chunks = 0
         self._nc: Any = None
+        self._netCDF4 = require("netCDF4", "io", "streamed output needs netCDF4")
+        # The library's chunk cache (a process-wide setting) bounded while the run streams.
+        self._cache = self._netCDF4.get_chunk_cache()
+        self._netCDF4.set_chunk_cache(STREAM_CHUNK_CACHE, *self._cache[1:])
 
     def chunk_result(self, out: dict[str, Any]) -> SimulationResult:
         """The records of the chunk as a SimulationResult (the fleet's series cut to them)."""
@@ -131,8 +139,7 @@ class _ChunkWriter:
                 raise RuntimeError("the first chunk of a streamed run must start at record 0")
             ds.attrs.update(res._file_attrs())
             ds.to_netcdf(self.tmp, unlimited_dims=["time"])
-            netCDF4 = require("netCDF4", "io", "streamed output needs netCDF4")
-            self._nc = netCDF4.Dataset(self.tmp, "a")
+            self._nc = self._netCDF4.Dataset(self.tmp, "a")
         else:
             self._append(ds, first)
         self.chunks += 1
@@ -168,6 +175,7 @@ class _ChunkWriter:
         if self._nc is not None:
             self._nc.close()
             self._nc = None
+        self._netCDF4.set_chunk_cache(*self._cache)
 
 
 def stream_run(

@@ -12,9 +12,9 @@ import uavform
 from uavform import ConfigError, Scenario, _core
 from uavform.scenario import Event
 from uavform.spec import build_spec
-from uavform.streaming import StreamedRun, _ChunkWriter
+from uavform.streaming import STREAM_CHUNK_CACHE, StreamedRun, _ChunkWriter
 
-pytest.importorskip("netCDF4")
+netCDF4 = pytest.importorskip("netCDF4")
 
 ARRAYS = ("time", "position", "airspeed", "flight_path_angle", "course", "pitch", "heading",
           "bank", "slot_error", "formation_error", "cross_coupled_error", "wind",
@@ -124,6 +124,7 @@ def test_a_run_cut_short_never_replaces_a_good_file(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, failure: BaseException
 ) -> None:
     path = tmp_path / "run.nc"
+    cache = netCDF4.get_chunk_cache()
     good = uavform.simulate(Scenario.paper(), seed=3)
     good.to_netcdf(path)
     before = path.read_bytes()
@@ -141,6 +142,27 @@ def test_a_run_cut_short_never_replaces_a_good_file(
         uavform.simulate(_conditions(), out=path, chunk_records=5)
     assert path.read_bytes() == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run.nc"]  # no temporary file left
+    assert netCDF4.get_chunk_cache() == cache  # the library's setting given back
+
+
+def test_the_chunk_cache_is_bounded_while_streaming_and_given_back(tmp_path: Path) -> None:
+    """The netCDF library's per-variable chunk cache (64 MiB by default) would hold written
+    chunks of every series; bounded during the run, restored after."""
+    before = netCDF4.get_chunk_cache()
+    seen = []
+    write = _ChunkWriter.write
+
+    def spy(self: _ChunkWriter, out: dict) -> object:
+        seen.append(netCDF4.get_chunk_cache()[0])
+        return write(self, out)
+
+    _ChunkWriter.write = spy  # type: ignore[method-assign]
+    try:
+        uavform.simulate(Scenario.paper(), out=tmp_path / "c.nc", chunk_records=3000)
+    finally:
+        _ChunkWriter.write = write  # type: ignore[method-assign]
+    assert seen and set(seen) == {STREAM_CHUNK_CACHE}
+    assert netCDF4.get_chunk_cache() == before
 
 
 def test_bad_stream_arguments_are_refused(tmp_path: Path) -> None:
