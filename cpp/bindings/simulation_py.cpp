@@ -4,9 +4,13 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <memory>
+#include <stdexcept>
+#include <string>
 
 #include "bindings.hpp"
+#include "uavform/guidance_law.hpp"
 #include "uavform/noise.hpp"
 #include "uavform/simulation.hpp"
 
@@ -100,6 +104,90 @@ py::dict state_dict(const FleetState& s) {
   d["bank"] = s.bank;
   return d;
 }
+// Copies of a (3, k) block as a (k, 3) array and of a vector.
+py::array_t<double> rows(const Eigen::Matrix3Xd& x) {
+  py::array_t<double> a({static_cast<py::ssize_t>(x.cols()), py::ssize_t{3}});
+  std::copy(x.data(), x.data() + x.size(), a.mutable_data());
+  return a;
+}
+template <class T>
+py::array_t<T> copy_of(const T* data, std::size_t size) {
+  py::array_t<T> a(static_cast<py::ssize_t>(size));
+  std::copy(data, data + size, a.mutable_data());
+  return a;
+}
+py::array bools(const std::vector<std::uint8_t>& v) {
+  return copy_of(v.data(), v.size()).attr("astype")("bool");
+}
+
+// What a guidance law sees (guidance_law.hpp) as a dict of numpy copies: (n, 3) and (m, 3)
+// arrays, the links in compressed sparse rows.
+py::dict observation_dict(const GuidanceObservation& o) {
+  py::dict d;
+  d["time"] = o.time;
+  d["step"] = o.step;
+  d["gamma"] = o.gamma;
+  d["position"] = rows(o.position);
+  d["velocity"] = rows(o.velocity);
+  d["offsets"] = rows(o.offsets);
+  d["offset_velocity"] = rows(o.offset_velocity);
+  d["offset_acceleration"] = rows(o.offset_acceleration);
+  d["indptr"] = copy_of(o.indptr.data(), o.indptr.size());
+  d["indices"] = copy_of(o.indices.data(), o.indices.size());
+  d["weights"] = copy_of(o.weights.data(), static_cast<std::size_t>(o.weights.size()));
+  d["received_position"] = rows(o.received_position);
+  d["received_velocity"] = rows(o.received_velocity);
+  d["received_offsets"] = rows(o.received_offsets);
+  d["received_offset_velocity"] = rows(o.received_offset_velocity);
+  d["age"] = copy_of(o.age.data(), static_cast<std::size_t>(o.age.size()));
+  d["active"] = bools(o.active);
+  d["alive"] = bools(o.alive);
+  d["sync_acceleration"] = rows(o.sync_acceleration);
+  d["avoidance"] = rows(o.avoidance);
+  if (o.leader) {
+    d["leader_position"] = Eigen::Vector3d(o.leader_position);
+    d["leader_velocity"] = Eigen::Vector3d(o.leader_velocity);
+    d["leader_acceleration"] = Eigen::Vector3d(o.leader_acceleration);
+    d["leader_weights"] = Eigen::VectorXd(o.leader_weights);
+  } else {
+    for (const char* k :
+         {"leader_position", "leader_velocity", "leader_acceleration", "leader_weights"}) {
+      d[k] = py::none();
+    }
+  }
+  d["leader_feedforward"] = o.leader_feedforward;
+  return d;
+}
+
+// A Python callable as the run's guidance law: called with the observation's dict, it
+// returns the (n, 3) accelerations (uavform.guidance checks them before they come here).
+class PythonLaw final : public GuidanceLaw {
+ public:
+  explicit PythonLaw(py::function f) : f_(std::move(f)) {}
+  PythonLaw(const PythonLaw&) = delete;
+  PythonLaw& operator=(const PythonLaw&) = delete;
+  PythonLaw(PythonLaw&&) = delete;
+  PythonLaw& operator=(PythonLaw&&) = delete;
+  ~PythonLaw() override {
+    py::gil_scoped_acquire hold;
+    f_ = py::function();
+  }
+  void command(const GuidanceObservation& o, Eigen::Ref<Eigen::Matrix3Xd> a) override {
+    py::gil_scoped_acquire hold;
+    const py::object out = f_(observation_dict(o));
+    const auto arr = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(out);
+    if (!arr || arr.ndim() != 2 || arr.shape(0) != o.n || arr.shape(1) != 3) {
+      throw std::invalid_argument("guidance law: its output at step " + std::to_string(o.step) +
+                                  " is not an (n, 3) = (" + std::to_string(o.n) +
+                                  ", 3) array of accelerations");
+    }
+    std::copy(arr.data(), arr.data() + 3 * static_cast<py::ssize_t>(o.n), a.data());
+  }
+
+ private:
+  py::function f_;
+};
+
 }  // namespace
 
 void bind_simulator(py::module_& m) {
@@ -145,6 +233,21 @@ void bind_simulator(py::module_& m) {
            "With `sink`, the run streams: sink(chunk) gets the output (a dict as take_result's) "
            "whenever its per-UAV series hold `stream_records` records and another is due.")
       .def_property_readonly("threads", &Simulation::threads)
+      .def(
+          "set_guidance",
+          [](Simulation& sim, std::optional<py::function> law) {
+            sim.set_guidance(law ? std::make_shared<PythonLaw>(std::move(*law)) : nullptr);
+          },
+          py::arg("law"),
+          "Fly law(observation dict) -> (n, 3) accelerations in place of the built-in "
+          "guidance from the next step on; None: the built-in law.")
+      .def(
+          "observation", [](Simulation& sim) { return observation_dict(sim.observation()); },
+          "What a guidance law sees now (copies).")
+      .def(
+          "fly_consensus_law",
+          [](Simulation& sim) { sim.set_guidance(std::make_shared<ConsensusLaw>()); },
+          "Fly the C++ ConsensusLaw (the paper's law on the observation) from outside the loop.")
       .def(
           "reset",
           [](Simulation& sim, const ScenarioSpec& s, std::uint64_t seed, std::uint64_t run,

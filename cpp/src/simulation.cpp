@@ -44,6 +44,13 @@ Simulation::Simulation(std::shared_ptr<const SimulationModel> model, std::uint64
   reset(std::move(model), seed, run, max_output_bytes);
 }
 
+void Simulation::set_guidance(std::shared_ptr<GuidanceLaw> law) { work_->law = std::move(law); }
+
+const GuidanceObservation& Simulation::observation() {
+  loop::observation(*model_, *work_, work_->obs);
+  return work_->obs;
+}
+
 int Simulation::threads() const { return work_->pool ? work_->pool->size() : 1; }
 
 Simulation::Simulation(Simulation&&) noexcept = default;

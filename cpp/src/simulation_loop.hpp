@@ -19,6 +19,7 @@
 #include "proximity.hpp"
 #include "uavform/dynamics.hpp"
 #include "uavform/guidance.hpp"
+#include "uavform/guidance_law.hpp"
 #include "uavform/noise.hpp"
 #include "uavform/scenario_spec.hpp"
 #include "uavform/servo.hpp"
@@ -124,6 +125,8 @@ struct UavWork {
   Eigen::Vector3d meas_p = Eigen::Vector3d::Zero();
   Eigen::Vector3d meas_v = Eigen::Vector3d::Zero();
   Eigen::Vector3d p_f = Eigen::Vector3d::Zero();
+  // The velocity frame's formation axes at t_k (cos, sin of their turn from north).
+  double axis_cos = 1.0, axis_sin = 0.0;
   Eigen::Vector3d estar = Eigen::Vector3d::Zero();
   // The consensus sum of Eq. (2) over what the UAV holds about its neighbours at t_k, formed
   // with the sync error in one pass over the links and used by the guidance phase.
@@ -196,7 +199,7 @@ struct SimulationWorkspace {
   std::unique_ptr<loop::Pool> pool;
   std::vector<int> part_fault;
   std::vector<std::string> part_why;
-  SimulationOutput out;   // rows [0, out.records) are valid (per-UAV: from out.first)
+  SimulationOutput out;  // rows [0, out.records) are valid (per-UAV: from out.first)
   // Streamed output (OutputStream): records per chunk (0: not streamed) and the sink; `window`
   // is the rows of the per-UAV series (every record of the run when not streamed).
   Eigen::Index chunk = 0, window = 0;
@@ -209,6 +212,11 @@ struct SimulationWorkspace {
   loop::CommonPositionError common_error;
   air::AirField air;   // the run's turbulence field and gust bookkeeping
   LeaderState leader;  // the virtual leader at t_k (docs/missions.md)
+  // A guidance law from outside (docs/own_law.md; none: the built-in law), what it sees and
+  // what it commanded for this step.
+  std::shared_ptr<GuidanceLaw> law;
+  GuidanceObservation obs;
+  Eigen::Matrix3Xd law_acceleration;
 };
 
 namespace loop {
@@ -229,6 +237,8 @@ void start_run(const SimulationModel& m, std::uint64_t seed, std::uint64_t run,
 // then (advance, observe) per step: the cycle measure → … → references → record.
 void observe(const SimulationModel& m, SimulationWorkspace& w);
 void advance(const SimulationModel& m, SimulationWorkspace& w);
+// What a guidance law sees at t_k (after observe), into `o` (sized on first use).
+void observation(const SimulationModel& m, SimulationWorkspace& w, GuidanceObservation& o);
 
 // Settling time and steady-state error of the recorded rows (docs/metrics.md).
 void metrics(const ScenarioSpec& s, SimulationOutput& out);

@@ -135,6 +135,8 @@ void formation_view(const SimulationModel& m, SimulationWorkspace& w, int i) {
   for (int l = begin; l < end; ++l) mv += heard[l].v.head<2>();
   const double nm = mv.norm();
   const double cf = nm > 0 ? mv.x() / nm : 1.0, sf = nm > 0 ? mv.y() / nm : 0.0;
+  u.axis_cos = cf;
+  u.axis_sin = sf;
   u.p_f = w.sent[i].position - rotate_offset(offsets.col(i), cf, sf);
   for (int l = begin; l < end; ++l) heard[l].p -= rotate_offset(offsets.col(from[l]), cf, sf);
   if ((C && m.net.events)) slot_rates(m, w, i, end, from, cf, sf);
@@ -232,16 +234,15 @@ void slot_positions(const SimulationModel& m, SimulationWorkspace& w) {
 double* row(SimulationOutput::Series& s, Eigen::Index r) { return s.data() + r * s.cols(); }
 
 // Positions, slot errors and the squared formation error (the largest squared distance
-// between two slot positions) into record r (row q of the per-UAV series), over every UAV or, with events, over the UAVs
-// still in the formation (docs/metrics.md; a lost UAV's slot error is NaN). Returns the
-// largest slot error. Compiled apart for the two cases, so the paper's runs test nothing.
-// Also the smallest distance between two UAVs of the formation and the pair (lowest i, then
-// j, on a tie) into the row's min_separation and closest_pair (+inf and −1 below two UAVs).
+// between two slot positions) into record r (row q of the per-UAV series), over every UAV or, with
+// events, over the UAVs still in the formation (docs/metrics.md; a lost UAV's slot error is NaN).
+// Returns the largest slot error. Compiled apart for the two cases, so the paper's runs test
+// nothing. Also the smallest distance between two UAVs of the formation and the pair (lowest i,
+// then j, on a tie) into the row's min_separation and closest_pair (+inf and −1 below two UAVs).
 // Both pairs without comparing every pair (proximity.hpp).
 template <bool Events>
 [[gnu::always_inline]] inline double slot_errors(const SimulationModel& m, SimulationWorkspace& w,
-                                                 Eigen::Index r, Eigen::Index q,
-                                                 double& fe) {
+                                                 Eigen::Index r, Eigen::Index q, double& fe) {
   SimulationOutput& out = w.out;
   const std::uint8_t* act = Events ? w.net.active.data() : nullptr;
   const Eigen::Vector3d centre =
@@ -289,8 +290,8 @@ template <bool C>
   slot_positions<C>(m, w);
   out.time[r] = static_cast<double>(w.k) * m.dt;
   double fe = 0.0;
-  const double worst_slot = (C && m.net.events) ? slot_errors<true>(m, w, r, q, fe)
-                                                : slot_errors<false>(m, w, r, q, fe);
+  const double worst_slot =
+      (C && m.net.events) ? slot_errors<true>(m, w, r, q, fe) : slot_errors<false>(m, w, r, q, fe);
   const double* slot_r = row(out.slot_error, q);
   const std::uint8_t* act = (C && m.net.events) ? w.net.active.data() : nullptr;
   out.formation_error[r] = std::sqrt(fe);
@@ -507,7 +508,94 @@ void point_mass_step(const SimulationModel& m, const Eigen::Vector3d& a,
   return fault != nullptr;
 }
 
+// UAV i's slot offset `x` (or its rate) as its formation axes turn it into G.
+Eigen::Vector3d turned(const SimulationModel& m, const UavWork& u, const Eigen::Vector3d& x) {
+  return m.velocity_frame ? rotate_offset(x, u.axis_cos, u.axis_sin) : x;
+}
+
 }  // namespace
+
+void observation(const SimulationModel& m, SimulationWorkspace& w, GuidanceObservation& o) {
+  const int n = m.n;
+  const auto links = static_cast<Eigen::Index>(m.link_sender.size());
+  if (o.n != n || o.received_position.cols() != links) {  // sized once
+    o.n = n;
+    for (auto* x : {&o.position, &o.velocity, &o.offsets, &o.offset_velocity,
+                    &o.offset_acceleration, &o.sync_acceleration, &o.avoidance}) {
+      x->setZero(3, n);
+    }
+    for (auto* x : {&o.received_position, &o.received_velocity, &o.received_offsets,
+                    &o.received_offset_velocity}) {
+      x->setZero(3, links);
+    }
+    o.indptr.assign(m.link_begin.begin(), m.link_begin.end());
+    o.indices.assign(m.link_sender.begin(), m.link_sender.end());
+    o.weights.resize(links);
+    for (int i = 0; i < n; ++i) {
+      const auto wt = m.spec.topology.weights(i);
+      for (std::size_t q = 0; q < wt.size(); ++q) o.weights[m.link_begin[i] + q] = wt[q];
+    }
+    o.age.resize(links);
+    o.active.assign(static_cast<std::size_t>(links), 0);
+    o.alive.assign(static_cast<std::size_t>(n), 1);
+    o.leader_weights = Eigen::VectorXd::Zero(n);
+    for (int i = 0; m.leader && i < n; ++i) o.leader_weights[i] = m.spec.leader.weights[i];
+  }
+  const ScenarioSpec& s = m.spec;
+  o.time = static_cast<double>(w.k) * m.dt;
+  o.step = w.k;
+  const bool events = m.net.events;
+  o.gamma = events ? w.net.gamma : s.gamma;
+  const Eigen::Matrix3Xd& offsets = events ? w.net.offsets : s.offsets;
+  for (int i = 0; i < n; ++i) {
+    const UavWork& u = w.uav[i];
+    o.position.col(i) = w.sent[i].position;
+    o.velocity.col(i) = u.meas_v;
+    o.offsets.col(i) = turned(m, u, offsets.col(i));
+    if (events) {
+      o.offset_velocity.col(i) = w.net.sdot_g.col(i);
+      o.offset_acceleration.col(i) = w.net.sddot_g.col(i);
+      o.alive[static_cast<std::size_t>(i)] = w.net.active[i];
+    }
+    if (m.acceleration_sync)
+      o.sync_acceleration.col(i) = -(s.sync.K3 * u.estar + s.sync.K4 * u.e_int);
+    if (m.avoidance) o.avoidance.col(i) = avoidance<true>(m, w, i);
+    // The links used now, in the topology's order (the radio compacts them in that order).
+    const int begin = m.link_begin[i], end = m.link_begin[i + 1];
+    const int used = m.net.on ? w.net.used[i] : end - begin;
+    const int* from = compacted<true>(m, w, i) ? w.net.sender.data() : m.link_sender.data();
+    int c = begin;
+    for (int l = begin; l < end; ++l) {
+      const int j = m.link_sender[l];
+      const bool on = c < begin + used && from[c] == j;
+      o.active[static_cast<std::size_t>(l)] = on;
+      if (!on) {
+        o.received_position.col(l).setZero();
+        o.received_velocity.col(l).setZero();
+        o.received_offsets.col(l).setZero();
+        o.received_offset_velocity.col(l).setZero();
+        o.age[l] = std::numeric_limits<double>::infinity();
+        continue;
+      }
+      const NeighbourState& h = *w.heard[c++];
+      const Eigen::Vector3d off = turned(m, u, offsets.col(j));
+      const Eigen::Vector3d off_v =
+          events ? turned(m, u, w.net.sdot.col(j)) : Eigen::Vector3d::Zero();
+      o.received_offsets.col(l) = off;
+      o.received_offset_velocity.col(l) = off_v;
+      o.received_position.col(l) = h.p + off;
+      o.received_velocity.col(l) = h.v + off_v;
+      o.age[l] = m.net.on ? static_cast<double>(w.k - w.net.held[l].stamp) * m.dt : 0.0;
+    }
+  }
+  o.leader = m.leader;
+  o.leader_feedforward = m.leader_feedforward;
+  if (m.leader) {
+    o.leader_position = w.leader.position;
+    o.leader_velocity = w.leader.velocity;
+    o.leader_acceleration = w.leader.acceleration;
+  }
+}
 
 // body(part, begin, end) over the UAVs, on the run's threads when it has them: each UAV's
 // work in a phase reads only what the phases before left (docs/architecture.md, "Threads").
@@ -548,9 +636,24 @@ void observe_steps(const SimulationModel& m, SimulationWorkspace& w) {
   }
 }
 
+// The acceleration a law from outside commanded for UAV i; a lost UAV flies its last
+// commands, as with the built-in law.
+template <bool C>
+Eigen::Vector3d law_acceleration(const SimulationModel& m, const SimulationWorkspace& w, int i) {
+  if ((C && m.net.events) && !w.net.active[i]) return Eigen::Vector3d::Zero();
+  return w.law_acceleration.col(i);
+}
+
 template <bool C>
 void advance_steps(const SimulationModel& m, SimulationWorkspace& w) {
   const double t = static_cast<double>(w.k) * m.dt;
+  // A law from outside, asked once for every UAV on this thread (docs/own_law.md); if it
+  // throws, the run stays at t_k.
+  if (w.law) {
+    observation(m, w, w.obs);
+    w.law_acceleration.setZero(3, m.n);
+    w.law->command(w.obs, w.law_acceleration);
+  }
   // Per part the first faulty UAV; the lowest part's is reported (the first UAV found).
   for (int& f : w.part_fault) f = -1;
   for_uavs(m, w, [&](int part, int begin, int end) {
@@ -558,7 +661,7 @@ void advance_steps(const SimulationModel& m, SimulationWorkspace& w) {
     int& faulty = w.part_fault[static_cast<std::size_t>(part)];
     for (int i = begin; i < end; ++i) {
       UavWork& u = w.uav[i];
-      Eigen::Vector3d a = guidance<C>(m, w, i);
+      Eigen::Vector3d a = w.law ? law_acceleration<C>(m, w, i) : guidance<C>(m, w, i);
       advance_sync(m, u);
       if ((C && m.air.on)) {
         air.wind = u.air.wind;

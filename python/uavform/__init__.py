@@ -14,8 +14,9 @@ from .covariance import NotStableError, SlotCovariance, consensus_state, noise_c
 from .delay import DelayMargin, delay_margin
 from .design import DesignMap, design_map
 from .dryden import dryden_psd
-from .errors import ConfigError, TrimError
+from .errors import ConfigError, GuidanceError, TrimError
 from .findings import Finding, UavformWarning, check
+from .laws import Observation
 from .linearization import (
     LinearModel,
     Mode,
@@ -45,6 +46,8 @@ __version__: str = _core.__version__
 __all__ = [
     "Airframe",
     "ConfigError",
+    "Observation",
+    "GuidanceError",
     "ControllabilityError",
     "Finding",
     "MonteCarloResult",

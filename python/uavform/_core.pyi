@@ -1959,6 +1959,14 @@ class Simulation:
         """
         With `sink`, the run streams: sink(chunk) gets the output (a dict as take_result's) whenever its per-UAV series hold `stream_records` records and another is due.
         """
+    def fly_consensus_law(self) -> None:
+        """
+        Fly the C++ ConsensusLaw (the paper's law on the observation) from outside the loop.
+        """
+    def observation(self) -> dict:
+        """
+        What a guidance law sees now (copies).
+        """
     def reset(self, spec: ScenarioSpec, seed: typing.SupportsInt | typing.SupportsIndex = 0, run: typing.SupportsInt | typing.SupportsIndex = 0, max_output_bytes: typing.SupportsInt | typing.SupportsIndex | None = None) -> None:
         """
         Start again as run `run` of `seed` on `spec`, reusing the workspace (the UAVs, the messages, the thread team; the output buffers when they were not taken).
@@ -1970,6 +1978,10 @@ class Simulation:
     def run(self) -> None:
         """
         Step to the end.
+        """
+    def set_guidance(self, law: collections.abc.Callable | None) -> None:
+        """
+        Fly law(observation dict) -> (n, 3) accelerations in place of the built-in guidance from the next step on; None: the built-in law.
         """
     def state(self) -> dict:
         """

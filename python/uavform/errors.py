@@ -36,7 +36,24 @@ class ConfigError(ValueError):
         return (ConfigError, (str(self), self.path))
 
 
+class GuidanceError(RuntimeError):
+    """A guidance law flown from outside the loop (docs/own_law.md) raised, or returned what
+    cannot be flown (not an (n, 3) array of finite accelerations). The message names the law,
+    its output and the step; ``step`` and ``time`` [s] say when, and ``result`` holds the
+    run's records up to that step (a :class:`~uavform.SimulationResult`, set by the
+    simulation that called the law). The law's own exception is the ``__cause__``."""
+
+    def __init__(self, message: str, step: int | None = None, time: float | None = None):
+        super().__init__(message)
+        self.step = step
+        self.time = time
+        self.result: object = None
+
+    def __reduce__(self) -> tuple[object, ...]:
+        return (GuidanceError, (str(self), self.step, self.time))
+
+
 # The C++ validation error (SpecError) is raised as ConfigError, its key path attached.
 _core._set_config_error(ConfigError)
 
-__all__ = ["ConfigError", "TrimError"]
+__all__ = ["ConfigError", "GuidanceError", "TrimError"]

@@ -32,7 +32,9 @@ from ._files import (
     stored_scenario,
     write_atomically,
 )
+from .errors import GuidanceError
 from .findings import Finding, issue, run_findings
+from .laws import FlownLaw, GuidanceLaw, Observation
 from .scenario import Scenario
 from .spec import InnerLoop, build_spec, inner_loop
 
@@ -406,29 +408,42 @@ class Simulation:
         max_output_bytes: int | None = None,
         *,
         threads: int = 1,
+        guidance: GuidanceLaw | None = None,
     ):
         self._seed = _check_seed(seed)
         limit = _check_limit(max_output_bytes)
         threads = _check_threads(threads)
         spec = build_spec(scenario)
+        law = None if guidance is None else FlownLaw(guidance, scenario.n)
         self._scenario = scenario.copy()
         self._final: SimulationResult | None = None
         # Scenario errors (the output budget at record_every, an uncountable duration)
         # arrive as ConfigError with their key path.
         self._sim = _take_workspace(spec, self._seed, limit, threads)
+        self._sim.set_guidance(law)
         # The scenario's warning-level findings, each issued once, pointing at the caller.
         self._warnings = issue(run_findings(scenario, spec))
 
     def step(self, k: int = 1) -> bool:
-        """Advance ``k`` steps (fewer at the end or a divergence); False once finished."""
+        """Advance ``k`` steps (fewer at the end or a divergence); False once finished. A
+        guidance law that fails stops the steps with a :class:`~uavform.GuidanceError`
+        whose ``result`` holds the records up to that step (the run stays there)."""
         if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 0 <= k < 2**63:
             raise ValueError(f"k = {k!r} must be a non-negative integer")
-        return bool(self._sim.step(int(k)))
+        try:
+            return bool(self._sim.step(int(k)))
+        except GuidanceError as exc:
+            exc.result = self.result()
+            raise
 
     def run(self) -> SimulationResult:
         """Step to the end and return the result."""
-        self._sim.run()
+        self.step(self.total_steps)
         return self.result()
+
+    def observation(self) -> Observation:
+        """What a guidance law sees now, at t_k (docs/own_law.md): copies."""
+        return Observation(**self._sim.observation())
 
     @property
     def time(self) -> float:
@@ -472,6 +487,7 @@ def simulate(
     threads: int = 1,
     out: None = None,
     chunk_records: int | None = None,
+    guidance: GuidanceLaw | None = None,
 ) -> SimulationResult: ...
 @overload
 def simulate(
@@ -482,6 +498,7 @@ def simulate(
     threads: int = 1,
     out: str | os.PathLike[str],
     chunk_records: int | None = None,
+    guidance: GuidanceLaw | None = None,
 ) -> StreamedRun: ...
 def simulate(
     scenario: Scenario,
@@ -491,6 +508,7 @@ def simulate(
     threads: int = 1,
     out: str | os.PathLike[str] | None = None,
     chunk_records: int | None = None,
+    guidance: GuidanceLaw | None = None,
 ) -> SimulationResult | StreamedRun:
     """Run ``scenario`` once with noise seed ``seed`` (same seed ⇒ bit-identical arrays).
 
@@ -503,12 +521,18 @@ def simulate(
     it runs, memory stays that of one chunk for any duration, and a
     :class:`~uavform.streaming.StreamedRun` is returned (metrics, the fleet's series, the
     last chunk). The file is renamed into place when the run ends, so a run cut short never
-    replaces a good file; it equals what :meth:`SimulationResult.to_netcdf` writes."""
+    replaces a good file; it equals what :meth:`SimulationResult.to_netcdf` writes.
+
+    With ``guidance`` (a callable ``law(obs)``; :mod:`uavform.laws`, docs/own_law.md) the law
+    commands the accelerations in place of the built-in law."""
     if out is None:
         if chunk_records is not None:
             raise ValueError("chunk_records: only a streamed run (out=...) has chunks")
-        sim = Simulation(scenario, seed, max_output_bytes=max_output_bytes, threads=threads)
+        sim = Simulation(
+            scenario, seed, max_output_bytes=max_output_bytes, threads=threads, guidance=guidance
+        )
         result = sim.run()
+        sim._sim.set_guidance(None)
         _spare.sim = sim._sim  # its output taken: the rest of its workspace for the next run
         return result
     from .streaming import stream_run
@@ -520,6 +544,7 @@ def simulate(
         _check_threads(threads),
         out,
         chunk_records,
+        None if guidance is None else FlownLaw(guidance, scenario.n),
     )
 
 

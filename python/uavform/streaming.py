@@ -185,6 +185,7 @@ def stream_run(
     threads: int,
     out: str | os.PathLike[str],
     records_per_chunk: Any = None,
+    law: Any = None,
 ) -> StreamedRun:
     """``simulate(..., out=...)``: the arguments checked there."""
     require("xarray", "io", "streamed output needs xarray")
@@ -202,6 +203,7 @@ def stream_run(
         writer = _ChunkWriter(tmp, sc, seed, found)
         try:
             sim = _core.Simulation(spec, seed, 0, max_output_bytes, threads, rows, writer.write)
+            sim.set_guidance(law)  # a FlownLaw (docs/own_law.md), or None: the built-in law
             sim.run()
             tail = sim.take_result()
             last = writer.finish(tail)

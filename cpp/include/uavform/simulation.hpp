@@ -17,6 +17,7 @@
 #include <utility>
 #include <vector>
 
+#include "uavform/guidance_law.hpp"
 #include "uavform/scenario_spec.hpp"
 
 namespace uavform {
@@ -143,6 +144,13 @@ class Simulation {
   void reset(std::shared_ptr<const SimulationModel> model, std::uint64_t seed,
              std::uint64_t run = 0, std::optional<std::uint64_t> max_output_bytes = std::nullopt);
   [[nodiscard]] int threads() const;
+
+  // Fly `law` in place of the built-in guidance from the next step on (docs/own_law.md):
+  // once per step it gets the observation at t_k and commands every UAV's acceleration in G;
+  // null restores the built-in law. Kept across reset().
+  void set_guidance(std::shared_ptr<GuidanceLaw> law);
+  // What a guidance law sees now, at t_k (valid until the next step or reset).
+  const GuidanceObservation& observation();
 
   // Advance k steps of dt (k >= 0), stopping early at the end or at a divergence. Returns
   // whether the run can go on: false once finished, and a no-op then.
