@@ -237,7 +237,8 @@ void start_run(const SimulationModel& m, std::uint64_t seed, std::uint64_t run,
 // then (advance, observe) per step: the cycle measure → … → references → record.
 void observe(const SimulationModel& m, SimulationWorkspace& w);
 void advance(const SimulationModel& m, SimulationWorkspace& w);
-// What a guidance law sees at t_k (after observe), into `o` (sized on first use).
+// What a guidance law sees at t_k (after observe), into `o` (set up once per model: allocate
+// marks it).
 void observation(const SimulationModel& m, SimulationWorkspace& w, GuidanceObservation& o);
 
 // Settling time and steady-state error of the recorded rows (docs/metrics.md).

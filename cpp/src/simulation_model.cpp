@@ -184,6 +184,7 @@ void allocate(const SimulationModel& m, SimulationWorkspace& w) {
   w.prox.grid.scratch.reserve(static_cast<std::size_t>(m.n));
   w.prox.grid.key.reserve(static_cast<std::size_t>(m.n));
   w.prox.grid.index.reserve(static_cast<std::size_t>(m.n));
+  w.obs.n = -1;  // a guidance law's observation: sized and set up again for this model
   SimulationOutput& out = w.out;
   const Eigen::Index N = m.records;
   // The per-UAV series hold one chunk of records when the run streams, else every record.

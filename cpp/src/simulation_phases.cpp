@@ -518,7 +518,7 @@ Eigen::Vector3d turned(const SimulationModel& m, const UavWork& u, const Eigen::
 void observation(const SimulationModel& m, SimulationWorkspace& w, GuidanceObservation& o) {
   const int n = m.n;
   const auto links = static_cast<Eigen::Index>(m.link_sender.size());
-  if (o.n != n || o.received_position.cols() != links) {  // sized once
+  if (o.n != n || o.received_position.cols() != links) {  // once per model (allocate)
     o.n = n;
     for (auto* x : {&o.position, &o.velocity, &o.offsets, &o.offset_velocity,
                     &o.offset_acceleration, &o.sync_acceleration, &o.avoidance}) {
