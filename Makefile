@@ -84,7 +84,8 @@ pytest: install-test
 # The C++ library installed to a fresh prefix and used from its own CMake project
 # (examples/cpp, docs/cpp.md), which finds nothing of this tree but that prefix and Eigen
 # (the system's, else cmeel-eigen's prefix). Fails if the program fails or prints another
-# settling time or steady-state error than the Python package for the same seed.
+# settling time or steady-state error than the Python package for the same seed, or if the
+# guidance law written in C++ (own_law) flies otherwise than the same law in Python.
 CONSUMER_PREFIX := build/prefix
 cpp-consumer: apt-test install-test
 	$(PIP) install -q cmeel-eigen
@@ -99,6 +100,7 @@ cpp-consumer: apt-test install-test
 	  -DCMAKE_PREFIX_PATH="$(abspath $(CONSUMER_PREFIX))$$eigen" >/dev/null
 	cmake --build build/consumer -j $(JOBS)
 	$(PY) examples/cpp/check_against_python.py build/consumer/paper_formation 0
+	$(PY) examples/cpp/check_own_law.py build/consumer/own_law 0
 
 # The format, lint and type checks first (a minute), then the suites. The C++ tests run once,
 # under the sanitizers (`cpp-test` runs them in the optimized build, for developers); the

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -76,7 +77,7 @@ class Observation:
     def n(self) -> int:
         return int(self.position.shape[0])
 
-    @property
+    @cached_property
     def receivers(self) -> NDArray[np.intp]:
         """Per in-link, its receiver (the row of ``indptr`` it belongs to)."""
         return np.repeat(np.arange(self.n), np.diff(self.indptr))
@@ -88,12 +89,9 @@ GuidanceLaw = Callable[[Observation], Any]
 
 def _sum_per_receiver(obs: Observation, terms: FloatArray) -> FloatArray:
     """Σ over each receiver's links of the (m, 3) ``terms`` → (n, 3)."""
-    out = np.zeros((obs.n, 3))
-    if terms.shape[0]:
-        r = obs.receivers
-        for k in range(3):
-            out[:, k] = np.bincount(r, weights=terms[:, k], minlength=obs.n)
-    return out
+    n = obs.n
+    slots = (obs.receivers[:, None] * 3 + np.arange(3)).ravel()  # (receiver, axis) per entry
+    return np.bincount(slots, weights=terms.ravel(), minlength=3 * n).reshape(n, 3)
 
 
 def formation_errors(obs: Observation) -> tuple[FloatArray, FloatArray]:
