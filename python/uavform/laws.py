@@ -91,8 +91,8 @@ def _sum_per_receiver(obs: Observation, terms: FloatArray) -> FloatArray:
     """Σ over each receiver's links of the (m, 3) ``terms`` → (n, 3)."""
     n = obs.n
     slots = (obs.receivers[:, None] * 3 + np.arange(3)).ravel()  # (receiver, axis) per entry
-    sums: FloatArray = np.bincount(slots, weights=terms.ravel(), minlength=3 * n)
-    return sums.reshape(n, 3)
+    sums = np.bincount(slots, weights=terms.ravel(), minlength=3 * n)
+    return np.asarray(sums, dtype=np.float64).reshape(n, 3)
 
 
 def formation_errors(obs: Observation) -> tuple[FloatArray, FloatArray]:
