@@ -18,10 +18,10 @@ from uavform.montecarlo.overrides import apply_overrides
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def arguments(figures: str) -> argparse.Namespace:
-    """--runs, --workers, --out (default docs/figures/<figures>) and --no-doc."""
+def arguments(figures: str, runs: int = 200) -> argparse.Namespace:
+    """--runs (default `runs`), --workers, --out (default docs/figures/<figures>) and --no-doc."""
     ap = argparse.ArgumentParser()
-    ap.add_argument("--runs", type=int, default=200)
+    ap.add_argument("--runs", type=int, default=runs)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", type=Path, default=ROOT / "docs" / "figures" / figures)
     ap.add_argument("--no-doc", action="store_true", help="print the tables, leave the doc")
