@@ -14,7 +14,7 @@ namespace py = pybind11;
 namespace uavform::bindings {
 
 namespace {
-// LAPACK through numpy for the large dense eigenproblems (measured about 6× faster than
+// LAPACK through numpy and scipy for the large eigenproblems (measured about 6× faster than
 // Eigen for a nonsymmetric 1000 × 1000 matrix, bench/bench_stability.py); small ones stay
 // in Eigen to avoid taking the GIL. Called with the GIL released.
 DenseEigenvalues lapack_solver(bool enabled) {
@@ -22,10 +22,10 @@ DenseEigenvalues lapack_solver(bool enabled) {
   return [](const Eigen::MatrixXd& a, bool symmetric) -> Eigen::VectorXcd {
     if (a.rows() < 64) return dense_eigenvalues(a, symmetric);
     py::gil_scoped_acquire gil;
-    const py::module_ np = py::module_::import("numpy");
-    const py::object la = np.attr("linalg");
-    const py::object e = la.attr(symmetric ? "eigvalsh" : "eigvals")(a);
-    return np.attr("asarray")(e, py::arg("dtype") = np.attr("complex128")).cast<Eigen::VectorXcd>();
+    // uavform/_spectrum.py: a symmetric block with a narrow band (in reverse Cuthill–McKee
+    // order) by the band solver, every other by numpy's dense solvers.
+    const py::object e = py::module_::import("uavform._spectrum").attr("eigenvalues")(a, symmetric);
+    return e.cast<Eigen::VectorXcd>();
   };
 }
 }  // namespace

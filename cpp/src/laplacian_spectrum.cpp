@@ -51,23 +51,30 @@ LaplacianSpectrum laplacian_spectrum(const Topology& g, const DenseEigenvalues& 
       for (Eigen::Index b = 0; b < m; ++b) Lc(a, b) = Lfull(idx[a], idx[b]);
     }
     const bool sym = Lc == Lc.transpose();
+    // A large symmetric block goes to the solver hook as it is, sparse, so that the hook can
+    // take its band path (uavform/_spectrum.py); its structural zero (a source component's
+    // L 1 = 0, simple in a strongly connected one) is then the eigenvalue of least magnitude,
+    // dropped below. Otherwise the zero is deflated exactly first.
+    const bool whole = sym && solver && m >= 256;
     Eigen::MatrixXd T;
-    if (source[c]) {
+    if (source[c] && !whole) {
       // L_cc 1 = 0: deflate the ones vector exactly with one Householder reflector.
       Eigen::HouseholderQR<Eigen::MatrixXd> qr(Eigen::MatrixXd::Ones(m, 1));
       Eigen::MatrixXd t = Lc;
       t.applyOnTheLeft(qr.householderQ().adjoint());
       t.applyOnTheRight(qr.householderQ());
       T = t.bottomRightCorner(m - 1, m - 1);
-    } else {
-      T = Lc;
     }
+    const Eigen::MatrixXd& B = T.size() != 0 ? T : Lc;  // the block solved
     // The reflector is symmetric, so T stays symmetric up to rounding (a symmetric solver
     // reads one triangle).
-    const Eigen::VectorXcd e = solver ? solver(T, sym) : dense_eigenvalues(T, sym);
-    if (e.size() != T.rows()) throw std::runtime_error("stability: eigensolver hook failed");
-    for (Eigen::Index k = 0; k < e.size(); ++k)
-      rest.push_back(sym ? Complex(e[k].real(), 0.0) : e[k]);
+    const Eigen::VectorXcd e = solver ? solver(B, sym) : dense_eigenvalues(B, sym);
+    if (e.size() != B.rows()) throw std::runtime_error("stability: eigensolver hook failed");
+    Eigen::Index zero = -1;  // the structural zero computed with the block, left out
+    if (source[c] && whole) e.cwiseAbs().minCoeff(&zero);
+    for (Eigen::Index k = 0; k < e.size(); ++k) {
+      if (k != zero) rest.push_back(sym ? Complex(e[k].real(), 0.0) : e[k]);
+    }
   }
   std::sort(rest.begin(), rest.end(), [](Complex a, Complex b) {
     return a.real() != b.real() ? a.real() < b.real() : a.imag() > b.imag();

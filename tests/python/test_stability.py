@@ -14,7 +14,7 @@ import pytest
 import uavform
 from scipy.optimize import linear_sum_assignment
 from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import maximum_bipartite_matching
+from scipy.sparse.csgraph import maximum_bipartite_matching, reverse_cuthill_mckee
 from uavform.cli import main
 from uavform.scenario import Formation, Leader, Scenario, UavInitial
 from uavform.stability import (
@@ -462,3 +462,52 @@ def test_bad_inputs_name_the_field(paper: Scenario) -> None:
         consensus_condition("ring")  # type: ignore[arg-type]
     with pytest.raises(TypeError):
         analyze_stability(object())  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("case", ["ring", "lattice", "two_rings", "random"])
+def test_large_undirected_spectra_by_the_band_solver_match_the_closed_form_and_lapack(
+    case: str,
+) -> None:
+    """An undirected block of 256 UAVs or more goes to the band solver when reverse
+    Cuthill–McKee puts it in a narrow band (uavform/_spectrum.py), its structural zero kept
+    exact: a ring with chords against its circulant closed form, a lattice and two rings
+    (two source components: two exact zeros) against numpy's dense solver, and a random graph
+    (no narrow band: the dense path) too."""
+    from uavform import _spectrum
+
+    rng = np.random.default_rng(3)
+    w = 0.02
+    if case == "ring":
+        n, top = 600, Topology.ring(600, weight=w, chords=[2, 5])
+        k = np.arange(n)
+        closed = sum(2 * w * (1 - np.cos(2 * np.pi * k * s / n)) for s in (1, 2, 5))
+        reference = np.sort(closed)
+    else:
+        if case == "lattice":
+            side = 20
+            n = side * side
+            edges = [(r * side + c, r * side + c + 1) for r in range(side) for c in range(side - 1)]
+            edges += [
+                (r * side + c, (r + 1) * side + c) for r in range(side - 1) for c in range(side)
+            ]
+        elif case == "two_rings":
+            n = 520
+            edges = [(i, (i + 1) % 260) for i in range(260)]
+            edges += [(260 + i, 260 + (i + 1) % 260) for i in range(260)]
+        else:
+            n = 300
+            edges = [(i, (i + 1) % n) for i in range(n)]
+            edges += [(int(a), int(b)) for a, b in rng.integers(0, n, (900, 2)) if a != b]
+        both = {(a, b) for a, b in edges} | {(b, a) for a, b in edges}
+        top = Topology.from_edges(n, [(a, b, w) for a, b in sorted(both)])
+        reference = np.sort(np.linalg.eigvalsh(top.laplacian))
+    got = laplacian_eigenvalues(top)
+    assert np.all(got.imag == 0)
+    zeros = 2 if case == "two_rings" else 1
+    assert np.all(got.real[:zeros] == 0.0)  # the structural zeros exact, first
+    assert np.allclose(np.sort(got.real), reference, rtol=0, atol=1e-12)
+    lap = top.laplacian
+    i, j = np.nonzero(lap)
+    banded = case != "random"
+    rank = np.argsort(reverse_cuthill_mckee(csr_matrix(lap), True))
+    assert (np.max(np.abs(rank[i] - rank[j])) <= _spectrum.BAND_FRACTION * n) == banded
