@@ -6,6 +6,20 @@
 
 namespace uavform::loop {
 
+namespace {
+// About 20–50 µs of polling before a thread sleeps: longer than a step's hand-off between
+// phases, short enough not to matter when the threads outnumber the cores.
+constexpr int kSpins = 4096;
+
+inline void relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#else
+  std::this_thread::yield();
+#endif
+}
+}  // namespace
+
 Pool::Pool(int threads) {
   if (threads < 1)
     throw std::invalid_argument("threads = " + std::to_string(threads) + " must be >= 1");
@@ -34,11 +48,14 @@ void Pool::work(int part) {
   for (;;) {
     Job job = nullptr;
     const void* ctx = nullptr;
+    for (int k = 0; k < kSpins && generation_.load(std::memory_order_acquire) == seen; ++k) {
+      relax();
+    }
     {
       std::unique_lock<std::mutex> lock(mu_);
-      start_.wait(lock, [&] { return stop_ || generation_ != seen; });
+      start_.wait(lock, [&] { return stop_ || generation_.load() != seen; });
       if (stop_) return;
-      seen = generation_;
+      seen = generation_.load();
       job = job_;
       ctx = ctx_;
     }
@@ -49,9 +66,9 @@ void Pool::work(int part) {
     } catch (...) {
       errors_[static_cast<std::size_t>(part)] = std::current_exception();
     }
-    {
+    if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
       std::lock_guard<std::mutex> lock(mu_);
-      if (--pending_ == 0) done_.notify_one();
+      done_.notify_one();
     }
   }
 }
@@ -66,9 +83,9 @@ void Pool::run_erased(int n, Job job, const void* ctx) {
     job_ = job;
     ctx_ = ctx;
     n_ = n;
-    pending_ = static_cast<int>(workers_.size());
+    pending_.store(static_cast<int>(workers_.size()), std::memory_order_relaxed);
     for (auto& e : errors_) e = nullptr;
-    ++generation_;
+    generation_.fetch_add(1, std::memory_order_release);
   }
   start_.notify_all();
   int b = 0, e = 0;
@@ -78,9 +95,10 @@ void Pool::run_erased(int n, Job job, const void* ctx) {
   } catch (...) {
     errors_[0] = std::current_exception();
   }
+  for (int k = 0; k < kSpins && pending_.load(std::memory_order_acquire) != 0; ++k) relax();
   {
     std::unique_lock<std::mutex> lock(mu_);
-    done_.wait(lock, [&] { return pending_ == 0; });
+    done_.wait(lock, [&] { return pending_.load(std::memory_order_acquire) == 0; });
   }
   for (const auto& err : errors_) {
     if (err) std::rethrow_exception(err);

@@ -5,6 +5,7 @@
 // the number of threads. No allocation per call: the job is a function pointer and a context.
 #pragma once
 
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <exception>
@@ -42,13 +43,16 @@ class Pool {
   void part_range(int part, int& begin, int& end) const;
 
   std::vector<std::thread> workers_;
+  // A hand-off spins briefly on the atomics (a step's phases follow each other within
+  // microseconds), then sleeps on the condition variables; both are set under mu_ so that no
+  // wake-up is lost.
   std::mutex mu_;
   std::condition_variable start_, done_;
   Job job_ = nullptr;
   const void* ctx_ = nullptr;
   int n_ = 0;
-  int pending_ = 0;
-  std::uint64_t generation_ = 0;
+  std::atomic<int> pending_{0};
+  std::atomic<std::uint64_t> generation_{0};
   bool stop_ = false;
   std::vector<std::exception_ptr> errors_;
 };
