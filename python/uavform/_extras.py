@@ -15,6 +15,7 @@ EXTRAS = {
     "graph": "networkx",
     "progress": "tqdm",
     "replay": "plotly",
+    "rl": "gymnasium, pettingzoo",
 }
 
 
