@@ -12,7 +12,7 @@ import textwrap
 import pytest
 
 BLOCKED = ("matplotlib", "pandas", "xarray", "netCDF4", "networkx", "tqdm", "dask",
-           "distributed", "control", "plotly")  # fmt: skip
+           "distributed", "control", "plotly", "gymnasium", "pettingzoo")  # fmt: skip
 
 _BLOCKER = f"""
 import importlib.abc, sys
@@ -72,6 +72,8 @@ def test_base_install_simulates_and_names_the_missing_extras() -> None:
         extra(lambda: uavform.stability.formation_model(sc).to_control(), "control")
         extra(sc.topology.to_networkx, "graph")
         extra(lambda: r.to_html("x.html"), "replay")
+        import importlib
+        extra(lambda: importlib.import_module("uavform.envs"), "rl")
         import os
         assert not os.path.exists("x.html")
         print("ok")

@@ -46,16 +46,18 @@ class Episode:
             raise TypeError(f"scenario: expected a uavform.Scenario, got {type(scenario).__name__}")
         self.scenario = scenario.copy().validate()
         self.n = self.scenario.n
-        self.max_acceleration = _flight.check_limit(
-            max_acceleration, "max_acceleration", "m/s²"
-        )
+        self.max_acceleration = _flight.check_limit(max_acceleration, "max_acceleration", "m/s²")
         self.separation_radius = (
             _flight.default_radius(self.scenario)
             if separation_radius is None
             else _flight.check_limit(separation_radius, "separation_radius", "m")
         )
         w = separation_weight
-        if isinstance(w, bool) or not isinstance(w, (int, float)) or not (math.isfinite(w) and w >= 0):
+        if (
+            isinstance(w, bool)
+            or not isinstance(w, (int, float))
+            or not (math.isfinite(w) and w >= 0)
+        ):
             raise ValueError(f"separation_weight = {w!r} must be a finite number >= 0")
         self.separation_weight = float(w)
         self.position_limit = _flight.check_limit(position_limit, "position_limit", "m")
@@ -126,5 +128,3 @@ class Episode:
 def draw_seed(rng: np.random.Generator) -> int:
     """A run seed from the environment's generator (a reset without a seed)."""
     return int(rng.integers(0, 2**63, dtype=np.int64))
-
-

@@ -26,8 +26,10 @@ from ..simulation import Simulation, SimulationState
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
-#: Up to this many UAVs the pairwise distances are all computed (scipy's pdist); beyond it a
-#: k-d tree finds the pairs closer than the radius and each UAV's nearest neighbour.
+#: Up to this many UAVs every pairwise distance is computed for the separation (numpy over
+#: the pairs' indices up to NUMPY_PAIRS_UP_TO, scipy's pdist beyond: each the faster there);
+#: beyond it a k-d tree finds the pairs closer than the radius and the nearest neighbours.
+NUMPY_PAIRS_UP_TO = 24
 DENSE_PAIRS_UP_TO = 400
 
 #: What a step ended in: "running", or the run's status once it has finished ("ok": the
@@ -65,19 +67,32 @@ class Transition:
     reason: str
 
 
+def norms(v: FloatArray) -> FloatArray:
+    """The Euclidean norm of each row."""
+    return np.sqrt(np.einsum("ij,ij->i", v, v))
+
+
 def slot_errors(position: FloatArray, offsets: FloatArray, alive: BoolArray) -> FloatArray:
     """e_i = |q_i − mean_j q_j|, q_i = ρ_i − δ_i, the mean over the UAVs in the formation
     (docs/metrics.md, "Slot error"); NaN for a lost UAV."""
-    q = position - offsets
+    q = (position - offsets)[alive]
     e = np.full(position.shape[0], np.nan)
-    if alive.any():
-        e[alive] = np.linalg.norm(q[alive] - q[alive].mean(axis=0), axis=1)
+    if q.shape[0]:
+        e[alive] = norms(q - q.sum(axis=0) / q.shape[0])
     return e
+
+
+def pair_distances(x: FloatArray) -> tuple[FloatArray, NDArray[np.intp], NDArray[np.intp]]:
+    """|x_i − x_j| for every pair i < j (pdist's order), with i and j."""
+    i, j = _pairs(x.shape[0])
+    if x.shape[0] <= NUMPY_PAIRS_UP_TO:
+        return norms(x[i] - x[j]), i, j
+    return pdist(x), i, j
 
 
 def separation(position: FloatArray, alive: BoolArray, radius: float) -> tuple[FloatArray, float]:
     """Per UAV Σ_j max(0, R − d_ij) over the other UAVs in the formation, and the smallest
-    distance between two of them (inf below two)."""
+    distance between two of them (inf below two; NaN when a position is not finite)."""
     n = position.shape[0]
     penalty = np.zeros(n)
     idx = np.flatnonzero(alive)
@@ -85,22 +100,19 @@ def separation(position: FloatArray, alive: BoolArray, radius: float) -> tuple[F
     if idx.size < 2 or not np.isfinite(p).all():
         return penalty, math.inf if idx.size < 2 else math.nan
     if idx.size <= DENSE_PAIRS_UP_TO:
-        d = pdist(p)
-        i, j = _pairs(idx.size)
-        close = d < radius
+        d, i, j = pair_distances(p)
         closest = float(d.min())
-        i, j, d = i[close], j[close], d[close]
     else:
         tree = cKDTree(p)
         closest = float(tree.query(p, k=2)[0][:, 1].min())
         ij = tree.query_pairs(radius, output_type="ndarray")
         i, j = ij[:, 0], ij[:, 1]
-        d = np.linalg.norm(p[i] - p[j], axis=1)
-        keep = d < radius
-        i, j, d = i[keep], j[keep], d[keep]
-    if d.size:
-        w = radius - d
-        penalty[idx] = np.bincount(i, w, idx.size) + np.bincount(j, w, idx.size)
+        d = norms(p[i] - p[j])
+    close = d < radius
+    if close.any():
+        w = radius - d[close]
+        k = idx.size
+        penalty[idx] = np.bincount(i[close], w, k) + np.bincount(j[close], w, k)
     return penalty, closest
 
 
@@ -108,30 +120,35 @@ _PAIRS: dict[int, tuple[NDArray[np.intp], NDArray[np.intp]]] = {}
 
 
 def _pairs(n: int) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
-    """The (i, j), i < j, in pdist's order."""
-    if n not in _PAIRS:
-        i, j = np.triu_indices(n, k=1)
-        _PAIRS[n] = (i.astype(np.intp), j.astype(np.intp))
-    return _PAIRS[n]
+    """The (i, j), i < j, in pdist's order (kept per n up to DENSE_PAIRS_UP_TO)."""
+    if n in _PAIRS:
+        return _PAIRS[n]
+    i, j = np.triu_indices(n, k=1)
+    pairs = (i.astype(np.intp), j.astype(np.intp))
+    if n <= DENSE_PAIRS_UP_TO:
+        _PAIRS[n] = pairs
+    return pairs
 
 
 def formation_error(position: FloatArray, offsets: FloatArray, alive: BoolArray) -> float:
-    """E = max_{i<j} |q_i − q_j| over the UAVs in the formation (docs/metrics.md), exactly:
-    a farthest-point pass gives a pair at distance L; a pair farther apart than L has
-    e_i + e_j ≥ |q_i − q_j| > L, so both of its UAVs have e ≥ L − max e, and only those
-    are compared."""
+    """E = max_{i<j} |q_i − q_j| over the UAVs in the formation (docs/metrics.md), exactly.
+    Beyond DENSE_PAIRS_UP_TO UAVs not every pair is compared: a farthest-point pass gives a
+    pair at distance L; a pair farther apart than L has e_i + e_j ≥ |q_i − q_j| > L, so
+    both of its UAVs have e ≥ L − max e, and only those are compared."""
     q = (position - offsets)[alive]
     if q.shape[0] < 2:
         return 0.0
     if not np.isfinite(q).all():
         return math.nan
-    e = np.linalg.norm(q - q.mean(axis=0), axis=1)
+    if q.shape[0] <= DENSE_PAIRS_UP_TO:
+        return float(pair_distances(q)[0].max())
+    e = norms(q - q.mean(axis=0))
     a = int(np.argmax(e))
-    b = int(np.argmax(np.linalg.norm(q - q[a], axis=1)))
-    lower = float(np.max(np.linalg.norm(q - q[b], axis=1)))
-    # The slack covers the rounding of e against pdist's distances.
+    b = int(np.argmax(norms(q - q[a])))
+    lower = float(np.max(norms(q - q[b])))
+    # The slack covers the rounding of e against the pairs' distances.
     rim = q[e >= lower - e.max() - 1e-9 * (1.0 + lower)]
-    return max(lower, float(pdist(rim).max())) if rim.shape[0] >= 2 else lower
+    return max(lower, float(pair_distances(rim)[0].max())) if rim.shape[0] >= 2 else lower
 
 
 class Flight:
@@ -195,28 +212,27 @@ def agent_rewards(t: Transition, weight: float, cap: float = math.inf) -> FloatA
     return np.where(t.alive, r, 0.0)
 
 
-def fleet_features(
-    obs: Observation, position_limit: float, velocity_limit: float
-) -> NDArray[np.float32]:
+def fleet_features(obs: Observation, bound: FloatArray) -> NDArray[np.float32]:
     """The (n, 16) centralized observation (docs/envs.md, "FormationEnv"), float32, each
-    column clipped to its limit: slot position and velocity relative to the formation's mean
-    (6), the measured velocity (3), the slot position and velocity relative to the virtual
-    leader (6; zeros without one), and whether the UAV is in the formation (1). A lost UAV's
-    row is zeros."""
+    column clipped to ± its ``bound`` (:func:`limit_vector` of FLEET_LIMITS): the slot
+    position and velocity relative to the formation's mean (6), the measured velocity (3),
+    the slot position and velocity relative to the virtual leader (6; zeros without one),
+    and whether the UAV is in the formation (1). A lost UAV's row is zeros."""
     alive = obs.alive
     q = obs.position - obs.offsets
     u = obs.velocity - obs.offset_velocity
     out = np.zeros((obs.n, len(FLEET_FEATURES)))
-    if alive.any():
-        out[:, 0:3] = q - q[alive].mean(axis=0)
-        out[:, 3:6] = u - u[alive].mean(axis=0)
+    count = np.count_nonzero(alive)
+    if count:
+        out[:, 0:3] = q - q[alive].sum(axis=0) / count
+        out[:, 3:6] = u - u[alive].sum(axis=0) / count
     out[:, 6:9] = obs.velocity
     if obs.leader_position is not None and obs.leader_velocity is not None:
         out[:, 9:12] = q - obs.leader_position
         out[:, 12:15] = u - obs.leader_velocity
     out[:, 15] = alive
     out[~alive] = 0.0
-    return clip_features(out, FLEET_LIMITS, position_limit, velocity_limit, 1.0)
+    return clip_features(out, bound)
 
 
 #: The columns of :func:`fleet_features`.
@@ -234,23 +250,37 @@ OWN_FEATURES = (
     "vx", "vy", "vz",
     "leader_x", "leader_y", "leader_z", "leader_vx", "leader_vy", "leader_vz", "leader_weight",
 )  # fmt: skip
-OWN_LIMITS = "vvvpppvvv1"
+OWN_LIMITS = "vvvpppvvvw"
 LINK_FEATURES = ("dx", "dy", "dz", "dvx", "dvy", "dvz", "age", "weight", "mask")
-LINK_LIMITS = "pppvvva11"
+LINK_LIMITS = "pppvvvaw1"
 
 
-def clip_features(
-    x: FloatArray, limits: str, position: float, velocity: float, age: float
-) -> NDArray[np.float32]:
-    """``x`` with non-finite entries zeroed and each column clipped to ± its limit."""
-    bound = limit_vector(limits, position, velocity, age)
-    x = np.nan_to_num(x, nan=0.0, posinf=0.0, neginf=0.0)
-    return np.clip(x, -bound, bound).astype(np.float32)
+def clip_features(x: FloatArray, bound: FloatArray) -> NDArray[np.float32]:
+    """``x`` (rows of features) as float32, non-finite entries zeroed and each column
+    clipped to ± its ``bound``."""
+    if not np.isfinite(x).all():
+        x = np.nan_to_num(x, nan=0.0, posinf=0.0, neginf=0.0)
+    np.minimum(x, bound, out=x)
+    np.maximum(x, -bound, out=x)
+    return x.astype(np.float32)
 
 
-def limit_vector(limits: str, position: float, velocity: float, age: float) -> FloatArray:
-    values = {"p": position, "v": velocity, "a": age, "1": 1.0}
+def limit_vector(
+    limits: str, position: float, velocity: float, age: float = 1.0, weight: float = 1.0
+) -> FloatArray:
+    """The bound of each column: ``limits`` has one letter per column, p (a position [m]),
+    v (a velocity [m/s]), a (an age [s]), w (a link weight or a leader gain) or 1 (a flag)."""
+    values = {"p": position, "v": velocity, "a": age, "w": weight, "1": 1.0}
     return np.array([values[c] for c in limits])
+
+
+def weight_limit(scenario: Scenario) -> float:
+    """The largest link weight a_ij or leader gain b_i of the scenario, at least 1."""
+    w = [1.0, *(abs(x) for _, _, x in scenario.topology.edges)]
+    leader = scenario.guidance.leader
+    if leader is not None:
+        w.extend(np.abs(np.asarray(leader.weights, dtype=np.float64)).tolist())
+    return float(max(w))
 
 
 def in_degree(scenario: Scenario) -> int:
@@ -273,7 +303,7 @@ class LinkTable:
 
 
 def agent_features(
-    obs: Observation, links: LinkTable, position_limit: float, velocity_limit: float, age_limit: float
+    obs: Observation, links: LinkTable, own_bound: FloatArray, link_bound: FloatArray
 ) -> NDArray[np.float32]:
     """Every agent's observation (docs/envs.md, "FormationParallelEnv") as an
     (n, 10 + 9 D) float32 array: its own part (measured velocity; slot position and
@@ -299,11 +329,9 @@ def agent_features(
     table[r, s, 6] = obs.age[on]
     table[r, s, 7] = obs.weights[on]
     table[r, s, 8] = 1.0
-    own32 = clip_features(own, OWN_LIMITS, position_limit, velocity_limit, age_limit)
-    table32 = clip_features(
-        table.reshape(n * d, -1), LINK_LIMITS, position_limit, velocity_limit, age_limit
-    ).reshape(n, d * len(LINK_FEATURES))
-    return np.concatenate([own32, table32], axis=1)
+    own32 = clip_features(own, own_bound)
+    table32 = clip_features(table.reshape(n * d, -1), link_bound)
+    return np.concatenate([own32, table32.reshape(n, d * len(LINK_FEATURES))], axis=1)
 
 
 def check_limit(value: Any, name: str, unit: str) -> float:

@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import math
 from typing import Any, SupportsFloat
 
 import gymnasium as gym
@@ -16,7 +15,6 @@ from ..scenario import Scenario
 from ..simulation import Simulation
 from . import _flight
 from ._episode import (
-    AGE_LIMIT,
     MAX_ACCELERATION,
     POSITION_LIMIT,
     SEPARATION_WEIGHT,
@@ -28,6 +26,7 @@ from ._flight import FLEET_FEATURES, FLEET_LIMITS, RewardFn, Transition
 
 FloatArray = NDArray[np.float64]
 ObsArray = NDArray[np.float32]
+
 
 class FormationEnv(gym.Env[ObsArray, FloatArray]):
     """One agent commands every UAV of ``scenario`` (default: the paper's), one step of
@@ -76,9 +75,10 @@ class FormationEnv(gym.Env[ObsArray, FloatArray]):
         amax = self._ep.max_acceleration
         act_shape = (3 * n,) if self._flatten else (n, 3)
         self.action_space = spaces.Box(-amax, amax, shape=act_shape, dtype=np.float64)
-        bound = _flight.limit_vector(FLEET_LIMITS, self._ep.position_limit,
-                                     self._ep.velocity_limit, AGE_LIMIT)  # fmt: skip
-        high = np.broadcast_to(bound, (n, bound.size)).astype(np.float32)
+        self._bound = _flight.limit_vector(
+            FLEET_LIMITS, self._ep.position_limit, self._ep.velocity_limit
+        )
+        high = np.broadcast_to(self._bound, (n, self._bound.size)).astype(np.float32)
         low = -high
         low[:, -1] = 0.0  # the alive flag
         if self._flatten:
@@ -115,7 +115,9 @@ class FormationEnv(gym.Env[ObsArray, FloatArray]):
         """With ``render_mode="rgb_array"`` the (H, W, 3) uint8 top view of the formation
         (docs/envs.md, "Rendering"); None otherwise."""
         if self.render_mode != "rgb_array":
-            gym.logger.warn("render: no render_mode was given (FormationEnv(render_mode='rgb_array'))")
+            gym.logger.warn(
+                "render: no render_mode was given (FormationEnv(render_mode='rgb_array'))"
+            )
             return None
         return self._ep.image()
 
@@ -142,7 +144,7 @@ class FormationEnv(gym.Env[ObsArray, FloatArray]):
 
     # ------------------------------------------------------------------ internals
     def _observe(self, t: Transition) -> ObsArray:
-        x = _flight.fleet_features(t.observation, self._ep.position_limit, self._ep.velocity_limit)
+        x = _flight.fleet_features(t.observation, self._bound)
         return x.ravel() if self._flatten else x
 
     def _score(self, t: Transition) -> float:

@@ -93,10 +93,10 @@ class FormationParallelEnv(ParallelEnv[str, ObsArray, FloatArray]):
         self._index = {a: i for i, a in enumerate(self.possible_agents)}
         self.degree = _flight.in_degree(self._ep.scenario)
         ep = self._ep
-        own = _flight.limit_vector(OWN_LIMITS, ep.position_limit, ep.velocity_limit, self.age_limit)
-        link = _flight.limit_vector(
-            LINK_LIMITS, ep.position_limit, ep.velocity_limit, self.age_limit
-        )
+        limits = (ep.position_limit, ep.velocity_limit, self.age_limit)
+        weight = _flight.weight_limit(ep.scenario)
+        own = self._own_bound = _flight.limit_vector(OWN_LIMITS, *limits, weight)
+        link = self._link_bound = _flight.limit_vector(LINK_LIMITS, *limits, weight)
         high = np.concatenate([own, np.tile(link, self.degree)]).astype(np.float32)
         link_low = -link
         link_low[LINK_FEATURES.index("age") :] = 0.0  # age, weight and mask: never negative
@@ -110,10 +110,8 @@ class FormationParallelEnv(ParallelEnv[str, ObsArray, FloatArray]):
         self._action_spaces = {
             a: spaces.Box(-amax, amax, shape=(3,), dtype=np.float64) for a in self.possible_agents
         }
-        state_high = np.broadcast_to(
-            _flight.limit_vector(FLEET_LIMITS, ep.position_limit, ep.velocity_limit, 1.0),
-            (n, len(FLEET_LIMITS)),
-        ).astype(np.float32)
+        self._state_bound = _flight.limit_vector(FLEET_LIMITS, *limits)
+        state_high = np.broadcast_to(self._state_bound, (n, len(FLEET_LIMITS))).astype(np.float32)
         state_low = -state_high
         state_low[:, -1] = 0.0
         self.state_space = spaces.Box(state_low.ravel(), state_high.ravel(), dtype=np.float32)
@@ -199,9 +197,7 @@ class FormationParallelEnv(ParallelEnv[str, ObsArray, FloatArray]):
     def state(self) -> ObsArray:
         """The global state for centralized training: FormationEnv's observation, flat."""
         t = self._ep.current().transition
-        return _flight.fleet_features(
-            t.observation, self._ep.position_limit, self._ep.velocity_limit
-        ).ravel()
+        return _flight.fleet_features(t.observation, self._state_bound).ravel()
 
     def close(self) -> None:
         """Nothing to release."""
@@ -235,10 +231,7 @@ class FormationParallelEnv(ParallelEnv[str, ObsArray, FloatArray]):
 
     def _observe(self, t: Transition) -> ObsArray:
         assert self._links is not None
-        ep = self._ep
-        return _flight.agent_features(
-            t.observation, self._links, ep.position_limit, ep.velocity_limit, self.age_limit
-        )
+        return _flight.agent_features(t.observation, self._links, self._own_bound, self._link_bound)
 
     def _rewards(self, t: Transition) -> FloatArray:
         if self._reward is None:
@@ -256,9 +249,7 @@ class FormationParallelEnv(ParallelEnv[str, ObsArray, FloatArray]):
         e = t.slot_error
         fe = _flight.formation_error(t.state.position, t.observation.offsets, t.alive)
         assert self._links is not None
-        heard = np.bincount(
-            self._links.receiver[t.observation.active], minlength=self._ep.n
-        )
+        heard = np.bincount(self._links.receiver[t.observation.active], minlength=self._ep.n)
         out = {}
         for name in agents:
             i = self._index[name]

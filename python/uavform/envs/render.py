@@ -130,17 +130,23 @@ def _mask(img: Image, centre: tuple[float, float], radius: float) -> tuple[
     return slice(r0, r1), slice(c0, c1), np.hypot(rows - rc, cols - cc)
 
 
-def _disc(img: Image, centre: tuple[float, float], radius: float, colour: NDArray[np.uint8]) -> None:
+def _disc(
+    img: Image, centre: tuple[float, float], radius: float, colour: NDArray[np.uint8]
+) -> None:
     rs, cs, d = _mask(img, centre, radius)
     img[rs, cs][d <= radius] = colour
 
 
-def _ring(img: Image, centre: tuple[float, float], radius: float, colour: NDArray[np.uint8]) -> None:
+def _ring(
+    img: Image, centre: tuple[float, float], radius: float, colour: NDArray[np.uint8]
+) -> None:
     rs, cs, d = _mask(img, centre, radius)
     img[rs, cs][(d <= radius) & (d >= radius - 1.2)] = colour
 
 
-def _cross(img: Image, centre: tuple[float, float], radius: float, colour: NDArray[np.uint8]) -> None:
+def _cross(
+    img: Image, centre: tuple[float, float], radius: float, colour: NDArray[np.uint8]
+) -> None:
     rc, cc = centre
     _line(img, (rc - radius, cc - radius), (rc + radius, cc + radius), colour)
     _line(img, (rc - radius, cc + radius), (rc + radius, cc - radius), colour)
