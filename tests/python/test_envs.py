@@ -89,7 +89,7 @@ def test_parallel_api_test_with_a_lost_uav() -> None:
 
 
 def test_parallel_seed_test() -> None:
-    parallel_seed_test(lambda: FormationParallelEnv(paper(0.3)), num_cycles=20)
+    parallel_seed_test(lambda: FormationParallelEnv(paper(0.3)))  # 15 steps an episode
 
 
 # --------------------------------------------------------------------------- seeding
@@ -278,10 +278,10 @@ def test_custom_reward_gets_the_transition() -> None:
 
     env = FormationEnv(paper(0.5), reward=reward)
     env.reset(seed=1)
-    _, r, *_ = env.step(np.full((5, 3), 9.0))
+    _, r, *_ = env.step(np.full((5, 3), 12.0))
     t = seen[-1]
     assert r == t.time + np.nansum(t.slot_error) and t.step == 1 and t.time == pytest.approx(0.02)
-    assert np.array_equal(t.action, np.full((5, 3), 5.0))  # clipped to max_acceleration
+    assert np.array_equal(t.action, np.full((5, 3), 10.0))  # clipped to max_acceleration
     assert np.array_equal(t.state.position, env.simulation.state.position)
     par = FormationParallelEnv(paper(0.5), reward=lambda t: np.arange(5.0))
     par.reset(seed=1)
@@ -445,3 +445,22 @@ def test_the_docs_examples_run() -> None:
     assert len(blocks) == 2
     for code in blocks:
         exec(compile(code, "docs/envs.md", "exec"), {})
+
+
+def test_an_episode_after_other_runs_starts_as_its_own() -> None:
+    """simulate() hands its workspace to the next run of the thread: a run that lost a UAV
+    or had no leader must not leave its observation tables to the environment's run."""
+    uavform.simulate(with_loss(1.0, at=0.5, uav=2), 0, guidance=consensus_law)
+    env = FormationEnv(paper(0.5))
+    _, info = env.reset(seed=0)
+    assert info["alive"].all()
+    assert not env.step(np.zeros((5, 3)))[2]
+    crosswind = uavform.Scenario.builtin("paper_crosswind")
+    crosswind.duration = 0.2
+    uavform.simulate(crosswind, 0, guidance=consensus_law)
+    mission = uavform.Scenario.mission()
+    mission.duration = 0.2
+    par = FormationParallelEnv(mission)
+    par.reset(seed=0)
+    b = mission.guidance.leader.weights
+    assert np.array_equal(par.observation_for_law().leader_weights, b)

@@ -17,7 +17,7 @@ from .render import render_top_view
 FloatArray = NDArray[np.float64]
 
 #: The defaults of the options (docs/envs.md).
-MAX_ACCELERATION = 5.0  # [m/s²] per component
+MAX_ACCELERATION = 10.0  # [m/s²] per component
 POSITION_LIMIT = 1000.0  # [m]
 VELOCITY_LIMIT = 100.0  # [m/s]
 AGE_LIMIT = 10.0  # [s]

@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import gymnasium as gym
@@ -158,16 +157,19 @@ class FormationParallelEnv(ParallelEnv[str, ObsArray, FloatArray]):
         flight = self._ep.current()
         if not self.agents:
             raise RuntimeError("step: every agent is done; call reset()")
-        a = np.zeros((self._ep.n, 3))
-        for name, value in actions.items():
-            i = self._index.get(name)
-            if i is None:
-                raise ValueError(f"actions: {name!r} is not an agent of this environment")
-            a[i] = np.asarray(value, dtype=np.float64).reshape(3)
-        missing = [name for name in self.agents if name not in actions]
+        unknown = [name for name in actions if name not in self._index]
+        if unknown:
+            raise ValueError(f"actions: {unknown[0]!r} is not an agent of this environment")
+        live = self.agents
+        missing = [name for name in live if name not in actions]
         if missing:
             raise ValueError(f"actions: no action for the live agent(s) {', '.join(missing)}")
-        live = self.agents
+        given = np.asarray([actions[name] for name in live], dtype=np.float64)
+        if given.shape != (len(live), 3):
+            raise ValueError("actions: each agent's action is 3 accelerations [m/s²] in G")
+        a = np.zeros((self._ep.n, 3))
+        idx = [self._index[name] for name in live]
+        a[idx] = given
         t = flight.advance(self._ep.clip(a))
         diverged = t.status == "diverged"
         truncated_all = t.status == "ok"
@@ -178,9 +180,10 @@ class FormationParallelEnv(ParallelEnv[str, ObsArray, FloatArray]):
         self.agents = [name for name in live if not (term[name] or trunc[name])]
         if flight.sim.finished:
             self.agents = []
+        reward_list = rewards[idx].tolist()
         return (
-            {name: obs[self._index[name]] for name in live},
-            {name: float(rewards[self._index[name]]) for name in live},
+            {name: obs[i] for name, i in zip(live, idx, strict=True)},
+            dict(zip(live, reward_list, strict=True)),
             term,
             trunc,
             self._infos(t, live),
@@ -246,22 +249,22 @@ class FormationParallelEnv(ParallelEnv[str, ObsArray, FloatArray]):
         return r
 
     def _infos(self, t: Transition, agents: list[str]) -> dict[str, dict[str, Any]]:
-        e = t.slot_error
-        fe = _flight.formation_error(t.state.position, t.observation.offsets, t.alive)
         assert self._links is not None
+        fleet = {
+            "time": t.time,
+            "step": t.step,
+            "status": t.status,
+            "reason": t.reason,
+            "seed": self._ep.current().seed,
+            "formation_error": _flight.formation_error(
+                t.state.position, t.observation.offsets, t.alive
+            ),
+        }
+        e, s = t.slot_error.tolist(), t.separation.tolist()
         heard = np.bincount(self._links.receiver[t.observation.active], minlength=self._ep.n)
+        k = heard.tolist()
         out = {}
         for name in agents:
             i = self._index[name]
-            out[name] = {
-                "time": t.time,
-                "step": t.step,
-                "status": t.status,
-                "reason": t.reason,
-                "seed": self._ep.current().seed,
-                "slot_error": float(e[i]) if math.isfinite(e[i]) else math.nan,
-                "separation": float(t.separation[i]),
-                "neighbours": int(heard[i]),
-                "formation_error": fe,
-            }
+            out[name] = {**fleet, "slot_error": e[i], "separation": s[i], "neighbours": k[i]}
         return out
