@@ -233,16 +233,23 @@ def test_fleet_observation_is_the_slot_geometry() -> None:
         obs, *_ = env.step(consensus_law(env.observation_for_law()))
 
 
-def test_mission_observation_has_the_leader() -> None:
-    sc = uavform.Scenario.mission()
-    sc.duration = 0.2
-    env = FormationEnv(sc)
-    obs, _ = env.reset(seed=0)
+def test_mission_observation_has_the_leader_and_info_its_recorded_metrics() -> None:
+    sc = uavform.Scenario.mission()  # the leader's frame, turbulence, a radio with delay
+    sc.duration = 0.4
+    ref = uavform.simulate(sc, 0, guidance=consensus_law)
+    env = FormationEnv(sc, max_acceleration=100.0)
+    obs, info = env.reset(seed=0)
     o = env.observation_for_law()
     assert o.leader_position is not None
     q = o.position - o.offsets
     assert np.allclose(obs[:, 9:12], q - o.leader_position, atol=1e-3)
-    assert env.observation_space.contains(obs)
+    for k in range(1, 21):
+        obs, _, _, _, info = env.step(consensus_law(env.observation_for_law()))
+        assert env.observation_space.contains(obs)
+        if k % sc.record_every == 0:
+            r = k // sc.record_every
+            assert np.allclose(info["slot_error"], ref.slot_error[r], rtol=0, atol=1e-9)
+            assert info["formation_error"] == pytest.approx(ref.formation_error[r], abs=1e-9)
 
 
 # --------------------------------------------------------------------------- reward
