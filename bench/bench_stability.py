@@ -10,6 +10,8 @@
 3. Laplacian eigenvalues at n = 1000: the C++ core (Eigen, per strongly connected
    component) against numpy/LAPACK (`eigvalsh` / `eigvals`).
 4. Direct (dense eigenvalues of A_all, 22 n states) versus decomposed for n = 10, 30, 100.
+5. Decomposed analysis at n = 10,000, undirected ring plus chords (once): the Laplacian's
+   block by the band solver (uavform/_spectrum.py). Target: under 10 s.
 """
 
 from __future__ import annotations
@@ -126,6 +128,7 @@ def main() -> None:
     results += laplacian_large(1000, args.repeat)
     for n in (10, 30, 100):
         results.append(direct_vs_decomposed(n, args.repeat if n < 100 else 1))
+    results.append(decomposed_large(10_000, False, 1))
     machine["load_average_at_end"] = os.getloadavg()
 
     load = f"{machine['load_average_at_start'][0]:.1f} -> {machine['load_average_at_end'][0]:.1f}"

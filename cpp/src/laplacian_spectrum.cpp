@@ -5,11 +5,15 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <complex>
+#include <cstdint>
 #include <limits>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "stability_internal.hpp"
+#include "uavform/simulation.hpp"
+#include "uavform/spec_error.hpp"
 #include "uavform/stability.hpp"
 
 namespace uavform {
@@ -32,6 +36,20 @@ LaplacianSpectrum laplacian_spectrum(const Topology& g, const DenseEigenvalues& 
   std::vector<std::vector<int>> members(ncomp);
   for (int i = 0; i < n; ++i) members[cc.of[i]].push_back(i);
   LaplacianSpectrum out;
+  // The blocks are solved dense: the n × n Laplacian and the largest block beside it. Refused
+  // before allocating when they would not fit in the memory available.
+  {
+    const double bytes = 2.0 * sizeof(double) * static_cast<double>(n) * static_cast<double>(n);
+    const auto available = static_cast<double>(available_memory_bytes());
+    if (bytes > available) {
+      throw SpecError("topology", "the stability analysis of " + std::to_string(n) +
+                                      " UAVs needs the Laplacian as dense n x n blocks, " +
+                                      std::to_string(static_cast<std::uint64_t>(bytes)) +
+                                      " bytes, more than the " +
+                                      std::to_string(static_cast<std::uint64_t>(available)) +
+                                      " bytes available");
+    }
+  }
   const Eigen::MatrixXd Lfull = g.laplacian();
   out.symmetric = Lfull == Lfull.transpose();
   std::vector<Complex> rest;

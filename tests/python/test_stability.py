@@ -511,3 +511,12 @@ def test_large_undirected_spectra_by_the_band_solver_match_the_closed_form_and_l
     banded = case != "random"
     rank = np.argsort(reverse_cuthill_mckee(csr_matrix(lap), True))
     assert (np.max(np.abs(rank[i] - rank[j])) <= _spectrum.BAND_FRACTION * n) == banded
+
+
+def test_a_laplacian_too_large_for_memory_is_refused_before_it_is_allocated() -> None:
+    """The analysis solves the Laplacian's blocks dense: a 100,000-UAV ring's (2 × 80 GB) is
+    refused with the bytes it needs, not attempted."""
+    top = Topology.ring(100_000, weight=0.02, chords=[2])
+    needs = r"topology: the stability analysis of 100000 UAVs needs the Laplacian as dense "
+    with pytest.raises(uavform.ConfigError, match=needs + r"n x n blocks, 160000000000 bytes"):
+        laplacian_eigenvalues(top)

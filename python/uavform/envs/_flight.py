@@ -19,7 +19,6 @@ from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 from scipy.spatial.distance import pdist
 
-from .. import simulation as _simulation
 from ..laws import Observation
 from ..scenario import Scenario
 from ..simulation import Simulation, SimulationState
@@ -165,10 +164,6 @@ class Flight:
         self.n = scenario.n
         self.radius = separation_radius
         self.action = np.zeros((self.n, 3))
-        # A workspace that simulate() left for reuse keeps the observation's tables (the
-        # link weights, the leader gains, who is alive) of the run it served when the sizes
-        # agree; a fresh one until the workspace's reset clears them.
-        _simulation._spare.sim = None
         self.sim = Simulation(scenario, seed, threads=threads, guidance=self._command)
         self.seed = seed
         self.transition = self._read(self.action)
