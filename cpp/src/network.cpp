@@ -317,83 +317,199 @@ void apply_events(const SimulationModel& m, SimulationWorkspace& w) {
 
 namespace {
 
+// What one step of the radio shares over its links: the step, its phase in the broadcast
+// period and the ring's slots, and the model's switches read once. `Plain` is the common radio
+// (the same Bernoulli loss and delay on every link, no events, no range, hold, ground frame, no
+// jitter, placement "transmitted"), compiled apart so that the tests of the other switches fold
+// away.
+struct RadioStep {
+  std::int64_t k = 0;
+  double dt = 0.0;
+  bool drop = false, extrapolate = true, ge = false, events = false, range_on = false;
+  bool ground_frame = true;  // receivers form the formation view here (Eq. 1)
+  std::int64_t max_age = 0, phase = 0;
+  bool sending = false;  // a broadcast step
+  int capacity = 1, slot_now = 0;
+  std::size_t links = 0;
+  Message* ring_now = nullptr;         // this step's ring slot (jitter)
+  std::uint8_t* passed_now = nullptr;  // this step's slot of whether messages got through
+  // The plain radio's one parameter set (no store in the loop can alias it) and its one ring
+  // slot due for delivery.
+  NetworkModel::Link pl0;
+  bool due0 = false;
+  int slot_due0 = 0;
+  const std::uint8_t* passed_due0 = nullptr;
+  const Eigen::Matrix3Xd* offsets = nullptr;  // the slots the ground frame subtracts
+};
+
+template <bool Jitter, bool Plain>
+RadioStep radio_step(const SimulationModel& m, SimulationWorkspace& w) {
+  const NetworkModel& nm = m.net;
+  NetworkWork& net = w.net;
+  RadioStep s;
+  s.k = w.k;
+  s.dt = m.dt;
+  s.drop = !Plain && nm.drop;
+  s.extrapolate = nm.extrapolate;
+  s.ge = !Plain && nm.gilbert_elliott;
+  s.events = !Plain && nm.events;
+  s.range_on = !Plain && nm.range_on;
+  s.ground_frame = Plain || !m.velocity_frame;
+  s.max_age = nm.max_age_steps;
+  s.capacity = nm.capacity;
+  s.phase = s.k % nm.period_steps;
+  s.sending = s.phase == 0;
+  s.slot_now = static_cast<int>((s.k / nm.period_steps) % s.capacity);
+  s.links = m.link_sender.size();
+  const std::size_t slot = static_cast<std::size_t>(s.slot_now) * s.links;
+  s.ring_now = net.ring.data() + (Jitter ? slot : 0);
+  s.passed_now = net.passed.data() + (Jitter ? 0 : slot);
+  s.pl0 = Plain && !nm.link.empty() ? nm.link[0] : NetworkModel::Link{};
+  s.due0 = Plain && s.phase == s.pl0.delay_phase && s.k >= s.pl0.delay_steps;
+  s.slot_due0 = s.slot_now - s.pl0.delay_slots;
+  if (s.slot_due0 < 0) s.slot_due0 += s.capacity;
+  s.passed_due0 = net.passed.data() + static_cast<std::size_t>(s.slot_due0) * s.links;
+  s.offsets = s.events ? &net.offsets : &m.spec.offsets;
+  return s;
+}
+
+// At a broadcast step, j's message on link l (to i) into the ring unless the channel or the
+// range loses it, drawing in this order from the link's stream: the chain's transition
+// (Gilbert–Elliott only), the loss, the jitter (jitter > 0 only); all are drawn even when the
+// range loses the message, and the ring entry is written lost or not (stamp −1: lost).
+template <bool Jitter>
+[[gnu::always_inline]] inline void send(const RadioStep& s, const NetworkModel& nm,
+                                        const NetworkModel::Link& pl, SimulationWorkspace& w, int i,
+                                        int j, std::size_t l) {
+  NetworkWork& net = w.net;
+  UniformStream& r = net.rng[l];
+  bool lost_channel;
+  if (s.ge) {
+    const double u = r.uniform();
+    net.bad[l] = net.bad[l] ? (u >= nm.p_bg) : (u < nm.p_gb);
+    lost_channel = r.uniform() < (net.bad[l] ? nm.loss_bad : 0.0);
+  } else {
+    lost_channel = (r.next() >> 11) < pl.loss_below;
+  }
+  const bool out_of_range = s.range_on && (w.uav[static_cast<std::size_t>(j)].pos -
+                                           w.uav[static_cast<std::size_t>(i)].pos)
+                                                  .squaredNorm() > nm.range2;
+  const bool lost = lost_channel || out_of_range;
+  if constexpr (Jitter) {
+    Message& msg = s.ring_now[l];
+    msg.stamp = lost ? -1 : s.k;
+    const double jitter = nm.jitter_s * r.uniform();
+    msg.arrival = s.k + steps_at_or_after(pl.delay + jitter, s.dt);
+  } else {
+    s.passed_now[l] = !lost;
+  }
+  if (s.events) ++net.tally[l].sent;  // else every link sends at every broadcast step
+  net.tally[l].lost += lost;
+}
+
+// The ring slot of the message link l delivers at this step, or −1: each message arrives
+// once, at its arrival step, and the newest stamp is kept. Without jitter the only candidate is
+// the message sent delay_steps ago, in slot `slot_now` − delay / period; with jitter every slot
+// is looked at.
+template <bool Jitter, bool Plain>
+[[gnu::always_inline]] inline int arrival(const RadioStep& s, const NetworkModel::Link& pl,
+                                          NetworkWork& net, std::size_t l) {
+  int best = -1;
+  if constexpr (Jitter) {
+    std::int64_t newest = net.held[l].stamp;
+    for (int q = 0; q < s.capacity; ++q) {
+      const Message& msg = net.ring[static_cast<std::size_t>(q) * s.links + l];
+      if (msg.stamp < 0 || msg.arrival != s.k) continue;
+      ++net.tally[l].delivered;
+      if (msg.stamp > newest) {
+        newest = msg.stamp;
+        best = q;
+      }
+    }
+  } else if constexpr (Plain) {
+    if (s.due0 && s.passed_due0[l]) {
+      ++net.tally[l].delivered;
+      best = s.slot_due0;
+    }
+  } else if (s.phase == pl.delay_phase && s.k >= pl.delay_steps) {
+    best = s.slot_now - pl.delay_slots;
+    if (best < 0) best += s.capacity;
+    if (net.passed[static_cast<std::size_t>(best) * s.links + l]) {
+      ++net.tally[l].delivered;
+    } else {
+      best = -1;  // lost
+    }
+  }
+  return best;
+}
+
+// The receiver i now holds the message of ring slot `best` on link l from j: j's broadcast of
+// its send step (and, placement "all", i's own of that step).
+template <bool Jitter, bool All>
+[[gnu::always_inline]] inline void hold(const RadioStep& s, const NetworkModel::Link& pl,
+                                        NetworkWork& net, std::size_t n, int i, int j,
+                                        std::size_t l, int best) {
+  const OwnState* then = net.history.data() + static_cast<std::size_t>(best) * n;
+  Held& h = net.held[l];
+  if constexpr (Jitter) {
+    h.stamp = net.ring[static_cast<std::size_t>(best) * s.links + l].stamp;
+  } else {
+    h.stamp = s.k - pl.delay_steps;
+  }
+  h.fresh = s.k;
+  h.p = then[j].p;
+  h.v = then[j].v;
+  if constexpr (All) net.own_held[l] = then[i];
+}
+
+// What the receiver uses of the message it holds (age = its age [s]), into entry c of its
+// part of `received`: the neighbour's position and velocity (extrapolated by the age, or, with
+// placement "all", the receiver's own state of the message's instant), less its slot in the
+// ground frame.
+template <bool All>
+[[gnu::always_inline]] inline void use(const RadioStep& s, const NetworkModel& nm,
+                                       const NetworkWork& net, const Broadcast& own, const Held& h,
+                                       std::size_t l, int j, std::int64_t age_steps, double age,
+                                       NeighbourState& r) {
+  if constexpr (All) {
+    // Own state of the message's instant: p_i − r.p = own_p − p_j, v_i − r.v = own_v − v_j.
+    const OwnState& o = net.own_held[l];
+    r.p = h.p + (own.position - o.p);
+    r.v = h.v + (own.ground.v - o.v);
+  } else {
+    if (nm.extrapolate && age_steps > 0) {
+      r.p = h.p + age * h.v;
+    } else {
+      r.p = h.p;
+    }
+    r.v = h.v;
+  }
+  if (s.ground_frame) r.p -= s.offsets->col(j);
+}
+
 // The radio for one choice of the per-model switches that change the work per link: jitter
 // (every ring slot can hold an arrival) and placement "all" (the receiver's own states ride
 // along). At a broadcast step every UAV's broadcast goes into the history; then per link
-// j → i, in link order:
-// * at a broadcast step, puts j's message in the link's ring unless the channel loses it,
-//   drawing in this order from the link's stream: the chain's transition (Gilbert–Elliott
-//   only), the loss, the jitter (jitter > 0 only); all are drawn even when the range loses
-//   the message, and the ring entry is written lost or not (stamp −1: lost);
-// * delivers what arrives at this step (each message arrives once, at its arrival step)
-//   and keeps the newest stamp: without jitter the only candidate is the message sent
-//   delay_steps ago, in slot `slot_now` − delay / period; with jitter every slot is looked at;
-// * compacts the held message, if used, into the receiver's part of `received`.
-// `Plain` is the common radio (the same Bernoulli loss and delay on every link, no events, no
-// range, hold, ground frame, no jitter, placement "transmitted"), compiled apart so that the tests
-// of the other switches fold away.
+// j → i, in link order: send, deliver and hold (above), and, if the data held is fresh enough,
+// use it, compacted into the receiver's part of `received` with the link's statistics.
 template <bool Jitter, bool All, bool Plain>
 void radio_links(const SimulationModel& m, SimulationWorkspace& w) {
   static_assert(!Plain || (!Jitter && !All));
   const NetworkModel& nm = m.net;
   NetworkWork& net = w.net;
-  // Locals, so that the stores below do not make the compiler reload them.
-  const std::int64_t k = w.k;
-  const double dt = m.dt;
-  const bool drop = !Plain && nm.drop, extrapolate = nm.extrapolate;
-  const bool ge = !Plain && nm.gilbert_elliott;
-  const bool events = !Plain && nm.events;
-  const bool range_on = !Plain && nm.range_on;
-  const double range2 = nm.range2, jitter_s = nm.jitter_s;
-  const double p_gb = nm.p_gb, p_bg = nm.p_bg, loss_bad = nm.loss_bad;
-  const std::int64_t max_age = nm.max_age_steps;
-  const int capacity = nm.capacity;
-  // The ring's slot of this step's messages, and the step's phase in the period.
-  const std::int64_t phase = k % nm.period_steps;
-  const bool sending = phase == 0;
-  const int slot_now = static_cast<int>((k / nm.period_steps) % capacity);
-  const std::size_t links = m.link_sender.size();
-  Message* const ring = net.ring.data();
-  Message* const ring_now = ring + (Jitter ? static_cast<std::size_t>(slot_now) * links : 0);
-  std::uint8_t* const passed = net.passed.data();
-  std::uint8_t* const passed_now =
-      passed + (Jitter ? 0 : static_cast<std::size_t>(slot_now) * links);
+  const RadioStep s = radio_step<Jitter, Plain>(m, w);
   const std::size_t n = static_cast<std::size_t>(m.n);
-  OwnState* const history = net.history.data();
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const int* sender_of = m.link_sender.data();
-  const NetworkModel::Link* par = nm.link.data();
-  // The plain radio's links all have the same parameters (no per-link overrides): one copy,
-  // which no store in the loop can alias, and the one ring slot due for delivery.
-  const NetworkModel::Link pl0 = Plain && !nm.link.empty() ? nm.link[0] : NetworkModel::Link{};
-  const bool due0 = Plain && phase == pl0.delay_phase && k >= pl0.delay_steps;
-  int slot_due0 = slot_now - pl0.delay_slots;
-  if (slot_due0 < 0) slot_due0 += capacity;
-  const std::uint8_t* const passed_due0 = passed + static_cast<std::size_t>(slot_due0) * links;
-  const std::uint8_t* up = net.up.data();
-  const std::uint8_t* active = net.active.data();
-  std::uint8_t* bad = net.bad.data();
-  UniformStream* rng = net.rng.data();
-  Held* held = net.held.data();
-  const Broadcast* sent = w.sent.data();
-  NeighbourState* received = w.received.data();
-  double* weight = net.weight.data();
-  int* sender = net.sender.data();
-  LinkTally* tally = net.tally.data();
-  // In the ground frame the receiver's formation view of a neighbour is its position less
-  // its slot (Eq. 1), formed here in the one pass; in the velocity frame the formation
-  // phase turns the slots first.
-  const bool ground_frame = Plain || !m.velocity_frame;
-  const Eigen::Matrix3Xd& offsets = events ? net.offsets : m.spec.offsets;
-  if (sending) {
+  if (s.sending) {
     ++net.sends;
-    OwnState* now = history + static_cast<std::size_t>(slot_now) * n;
-    for (std::size_t j = 0; j < n; ++j) now[j] = OwnState{sent[j].position, sent[j].ground.v};
+    OwnState* now = net.history.data() + static_cast<std::size_t>(s.slot_now) * n;
+    for (std::size_t j = 0; j < n; ++j) now[j] = OwnState{w.sent[j].position, w.sent[j].ground.v};
   }
   for (int i = 0; i < m.n; ++i) {
     const int begin = m.link_begin[i], end = m.link_begin[i + 1];
     const double* wt = m.spec.topology.weights(i).data();
-    const Broadcast& own = sent[i];
+    const Broadcast& own = w.sent[static_cast<std::size_t>(i)];
     int used = 0;
     double age_total = 0.0;
     // While every link is used, the weights and senders of those used are the topology's
@@ -404,116 +520,45 @@ void radio_links(const SimulationModel& m, SimulationWorkspace& w) {
       if (compacted) return;
       compacted = true;
       for (int q = 0; q < used; ++q) {
-        weight[begin + q] = wt[q];
-        sender[begin + q] = sender_of[begin + q];
+        net.weight[begin + q] = wt[q];
+        net.sender[begin + q] = sender_of[begin + q];
       }
     };
     for (int l = begin; l < end; ++l) {
       const int j = sender_of[l];
-      if (events && !up[l]) {
+      const auto ul = static_cast<std::size_t>(l);
+      if (s.events && !net.up[ul]) {
         if constexpr (!Jitter) {
-          if (sending) passed_now[l] = 0;
+          if (s.sending) s.passed_now[l] = 0;
         }
         leave_out();
         continue;
       }
-      const NetworkModel::Link& pl = Plain ? pl0 : par[l];
+      const NetworkModel::Link& pl = Plain ? s.pl0 : nm.link[ul];
+      const bool sender_in = !s.events || net.active[static_cast<std::size_t>(j)];
       if constexpr (!Jitter) {
-        if (sending && events && !active[j]) passed_now[l] = 0;
+        if (s.sending && !sender_in) s.passed_now[l] = 0;
       }
-      if (sending && (!events || active[j])) {
-        UniformStream& r = rng[l];
-        bool lost_channel;
-        if (ge) {
-          const double u = r.uniform();
-          bad[l] = bad[l] ? (u >= p_bg) : (u < p_gb);
-          lost_channel = r.uniform() < (bad[l] ? loss_bad : 0.0);
-        } else {
-          lost_channel = (r.next() >> 11) < pl.loss_below;
-        }
-        const bool out_of_range = range_on && (w.uav[j].pos - w.uav[i].pos).squaredNorm() > range2;
-        const bool lost = lost_channel || out_of_range;
-        if constexpr (Jitter) {
-          Message& msg = ring_now[l];
-          msg.stamp = lost ? -1 : k;
-          const double jitter = jitter_s * r.uniform();
-          msg.arrival = k + steps_at_or_after(pl.delay + jitter, dt);
-        } else {
-          passed_now[l] = !lost;
-        }
-        if (events) ++tally[l].sent;  // else every link sends at every broadcast step
-        tally[l].lost += lost;
-      }
-      Held& h = held[l];
-      int best = -1;
-      if constexpr (Jitter) {
-        std::int64_t newest = h.stamp;
-        for (int q = 0; q < capacity; ++q) {
-          const Message& msg = ring[static_cast<std::size_t>(q) * links + l];
-          if (msg.stamp < 0 || msg.arrival != k) continue;
-          ++tally[l].delivered;
-          if (msg.stamp > newest) {
-            newest = msg.stamp;
-            best = q;
-          }
-        }
-      } else if constexpr (Plain) {
-        if (due0) {
-          if (passed_due0[l]) {
-            ++tally[l].delivered;
-            best = slot_due0;
-          }
-        }
-      } else if (phase == pl.delay_phase && k >= pl.delay_steps) {
-        best = slot_now - pl.delay_slots;
-        if (best < 0) best += capacity;
-        if (passed[static_cast<std::size_t>(best) * links + l]) {
-          ++tally[l].delivered;
-        } else {
-          best = -1;  // lost
-        }
-      }
-      if (best >= 0) {
-        const OwnState* then = history + static_cast<std::size_t>(best) * n;
-        if constexpr (Jitter) {
-          h.stamp = ring[static_cast<std::size_t>(best) * links + l].stamp;
-        } else {
-          h.stamp = k - pl.delay_steps;
-        }
-        h.fresh = k;
-        h.p = then[j].p;
-        h.v = then[j].v;
-        if constexpr (All) net.own_held[l] = then[i];
-      }
-      if (events && !active[i]) continue;  // a lost UAV uses nothing: no age, no use
-      const std::int64_t age_steps = k - h.stamp;
-      if (h.stamp < 0 || (drop && h.fresh != k) || age_steps > max_age) {
+      if (s.sending && sender_in) send<Jitter>(s, nm, pl, w, i, j, ul);
+      const int best = arrival<Jitter, Plain>(s, pl, net, ul);
+      if (best >= 0) hold<Jitter, All>(s, pl, net, n, i, j, ul, best);
+      if (s.events && !net.active[static_cast<std::size_t>(i)])
+        continue;  // a lost UAV uses nothing
+      const Held& h = net.held[ul];
+      const std::int64_t age_steps = s.k - h.stamp;
+      if (h.stamp < 0 || (s.drop && h.fresh != s.k) || age_steps > s.max_age) {
         leave_out();
         continue;
       }
-      const double age = static_cast<double>(age_steps) * dt;
+      const double age = static_cast<double>(age_steps) * s.dt;
       const int c = begin + used++;
-      NeighbourState& r = received[c];
-      if constexpr (All) {
-        // Own state of the message's instant: p_i − r.p = own_p − p_j, v_i − r.v = own_v − v_j.
-        const OwnState& o = net.own_held[l];
-        r.p = h.p + (own.position - o.p);
-        r.v = h.v + (own.ground.v - o.v);
-      } else {
-        if (extrapolate && age_steps > 0) {
-          r.p = h.p + age * h.v;
-        } else {
-          r.p = h.p;
-        }
-        r.v = h.v;
-      }
-      if (ground_frame) r.p -= offsets.col(j);
+      use<All>(s, nm, net, own, h, ul, j, age_steps, age, w.received[static_cast<std::size_t>(c)]);
       if (compacted) {
-        weight[c] = wt[l - begin];
-        sender[c] = j;
+        net.weight[c] = wt[l - begin];
+        net.sender[c] = j;
       }
       age_total += age;
-      LinkTally& tl = tally[l];
+      LinkTally& tl = net.tally[ul];
       tl.age_sum += age;
       ++tl.uses;
       tl.max_age = std::max(tl.max_age, age);
