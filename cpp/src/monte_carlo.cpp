@@ -61,8 +61,10 @@ RunMetrics reduce_run(const SimulationOutput& out, double t0) {
   return m;
 }
 
-BatchResult run_batch(const std::vector<ScenarioSpec>& specs, std::uint64_t seed,
-                      std::uint64_t first_run, std::int64_t count, const BatchOptions& options) {
+namespace {
+
+void check_batch_arguments(const std::vector<ScenarioSpec>& specs, std::uint64_t first_run,
+                           std::int64_t count, const BatchOptions& options) {
   if (specs.empty()) throw std::invalid_argument("run_batch: specs must hold at least one spec");
   if (count < 0) {
     throw std::invalid_argument("run_batch: count = " + std::to_string(count) + " must be >= 0");
@@ -79,104 +81,142 @@ BatchResult run_batch(const std::vector<ScenarioSpec>& specs, std::uint64_t seed
                                    static_cast<std::uint64_t>(count - 1)) {
     throw std::invalid_argument("run_batch: first_run + count overflows the run index");
   }
-  const int V = static_cast<int>(specs.size());
-  std::vector<std::shared_ptr<const SimulationModel>> models(static_cast<std::size_t>(V));
-  for (int v = 0; v < V; ++v) {
+}
+
+// What every run of a batch shares: the variants' models (validated once), where each
+// variant's steady-state window may start (after its slots' last transition), the UAV count,
+// and the kept series' stride and length T (0: none).
+struct BatchPlan {
+  std::vector<std::shared_ptr<const SimulationModel>> models;
+  std::vector<double> metrics_t0;
+  int variants = 0, n = 0, stride = 0;
+  Eigen::Index T = 0;
+};
+
+BatchPlan plan_batch(const std::vector<ScenarioSpec>& specs, const BatchOptions& options) {
+  BatchPlan p;
+  p.variants = static_cast<int>(specs.size());
+  p.models.resize(specs.size());
+  p.metrics_t0.assign(specs.size(), 0.0);
+  for (int v = 0; v < p.variants; ++v) {
     try {
-      models[v] = make_simulation_model(specs[v]);
+      p.models[v] = make_simulation_model(specs[v]);
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument("specs[" + std::to_string(v) + "]: " + e.what());
     }
+    if (!specs[v].events.empty()) p.metrics_t0[v] = loop::metrics_start(specs[v]);
   }
-  // Where each variant's steady-state window may start (after its slots' last transition).
-  std::vector<double> metrics_t0(static_cast<std::size_t>(V), 0.0);
-  for (int v = 0; v < V; ++v) {
-    if (!specs[v].events.empty()) metrics_t0[v] = loop::metrics_start(specs[v]);
-  }
-  const int n = static_cast<int>(specs[0].uavs.size());
-  for (int v = 1; v < V; ++v) {
-    if (static_cast<int>(specs[v].uavs.size()) != n) {
+  p.n = static_cast<int>(specs[0].uavs.size());
+  for (int v = 1; v < p.variants; ++v) {
+    if (static_cast<int>(specs[v].uavs.size()) != p.n) {
       throw std::invalid_argument("specs[" + std::to_string(v) + "] has " +
                                   std::to_string(specs[v].uavs.size()) + " UAVs but specs[0] has " +
-                                  std::to_string(n) + ": every variant needs the same UAV count");
+                                  std::to_string(p.n) + ": every variant needs the same UAV count");
     }
   }
-  const int stride = options.series_stride;
-  Eigen::Index T = 0;
-  if (stride > 0) {
+  p.stride = options.series_stride;
+  if (p.stride > 0) {
     const ScenarioSpec& s0 = specs[0];
-    for (int v = 1; v < V; ++v) {
+    for (int v = 1; v < p.variants; ++v) {
       const ScenarioSpec& s = specs[v];
-      if (models[v]->records != models[0]->records || s.dt != s0.dt ||
+      if (p.models[v]->records != p.models[0]->records || s.dt != s0.dt ||
           s.record_every != s0.record_every) {
         throw std::invalid_argument("specs[" + std::to_string(v) +
                                     "]: series need the same duration, dt and record_every in "
                                     "every variant");
       }
     }
-    const Eigen::Index nrec = models[0]->records;
-    T = (nrec - 1) / stride + 1;
+    p.T = (p.models[0]->records - 1) / p.stride + 1;
   }
-  // The batch's own tables (per run: five metrics and n RMS slot errors in doubles, the
-  // status byte and the diverging UAV's int32; with series, T formation errors and T n slot
-  // errors), checked before any is allocated and left out of what the workers' runs may
-  // use. In long double from V and count: no overflow. (One call's tables: a study in
-  // chunks, and the copies Python makes of them, are not counted here.)
+  return p;
+}
+
+// The batch's own tables (per run: five metrics and n RMS slot errors in doubles, the status
+// byte and the diverging UAV's int32; with series, T formation errors and T n slot errors),
+// checked against the memory available before any is allocated; their bytes. In long double
+// from V and count: no overflow. (One call's tables: a study in chunks, and the copies Python
+// makes of them, are not counted here.)
+std::uint64_t check_table_budget(const BatchPlan& p, std::int64_t count, std::uint64_t available) {
   const long double table_bytes =
-      static_cast<long double>(V) * static_cast<long double>(count) *
-      (8.0L * (5 + n) + 5.0L + (stride > 0 ? 8.0L * static_cast<long double>(T) * (n + 1) : 0.0L));
-  const std::uint64_t available = available_memory_bytes();
+      static_cast<long double>(p.variants) * static_cast<long double>(count) *
+      (8.0L * (5 + p.n) + 5.0L +
+       (p.stride > 0 ? 8.0L * static_cast<long double>(p.T) * (p.n + 1) : 0.0L));
   if (table_bytes > static_cast<long double>(available)) {
     std::ostringstream os;
     os.precision(4);
-    os << static_cast<long double>(V) * static_cast<long double>(count) << " runs need "
-       << table_bytes / 1e9L << " GB for their results" << (stride > 0 ? " and kept series" : "")
-       << ", more than the " << static_cast<long double>(available) / 1e9L
-       << " GB available: " << (stride > 0 ? "keep fewer samples (a larger series stride) or " : "")
+    os << static_cast<long double>(p.variants) * static_cast<long double>(count) << " runs need "
+       << table_bytes / 1e9L << " GB for their results" << (p.stride > 0 ? " and kept series" : "")
+       << ", more than the " << static_cast<long double>(available) / 1e9L << " GB available: "
+       << (p.stride > 0 ? "keep fewer samples (a larger series stride) or " : "")
        << "run fewer runs per call";
-    throw SpecError(stride > 0 ? "keep_series" : "runs", os.str());
+    throw SpecError(p.stride > 0 ? "keep_series" : "runs", os.str());
   }
+  return static_cast<std::uint64_t>(table_bytes);
+}
 
+// The result's tables, every run "not run" (NaN metrics) until a worker fills its slot.
+BatchResult empty_result(const BatchPlan& p, const std::vector<ScenarioSpec>& specs,
+                         std::uint64_t seed, std::uint64_t first_run, std::int64_t count) {
   BatchResult res;
-  res.variants = V;
+  res.variants = p.variants;
   res.runs = count;
-  res.n = n;
+  res.n = p.n;
   res.seed = seed;
   res.first_run = first_run;
-  const Eigen::Index total = static_cast<Eigen::Index>(V) * count;
+  const Eigen::Index total = static_cast<Eigen::Index>(p.variants) * count;
   res.status.assign(static_cast<std::size_t>(total), static_cast<std::int8_t>(RunStatus::kNotRun));
   res.diverged_uav.assign(static_cast<std::size_t>(total), -1);
   for (auto* vec : {&res.diverged_at, &res.settling_time, &res.steady_state_error,
                     &res.peak_formation_error, &res.final_formation_error}) {
     vec->setConstant(total, kNaN);
   }
-  res.rms_slot_error.setConstant(total, n, kNaN);
-  if (stride > 0) {
+  res.rms_slot_error.setConstant(total, p.n, kNaN);
+  if (p.stride > 0) {
     const ScenarioSpec& s0 = specs[0];
-    res.series_time.resize(T);
+    res.series_time.resize(p.T);
     // The simulator's own time formula (t = k dt at step k), so the grids agree exactly.
-    for (Eigen::Index q = 0; q < T; ++q) {
-      res.series_time[q] = static_cast<double>(q * stride * s0.record_every) * s0.dt;
+    for (Eigen::Index q = 0; q < p.T; ++q) {
+      res.series_time[q] = static_cast<double>(q * p.stride * s0.record_every) * s0.dt;
     }
-    res.formation_error_series.setConstant(total, T, kNaN);
-    res.slot_error_series.setConstant(total, T * n, kNaN);
+    res.formation_error_series.setConstant(total, p.T, kNaN);
+    res.slot_error_series.setConstant(total, p.T * p.n, kNaN);
   }
-  if (total == 0) return res;
+  return res;
+}
 
-  unsigned workers = options.workers > 0 ? static_cast<unsigned>(options.workers)
-                                         : std::max(1u, std::thread::hardware_concurrency());
-  workers = static_cast<unsigned>(std::min<std::int64_t>(workers, total));
-  // Every worker holds the output buffers of one run.
-  const std::uint64_t per_worker = (available - static_cast<std::uint64_t>(table_bytes)) / workers;
-  for (int v = 0; v < V; ++v) loop::check_output_budget(*models[v], per_worker);
+// One finished run's metrics and kept series into its slot of the result.
+void store_run(const BatchPlan& p, const SimulationOutput& out, double metrics_t0,
+               Eigen::Index slot, BatchResult& res) {
+  const RunMetrics m = reduce_run(out, metrics_t0);
+  res.status[slot] = static_cast<std::int8_t>(m.status);
+  res.diverged_uav[slot] = m.diverged_uav;
+  res.diverged_at[slot] = m.diverged_at;
+  res.settling_time[slot] = m.settling_time;
+  res.steady_state_error[slot] = m.steady_state_error;
+  res.peak_formation_error[slot] = m.peak_formation_error;
+  res.final_formation_error[slot] = m.final_formation_error;
+  res.rms_slot_error.row(slot) = m.rms_slot_error.transpose();
+  if (p.stride <= 0) return;
+  const Eigen::Index keep = std::min<Eigen::Index>(p.T, (out.records + p.stride - 1) / p.stride);
+  for (Eigen::Index q = 0; q < keep; ++q) {
+    const Eigen::Index r = q * p.stride;
+    res.formation_error_series(slot, q) = out.formation_error[r];
+    for (int i = 0; i < p.n; ++i) res.slot_error_series(slot, q * p.n + i) = out.slot_error(r, i);
+  }
+}
 
-  BatchControl* control = options.control;
+// Runs the batch's tasks (run-major: a cancelled batch has finished about the same runs of
+// every variant) on `workers` threads, each with one workspace reset for every run; returns
+// the runs completed, and rethrows the first failure with its run and variant.
+std::int64_t run_tasks(const BatchPlan& p, std::uint64_t seed, std::uint64_t first_run,
+                       std::int64_t count, unsigned workers, BatchControl* control,
+                       BatchResult& res) {
+  const Eigen::Index total = static_cast<Eigen::Index>(p.variants) * count;
   std::atomic<std::int64_t> next{0};
   std::atomic<std::int64_t> done{0};
   std::atomic<bool> failed{false};
   std::exception_ptr error;
   std::mutex error_mutex;
-
   auto worker = [&]() {
     std::optional<Simulation> sim;  // this thread's workspace, reset for every run
     for (;;) {
@@ -184,37 +224,18 @@ BatchResult run_batch(const std::vector<ScenarioSpec>& specs, std::uint64_t seed
       if (control && control->cancel.load(std::memory_order_relaxed)) return;
       const std::int64_t task = next.fetch_add(1, std::memory_order_relaxed);
       if (task >= total) return;
-      // Run-major order: a cancelled batch has finished about the same runs of every variant.
-      const int v = static_cast<int>(task % V);
-      const std::int64_t k = task / V;
+      const int v = static_cast<int>(task % p.variants);
+      const std::int64_t k = task / p.variants;
       const Eigen::Index slot = static_cast<Eigen::Index>(v) * count + k;
+      const std::uint64_t run = first_run + static_cast<std::uint64_t>(k);
       try {
-        const std::uint64_t run = first_run + static_cast<std::uint64_t>(k);
         if (sim) {
-          sim->reset(models[v], seed, run, kNoLimit);
+          sim->reset(p.models[v], seed, run, kNoLimit);
         } else {
-          sim.emplace(models[v], seed, run, kNoLimit);
+          sim.emplace(p.models[v], seed, run, kNoLimit);
         }
         sim->run();
-        const SimulationOutput& out = sim->output();
-        const RunMetrics m = reduce_run(out, metrics_t0[v]);
-        res.status[slot] = static_cast<std::int8_t>(m.status);
-        res.diverged_uav[slot] = m.diverged_uav;
-        res.diverged_at[slot] = m.diverged_at;
-        res.settling_time[slot] = m.settling_time;
-        res.steady_state_error[slot] = m.steady_state_error;
-        res.peak_formation_error[slot] = m.peak_formation_error;
-        res.final_formation_error[slot] = m.final_formation_error;
-        res.rms_slot_error.row(slot) = m.rms_slot_error.transpose();
-        if (stride > 0) {
-          const Eigen::Index keep = std::min<Eigen::Index>(T, (out.records + stride - 1) / stride);
-          for (Eigen::Index q = 0; q < keep; ++q) {
-            const Eigen::Index r = q * stride;
-            res.formation_error_series(slot, q) = out.formation_error[r];
-            for (int i = 0; i < n; ++i)
-              res.slot_error_series(slot, q * n + i) = out.slot_error(r, i);
-          }
-        }
+        store_run(p, sim->output(), p.metrics_t0[v], slot, res);
         done.fetch_add(1, std::memory_order_relaxed);
         if (control) control->completed.fetch_add(1, std::memory_order_relaxed);
       } catch (...) {
@@ -223,9 +244,9 @@ BatchResult run_batch(const std::vector<ScenarioSpec>& specs, std::uint64_t seed
           try {
             throw;
           } catch (const std::exception& e) {
-            error = std::make_exception_ptr(std::runtime_error(
-                "run " + std::to_string(first_run + static_cast<std::uint64_t>(k)) + " of specs[" +
-                std::to_string(v) + "]: " + e.what()));
+            error = std::make_exception_ptr(std::runtime_error("run " + std::to_string(run) +
+                                                               " of specs[" + std::to_string(v) +
+                                                               "]: " + e.what()));
           } catch (...) {
             error = std::current_exception();
           }
@@ -235,7 +256,6 @@ BatchResult run_batch(const std::vector<ScenarioSpec>& specs, std::uint64_t seed
       }
     }
   };
-
   if (workers == 1) {
     worker();
   } else {
@@ -244,7 +264,27 @@ BatchResult run_batch(const std::vector<ScenarioSpec>& specs, std::uint64_t seed
     for (unsigned w = 0; w < workers; ++w) pool.emplace_back(worker);
   }  // the jthreads join here
   if (error) std::rethrow_exception(error);
-  res.completed = done.load();
+  return done.load();
+}
+
+}  // namespace
+
+BatchResult run_batch(const std::vector<ScenarioSpec>& specs, std::uint64_t seed,
+                      std::uint64_t first_run, std::int64_t count, const BatchOptions& options) {
+  check_batch_arguments(specs, first_run, count, options);
+  const BatchPlan plan = plan_batch(specs, options);
+  const std::uint64_t available = available_memory_bytes();
+  const std::uint64_t table_bytes = check_table_budget(plan, count, available);
+  BatchResult res = empty_result(plan, specs, seed, first_run, count);
+  const std::int64_t total = static_cast<std::int64_t>(plan.variants) * count;
+  if (total == 0) return res;
+  unsigned workers = options.workers > 0 ? static_cast<unsigned>(options.workers)
+                                         : std::max(1u, std::thread::hardware_concurrency());
+  workers = static_cast<unsigned>(std::min<std::int64_t>(workers, total));
+  // Every worker holds the output buffers of one run.
+  const std::uint64_t per_worker = (available - table_bytes) / workers;
+  for (const auto& model : plan.models) loop::check_output_budget(*model, per_worker);
+  res.completed = run_tasks(plan, seed, first_run, count, workers, options.control, res);
   res.cancelled = res.completed < total;
   return res;
 }
