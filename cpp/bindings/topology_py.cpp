@@ -26,6 +26,18 @@ void bind_topology(py::module_& m) {
              for (const Edge& e : t.edges()) out.emplace_back(e.from, e.to, e.weight);
              return out;
            })
+      .def(
+          "edge_array",
+          [](const Topology& t) {
+            const std::vector<Edge>& e = t.edges();
+            Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> a(
+                static_cast<Eigen::Index>(e.size()), 3);
+            for (std::size_t k = 0; k < e.size(); ++k) {
+              a.row(static_cast<Eigen::Index>(k)) << e[k].from, e[k].to, e[k].weight;
+            }
+            return a;
+          },
+          "The edges as an (m, 3) array of (j, i, weight) rows, in the order of edges().")
       .def("adjacency", &Topology::adjacency)
       .def("laplacian", &Topology::laplacian)
       .def("scaled", &Topology::scaled, py::arg("factor"))

@@ -820,6 +820,10 @@ class TopologyData:
         """
     def adjacency(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
         ...
+    def edge_array(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        The edges as an (m, 3) array of (j, i, weight) rows, in the order of edges().
+        """
     def edges(self) -> list[tuple[int, int, float]]:
         ...
     def has_spanning_tree(self) -> bool:

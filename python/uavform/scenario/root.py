@@ -203,8 +203,13 @@ class Scenario(Strict):
         return len(self.uavs)
 
     def copy(self) -> Scenario:
-        """An independent deep copy (not validated again)."""
-        return copy.deepcopy(self)
+        """An independent deep copy (not validated again). A list of UavInitial is copied
+        UAV by UAV directly and handed to the generic deep copy of the rest."""
+        uavs = self.uavs
+        memo: dict[int, Any] = {}
+        if isinstance(uavs, list) and all(type(u) is UavInitial for u in uavs):
+            memo[id(uavs)] = [u.copied() for u in uavs]
+        return copy.deepcopy(self, memo)
 
     # ---------------------------------------------------------------- validation
     def to_spec(self) -> Any:
@@ -282,7 +287,7 @@ class Scenario(Strict):
         if not isinstance(self.topology, Topology):
             fail("topology", "expected uavform.Topology")
         if compact:
-            edges = np.asarray(self.topology._core.edges(), dtype=np.float64)
+            edges = np.asarray(self.topology._core.edge_array(), dtype=np.float64)
             d["topology"] = {"n": self.topology.n, "edges": _digest(edges)}
         else:
             d["topology"] = topology_to_dict(self.topology)

@@ -30,12 +30,18 @@ class UavInitial(Strict):
         self.position = np.asarray(self.position, dtype=np.float64)
 
     def __deepcopy__(self, memo: dict[int, Any]) -> UavInitial:
-        # The fields are a position array and numbers: copied directly, without the generic
-        # deep copy's bookkeeping (a scenario of 100,000 UAVs is copied for every result).
-        out = UavInitial.__new__(UavInitial)
-        out.__dict__.update(self.__dict__)
-        out.position = np.array(self.position, dtype=np.float64, copy=True)
+        out = self.copied()
         memo[id(self)] = out
+        return out
+
+    def copied(self) -> UavInitial:
+        """A copy of its own: the fields are a position array and numbers, copied directly
+        without the generic deep copy's bookkeeping (a scenario of 100,000 UAVs is copied for
+        every result)."""
+        out = UavInitial.__new__(UavInitial)
+        fields = out.__dict__
+        fields.update(self.__dict__)
+        fields["position"] = np.array(self.position, dtype=np.float64, copy=True)
         return out
 
     @classmethod
@@ -88,15 +94,18 @@ def _plain(uavs: list[Any]) -> tuple[FloatArray, FloatArray] | None:
         return None
     if pos.shape != (len(uavs), 3) or not (np.isfinite(pos).all() and np.isfinite(rest).all()):
         return None
-    # Numbers only (a bool or a string that numpy would convert is the slow path's error).
-    numbers = (int, float, np.integer, np.floating)
-    for u in uavs:
-        for x in (u.airspeed, u.flight_path_angle, u.course):
-            if isinstance(x, bool) or not isinstance(x, numbers):
-                return None
-        if u.position.dtype != np.float64:
-            return None
+    # Numbers only (a bool or a string that numpy would convert is the slow path's error),
+    # judged by the few types present rather than UAV by UAV.
+    kinds = {type(x) for u in uavs for x in (u.airspeed, u.flight_path_angle, u.course)}
+    if not all(_is_number_type(t) for t in kinds):
+        return None
+    if {u.position.dtype for u in uavs} != {np.dtype(np.float64)}:
+        return None
     return pos, rest
+
+
+def _is_number_type(t: type) -> bool:
+    return t is not bool and issubclass(t, (int, float, np.integer, np.floating))
 
 
 def uavs_to_spec(uavs: list[UavInitial], spec: Any, where: str) -> None:
