@@ -24,6 +24,8 @@ Pool::Pool(int threads) {
   if (threads < 1)
     throw std::invalid_argument("threads = " + std::to_string(threads) + " must be >= 1");
   errors_.resize(static_cast<std::size_t>(threads));
+  const unsigned cores = std::thread::hardware_concurrency();
+  spins_ = cores == 0 || static_cast<unsigned>(threads) <= cores ? kSpins : 0;
   workers_.reserve(static_cast<std::size_t>(threads - 1));
   for (int t = 1; t < threads; ++t) workers_.emplace_back([this, t] { work(t); });
 }
@@ -48,7 +50,7 @@ void Pool::work(int part) {
   for (;;) {
     Job job = nullptr;
     const void* ctx = nullptr;
-    for (int k = 0; k < kSpins && generation_.load(std::memory_order_acquire) == seen; ++k) {
+    for (int k = 0; k < spins_ && generation_.load(std::memory_order_acquire) == seen; ++k) {
       relax();
     }
     {
@@ -95,7 +97,7 @@ void Pool::run_erased(int n, Job job, const void* ctx) {
   } catch (...) {
     errors_[0] = std::current_exception();
   }
-  for (int k = 0; k < kSpins && pending_.load(std::memory_order_acquire) != 0; ++k) relax();
+  for (int k = 0; k < spins_ && pending_.load(std::memory_order_acquire) != 0; ++k) relax();
   {
     std::unique_lock<std::mutex> lock(mu_);
     done_.wait(lock, [&] { return pending_.load(std::memory_order_acquire) == 0; });

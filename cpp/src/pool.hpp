@@ -54,6 +54,9 @@ class Pool {
   std::atomic<int> pending_{0};
   std::atomic<std::uint64_t> generation_{0};
   bool stop_ = false;
+  // Polls before sleeping: only while the team fits the machine's hardware threads (a
+  // spinning thread beyond them takes the core from the one whose part is not done).
+  int spins_ = 0;
   std::vector<std::exception_ptr> errors_;
 };
 
