@@ -83,7 +83,8 @@ def cmd_run(args: argparse.Namespace) -> int:
         r = simulate(sc, seed=args.seed)
     _print_summary(r)
     if isinstance(r, StreamedRun):
-        print(f"results streamed to {r.path} ({r.records} records, {r.chunks} chunks)")
+        chunks = f"{r.chunks} chunk{'s' if r.chunks != 1 else ''}"
+        print(f"results streamed to {r.path} ({r.records} records, {chunks})")
         if not (args.html or args.plots):
             return EXIT_OK if r.status == "ok" else EXIT_FAILED
         r = r.load()
