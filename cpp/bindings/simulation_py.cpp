@@ -90,6 +90,37 @@ py::dict output_dict(std::unique_ptr<SimulationOutput> owned) {
   return d;
 }
 
+// A streamed run's chunk (SimulationOutput, "Streamed output" in simulation.hpp) as a dict
+// of copies of its records only: the per-UAV rows and the fleet's series of records
+// [first, records), with "first" the chunk's first record.
+py::dict chunk_dict(const SimulationOutput& o) {
+  auto c = std::make_unique<SimulationOutput>();
+  const Eigen::Index rows = o.records - o.first;
+  c->n = o.n;
+  c->records = rows;
+  c->time = o.time.segment(o.first, rows);
+  c->formation_error = o.formation_error.segment(o.first, rows);
+  c->min_separation = o.min_separation.segment(o.first, rows);
+  c->closest_pair = o.closest_pair.middleRows(o.first, rows);
+  if (o.leader_position.size() != 0)
+    c->leader_position = o.leader_position.middleRows(o.first, rows);
+  for (auto [from, to] :
+       {std::pair{&o.position, &c->position}, std::pair{&o.cross_coupled, &c->cross_coupled},
+        std::pair{&o.airspeed, &c->airspeed},
+        std::pair{&o.flight_path_angle, &c->flight_path_angle}, std::pair{&o.course, &c->course},
+        std::pair{&o.pitch, &c->pitch}, std::pair{&o.heading, &c->heading},
+        std::pair{&o.bank, &c->bank}, std::pair{&o.slot_error, &c->slot_error},
+        std::pair{&o.wind, &c->wind}, std::pair{&o.ground_speed, &c->ground_speed},
+        std::pair{&o.active, &c->active}, std::pair{&o.message_age, &c->message_age}}) {
+    if (from->size() != 0) *to = from->topRows(rows);
+  }
+  c->links = o.links;
+  const Eigen::Index first = o.first;
+  py::dict d = output_dict(std::move(c));
+  d["first"] = static_cast<py::ssize_t>(first);
+  return d;
+}
+
 // The fleet's state now as numpy arrays (copies): (n, 3) positions and velocities, (n)
 // flight variables.
 py::dict state_dict(const FleetState& s) {
@@ -214,13 +245,22 @@ void bind_simulator(py::module_& m) {
                        std::optional<std::uint64_t> max_output_bytes, int threads,
                        std::int64_t stream_records, std::optional<py::function> sink) {
              OutputStream stream;
+             if (!sink && stream_records != 0) {
+               throw std::invalid_argument("stream_records: a streamed run needs a sink");
+             }
              if (sink) {
                stream.records = stream_records;
-               // The chunk as a dict of copies, made with the GIL held (the loop runs
-               // without it).
-               stream.sink = [f = std::move(*sink)](const SimulationOutput& o) {
+               // Released, wherever the run ends, with the GIL held.
+               std::shared_ptr<py::function> f(new py::function(std::move(*sink)),
+                                               [](py::function* p) {
+                                                 py::gil_scoped_acquire hold;
+                                                 delete p;
+                                               });
+               // The chunk (its records only) as a dict of copies, made with the GIL held
+               // (the loop runs without it).
+               stream.sink = [f](const SimulationOutput& o) {
                  py::gil_scoped_acquire hold;
-                 f(output_dict(std::make_unique<SimulationOutput>(o)));
+                 (*f)(chunk_dict(o));
                };
              }
              py::gil_scoped_release release;

@@ -36,14 +36,16 @@ LaplacianSpectrum laplacian_spectrum(const Topology& g, const DenseEigenvalues& 
   std::vector<std::vector<int>> members(ncomp);
   for (int i = 0; i < n; ++i) members[cc.of[i]].push_back(i);
   LaplacianSpectrum out;
-  // The blocks are solved dense: the n × n Laplacian and the largest block beside it. Refused
-  // before allocating when they would not fit in the memory available.
+  // The blocks are solved dense: the n × n Laplacian, the largest block beside it, its
+  // deflated copy and the solver's own (measured: about 3 n² doubles for a symmetric block, 5.4
+  // n² for a nonsymmetric one). Refused before allocating when that would not fit in the memory
+  // available.
   {
-    const double bytes = 2.0 * sizeof(double) * static_cast<double>(n) * static_cast<double>(n);
+    const double bytes = 6.0 * sizeof(double) * static_cast<double>(n) * static_cast<double>(n);
     const auto available = static_cast<double>(available_memory_bytes());
     if (bytes > available) {
       throw SpecError("topology", "the stability analysis of " + std::to_string(n) +
-                                      " UAVs needs the Laplacian as dense n x n blocks, " +
+                                      " UAVs solves the Laplacian as dense n x n blocks, about " +
                                       std::to_string(static_cast<std::uint64_t>(bytes)) +
                                       " bytes, more than the " +
                                       std::to_string(static_cast<std::uint64_t>(available)) +

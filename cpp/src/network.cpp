@@ -325,7 +325,7 @@ namespace {
 struct RadioStep {
   std::int64_t k = 0;
   double dt = 0.0;
-  bool drop = false, extrapolate = true, ge = false, events = false, range_on = false;
+  bool drop = false, ge = false, events = false, range_on = false;
   bool ground_frame = true;  // receivers form the formation view here (Eq. 1)
   std::int64_t max_age = 0, phase = 0;
   bool sending = false;  // a broadcast step
@@ -350,7 +350,6 @@ RadioStep radio_step(const SimulationModel& m, SimulationWorkspace& w) {
   s.k = w.k;
   s.dt = m.dt;
   s.drop = !Plain && nm.drop;
-  s.extrapolate = nm.extrapolate;
   s.ge = !Plain && nm.gilbert_elliott;
   s.events = !Plain && nm.events;
   s.range_on = !Plain && nm.range_on;

@@ -7,8 +7,8 @@
 namespace uavform::loop {
 
 namespace {
-// About 20–50 µs of polling before a thread sleeps: longer than a step's hand-off between
-// phases, short enough not to matter when the threads outnumber the cores.
+// Polls before a thread sleeps: about 0.1 ms of pause instructions on this machine (more on
+// cores with a longer pause), longer than a step's hand-off between phases.
 constexpr int kSpins = 4096;
 
 inline void relax() {

@@ -33,8 +33,8 @@ Simulation::Simulation(std::shared_ptr<const SimulationModel> model, std::uint64
   // OutputStream{} (records 0, no sink): the whole output in memory.
   if (stream.records != 0 || stream.sink) {
     if (stream.records < 1) {
-      throw std::invalid_argument("stream.records = " + std::to_string(stream.records) +
-                                  " must be >= 1");
+      throw std::invalid_argument(
+          "stream.records (chunk_records) = " + std::to_string(stream.records) + " must be >= 1");
     }
     if (!stream.sink) throw std::invalid_argument("stream.sink: must be set");
     work_->chunk = stream.records;

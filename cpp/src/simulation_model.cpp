@@ -149,11 +149,20 @@ void check_output_budget(const SimulationModel& m, std::optional<std::uint64_t> 
   if (chunk > 0) {  // streamed: the fleet's series whole, one chunk of the per-UAV ones
     constexpr std::uint64_t kMax = std::numeric_limits<std::uint64_t>::max();
     const std::uint64_t fleet = record_bytes(m.records, m.fleet_row_bytes);
-    const std::uint64_t per_uav =
-        record_bytes(std::min(chunk, m.records), m.record_row_bytes - m.fleet_row_bytes);
+    const std::uint64_t row = m.record_row_bytes - m.fleet_row_bytes;
+    const std::uint64_t per_uav = record_bytes(std::min(chunk, m.records), row);
     const std::uint64_t bytes = fleet > kMax - per_uav ? kMax : fleet + per_uav;
-    if (bytes > cap) throw OutputTooLarge(bytes, cap, 0);
-    return;
+    if (bytes <= cap) return;
+    std::ostringstream os;
+    os << "the fleet's series and a chunk of " << std::min(chunk, m.records) << " records need "
+       << bytes << " bytes, more than the limit of " << cap << " bytes; ";
+    if (fleet < cap && (cap - fleet) / row >= 1) {
+      os << "chunk_records = " << (cap - fleet) / row << " (or fewer) would fit";
+    } else {
+      os << "not even a chunk of one record fits beside the fleet's series (" << fleet
+         << " bytes): record less often (record_every)";
+    }
+    throw SpecError("chunk_records", os.str());
   }
   if (m.output_bytes <= cap) return;
   const std::uint64_t fitting_records = cap / m.record_row_bytes;

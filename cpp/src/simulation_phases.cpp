@@ -272,8 +272,15 @@ template <bool Events>
 }
 
 // A streamed run's full chunk to its sink; the per-UAV series then start again at record r.
+// A sink that throws ends the run (record r is not written and nothing can be recorded
+// after it): the exception propagates out of step(), and the run is finished.
 [[gnu::noinline]] void hand_over(SimulationWorkspace& w, Eigen::Index r) {
-  w.sink(w.out);
+  try {
+    w.sink(w.out);
+  } catch (...) {
+    w.finished = true;
+    throw;
+  }
   w.out.first = r;
 }
 
@@ -285,7 +292,7 @@ template <bool C>
 [[gnu::always_inline]] inline void record(const SimulationModel& m, SimulationWorkspace& w) {
   SimulationOutput& out = w.out;
   const Eigen::Index r = w.k / m.spec.record_every;
-  if (r - out.first == w.window) hand_over(w, r);
+  if (r - out.first >= w.window) hand_over(w, r);
   const Eigen::Index q = r - out.first;
   slot_positions<C>(m, w);
   out.time[r] = static_cast<double>(w.k) * m.dt;
@@ -340,6 +347,13 @@ template <bool C>
 template <bool C>
 Eigen::Vector3d avoidance(const SimulationModel& m, const SimulationWorkspace& w, int i);
 
+// UAV i has been lost from the formation (events): it flies its last commands.
+template <bool C>
+[[gnu::always_inline]] inline bool lost(const SimulationModel& m, const SimulationWorkspace& w,
+                                        int i) {
+  return (C && m.net.events) && !w.net.active[i];
+}
+
 // The desired acceleration of UAV i (Eq. 2, +γ): the consensus sum formed at t_k, the
 // virtual leader's term, and with acceleration sync −K3 e* − K4 ∫e*.
 template <bool C>
@@ -347,7 +361,7 @@ Eigen::Vector3d guidance(const SimulationModel& m, const SimulationWorkspace& w,
   const ScenarioSpec& s = m.spec;
   const UavWork& u = w.uav[i];
   // A lost UAV flies its last commands (docs/network.md).
-  if ((C && m.net.events) && !w.net.active[i]) return Eigen::Vector3d::Zero();
+  if (lost<C>(m, w, i)) return Eigen::Vector3d::Zero();
   Eigen::Vector3d a = u.consensus;
   if (m.leader && s.leader.weights[i] > 0.0) {
     const Eigen::Vector3d v_i = own_velocity<C>(m, w, i);
@@ -640,7 +654,7 @@ void observe_steps(const SimulationModel& m, SimulationWorkspace& w) {
 // commands, as with the built-in law.
 template <bool C>
 Eigen::Vector3d law_acceleration(const SimulationModel& m, const SimulationWorkspace& w, int i) {
-  if ((C && m.net.events) && !w.net.active[i]) return Eigen::Vector3d::Zero();
+  if (lost<C>(m, w, i)) return Eigen::Vector3d::Zero();
   return w.law_acceleration.col(i);
 }
 

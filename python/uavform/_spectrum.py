@@ -1,6 +1,7 @@
-"""The large eigenproblems of the stability analysis, solved by LAPACK (docs/stability.md,
-"The Laplacian's spectrum"): the C++ core hands over a strongly connected component's
-Laplacian block (after deflating its structural zeros) when it is too large for Eigen.
+"""The large eigenproblems of the stability analysis, solved by LAPACK (docs/stability.md):
+the C++ core hands over a strongly connected component's Laplacian block when it is too large
+for Eigen — a nonsymmetric one with its structural zero deflated, a symmetric one of 256 UAVs
+or more whole (its zero, the eigenvalue of least magnitude, is dropped by the core).
 
 A symmetric block (an undirected graph) whose nonzeros lie in a narrow band once its rows are
 put in reverse Cuthill–McKee order — a ring, a lattice, a chain of neighbourhoods — is solved

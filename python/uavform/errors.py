@@ -41,7 +41,8 @@ class GuidanceError(RuntimeError):
     cannot be flown (not an (n, 3) array of finite accelerations). The message names the law,
     its output and the step; ``step`` and ``time`` [s] say when, and ``result`` holds the
     run's records up to that step (a :class:`~uavform.SimulationResult`, set by the
-    simulation that called the law). The law's own exception is the ``__cause__``."""
+    simulation that called the law; None for a streamed run, whose file is not kept). The
+    law's own exception is the ``__cause__``."""
 
     def __init__(self, message: str, step: int | None = None, time: float | None = None):
         super().__init__(message)

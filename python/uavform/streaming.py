@@ -17,6 +17,7 @@ for bit in every array, and :func:`uavform.load_result` reads it back.
 from __future__ import annotations
 
 import os
+import threading
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -39,6 +40,11 @@ DEFAULT_CHUNK_BYTES = 64 * 2**20
 #: default (64 MiB) would let the seventeen series' caches hold up to a gigabyte of what has
 #: been written already; a chunk of the file is one record, written whole.
 STREAM_CHUNK_CACHE = 2**20
+#: The streamed runs writing now, and the library's cache setting from before the first of
+#: them (restored when the last ends: the setting is process-wide).
+_streaming_lock = threading.Lock()
+_writers = 0
+_saved_cache: Any = None
 #: The fleet's series: one entry a record, kept whole (SimulationOutput in C++).
 _FLEET = ("time", "formation_error", "min_separation", "closest_pair", "leader_position")
 
@@ -104,6 +110,19 @@ def chunk_records(spec: Any, requested: Any) -> int:
     return int(max(1, min(records, DEFAULT_CHUNK_BYTES // row_bytes)))
 
 
+def _bound_chunk_cache(netCDF4: Any, change: int) -> None:
+    """One more (+1) or one fewer (−1) streamed run writing: the first bounds the library's
+    chunk cache, the last gives the setting from before back."""
+    global _writers, _saved_cache
+    with _streaming_lock:
+        if change > 0 and _writers == 0:
+            _saved_cache = netCDF4.get_chunk_cache()
+            netCDF4.set_chunk_cache(STREAM_CHUNK_CACHE, *_saved_cache[1:])
+        _writers += change
+        if change < 0 and _writers == 0:
+            netCDF4.set_chunk_cache(*_saved_cache)
+
+
 class _ChunkWriter:
     """Writes the chunks the C++ loop hands over into the netCDF file at ``tmp``: the first
     through xarray (the layout of :meth:`SimulationResult.to_netcdf`, ``time`` unlimited),
@@ -115,19 +134,21 @@ class _ChunkWriter:
         self.chunks = 0
         self._nc: Any = None
         self._netCDF4 = require("netCDF4", "io", "streamed output needs netCDF4")
-        # The library's chunk cache (a process-wide setting) bounded while the run streams.
-        self._cache = self._netCDF4.get_chunk_cache()
-        self._netCDF4.set_chunk_cache(STREAM_CHUNK_CACHE, *self._cache[1:])
+        # The library's chunk cache (a process-wide setting) bounded while runs stream.
+        _bound_chunk_cache(self._netCDF4, +1)
+        self._counted = True
 
     def chunk_result(self, out: dict[str, Any]) -> SimulationResult:
-        """The records of the chunk as a SimulationResult (the fleet's series cut to them)."""
+        """The records of the chunk as a SimulationResult: a handed-over chunk holds only its
+        records; the run's end holds the fleet's series whole, cut here to the chunk's."""
         from .simulation import _result
 
-        first = int(out["first"])
+        rows = np.asarray(out["position"]).shape[0]
         part = dict(out)
         for k in _FLEET:
             if part[k] is not None:
-                part[k] = np.asarray(part[k])[first:]
+                series = np.asarray(part[k])
+                part[k] = series[series.shape[0] - rows :]
         return _result(part, self.scenario, self.seed, self.found)
 
     def write(self, out: dict[str, Any]) -> SimulationResult:
@@ -175,7 +196,9 @@ class _ChunkWriter:
         if self._nc is not None:
             self._nc.close()
             self._nc = None
-        self._netCDF4.set_chunk_cache(*self._cache)
+        if self._counted:
+            self._counted = False
+            _bound_chunk_cache(self._netCDF4, -1)
 
 
 def stream_run(

@@ -266,3 +266,18 @@ TEST(SimulationStep, AStreamNeedsRecordsAndASink) {
   EXPECT_THROW(Simulation(model, 0, 0, std::nullopt, 1, OutputStream{3, {}}),
                std::invalid_argument);
 }
+
+TEST(SimulationStep, ASinkThatThrowsEndsTheRun) {
+  auto model = make_simulation_model(cases()[0]);
+  int calls = 0;
+  Simulation sim(model, 5, 0, std::nullopt, 1, OutputStream{4, [&](const SimulationOutput&) {
+                   if (++calls == 2) throw std::runtime_error("disk full");
+                 }});
+  EXPECT_THROW(sim.run(), std::runtime_error);
+  EXPECT_TRUE(sim.finished());
+  const Eigen::Index records = sim.output().records, first = sim.output().first;
+  EXPECT_EQ(records - first, 4);  // the chunk the sink refused, still in place
+  EXPECT_FALSE(sim.step(10));     // nothing more is flown or recorded
+  EXPECT_EQ(sim.output().records, records);
+  EXPECT_EQ(calls, 2);
+}

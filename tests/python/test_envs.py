@@ -471,3 +471,17 @@ def test_an_episode_after_other_runs_starts_as_its_own() -> None:
     par.reset(seed=0)
     b = mission.guidance.leader.weights
     assert np.array_equal(par.observation_for_law().leader_weights, b)
+
+
+def test_an_episode_is_freed_when_the_next_begins() -> None:
+    """The law the C++ run keeps does not refer back to the episode (no cycle through C++
+    that the garbage collector cannot see): a finished episode's run is freed."""
+    import gc
+    import weakref
+
+    env = FormationEnv(uavform.Scenario.paper())
+    env.reset(seed=0)
+    gone = weakref.ref(env.simulation)
+    env.reset(seed=1)
+    gc.collect()
+    assert gone() is None

@@ -514,9 +514,9 @@ def test_large_undirected_spectra_by_the_band_solver_match_the_closed_form_and_l
 
 
 def test_a_laplacian_too_large_for_memory_is_refused_before_it_is_allocated() -> None:
-    """The analysis solves the Laplacian's blocks dense: a 100,000-UAV ring's (2 × 80 GB) is
-    refused with the bytes it needs, not attempted."""
+    """The analysis solves the Laplacian's blocks dense: a 100,000-UAV ring's (the 80 GB
+    matrix, its block and the solver's copies) is refused with the bytes it needs."""
     top = Topology.ring(100_000, weight=0.02, chords=[2])
-    needs = r"topology: the stability analysis of 100000 UAVs needs the Laplacian as dense "
-    with pytest.raises(uavform.ConfigError, match=needs + r"n x n blocks, 160000000000 bytes"):
+    needs = r"topology: the stability analysis of 100000 UAVs solves the Laplacian as dense "
+    with pytest.raises(uavform.ConfigError, match=needs + r"n x n blocks, about 480000000000 "):
         laplacian_eigenvalues(top)

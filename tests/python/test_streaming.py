@@ -113,8 +113,8 @@ def test_memory_holds_one_chunk_whatever_the_duration(tmp_path: Path) -> None:
     assert f"need {whole} bytes, more than the limit of {limit} bytes" in str(err.value)
     run = uavform.simulate(sc, max_output_bytes=limit, out=tmp_path / "long.nc", chunk_records=500)
     assert run.records == 10_001 and run.chunks == 21  # dt 0.02 s: 10,000 steps
-    # Even one chunk must fit: the refusal names the field.
-    with pytest.raises(ConfigError, match="record_every"):
+    # Even one chunk must fit: the refusal names the field and a chunk that fits.
+    with pytest.raises(ConfigError, match=r"chunk_records: .* chunk_records = \d+ \(or fewer\)"):
         uavform.simulate(sc, max_output_bytes=limit, out=tmp_path / "x.nc", chunk_records=10_001)
     assert not (tmp_path / "x.nc").exists()
 
@@ -177,6 +177,21 @@ def test_bad_stream_arguments_are_refused(tmp_path: Path) -> None:
     with pytest.raises(IsADirectoryError, match="directory"):
         uavform.simulate(sc, out=tmp_path)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_cli_streams_a_run_with_events(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The summary's radio and events lines read the last chunk (the mission loses a UAV)."""
+    from uavform.cli import main
+
+    path = tmp_path / "mission.nc"
+    assert main(["run", "mission", "--out", str(path)]) == 0
+    printed = capsys.readouterr().out
+    mem = uavform.simulate(Scenario.mission())
+    alive = int(mem.active[-1].sum())
+    assert f"{alive} of {mem.n} UAVs in the formation at the end" in printed
+    _same_run(uavform.load_result(path), mem)  # type: ignore[arg-type]
 
 
 def test_the_cli_streams_its_out_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -107,7 +107,8 @@ struct SimulationWorkspace;  // defined inside the library
 // due, `sink` is called with the output (rows [0, records - first) of its per-UAV series are
 // records [first, records); the fleet series hold every record so far) and the per-UAV rows
 // are emptied: memory stays O(n · records) for any duration, plus a few scalars a record. An
-// exception from the sink leaves the chunk in place and propagates out of step().
+// exception from the sink ends the run (finished(); the chunk stays in output()) and
+// propagates out of step().
 struct OutputStream {
   Eigen::Index records = 0;
   std::function<void(const SimulationOutput&)> sink;

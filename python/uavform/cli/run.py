@@ -57,7 +57,7 @@ def _print_summary(r: SimulationResult | StreamedRun) -> None:
     rep, why = stability_of(sc)
     why = re.split(r" by the analysis|, which|: its|; ", why)[0]  # its first clause
     print(f"stability           {rep.summary() if rep is not None else 'not analysed: ' + why}")
-    for line in network_summary(r):
+    for line in network_summary(final):  # the per-link counts are the whole run's
         print(line)
     for line in mission_summary(r):
         print(line)

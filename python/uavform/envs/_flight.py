@@ -151,6 +151,17 @@ def formation_error(position: FloatArray, offsets: FloatArray, alive: BoolArray)
     return max(lower, float(pair_distances(rim)[0].max())) if rim.shape[0] >= 2 else lower
 
 
+class _Command:
+    """The guidance law an episode flies: the action in force, whatever it observes."""
+
+    def __init__(self, action: FloatArray) -> None:
+        self.action = action
+        self.__name__ = "the environment's action"
+
+    def __call__(self, obs: Observation) -> FloatArray:
+        return self.action
+
+
 class Flight:
     """One episode: the run, the action in force and what the last step led to."""
 
@@ -163,17 +174,21 @@ class Flight:
     ) -> None:
         self.n = scenario.n
         self.radius = separation_radius
-        self.action = np.zeros((self.n, 3))
+        # The action in force, in a holder of its own: the law the C++ run keeps refers to it,
+        # not to this Flight (a law that referred back to its own Simulation would make a
+        # cycle through C++ that the garbage collector cannot see).
+        self._command = _Command(np.zeros((self.n, 3)))
         self.sim = Simulation(scenario, seed, threads=threads, guidance=self._command)
         self.seed = seed
         self.transition = self._read(self.action)
 
-    def _command(self, obs: Observation) -> FloatArray:
-        return self.action
+    @property
+    def action(self) -> FloatArray:
+        return self._command.action
 
     def advance(self, action: FloatArray) -> Transition:
         """Fly ``action`` ((n, 3) finite accelerations [m/s²] in G) for one step."""
-        self.action = action
+        self._command.action = action
         self.sim.step(1)
         self.transition = self._read(action)
         return self.transition
