@@ -270,9 +270,10 @@ TEST(SimulationStep, AStreamNeedsRecordsAndASink) {
 TEST(SimulationStep, ASinkThatThrowsEndsTheRun) {
   auto model = make_simulation_model(cases()[0]);
   int calls = 0;
-  Simulation sim(model, 5, 0, std::nullopt, 1, OutputStream{4, [&](const SimulationOutput&) {
-                   if (++calls == 2) throw std::runtime_error("disk full");
-                 }});
+  Simulation sim(model, 5, 0, std::nullopt, 1,
+                 OutputStream{4, [&](const SimulationOutput&) {
+                                if (++calls == 2) throw std::runtime_error("disk full");
+                              }});
   EXPECT_THROW(sim.run(), std::runtime_error);
   EXPECT_TRUE(sim.finished());
   const Eigen::Index records = sim.output().records, first = sim.output().first;
