@@ -9,7 +9,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ..laws import Observation
 from ..scenario import Scenario
+from ..simulation import Simulation
 from . import _flight
 from ._flight import Flight, Transition
 from .render import render_top_view
@@ -75,6 +77,12 @@ class Episode:
         self.threads = threads
         self.flight: Flight | None = None
 
+    @staticmethod
+    def checked_reward(reward: Any) -> Any:
+        if reward is not None and not callable(reward):
+            raise TypeError(f"reward: expected a callable reward(transition), got {reward!r}")
+        return reward
+
     def start(self, seed: int) -> Transition:
         self.flight = Flight(self.scenario, seed, self.separation_radius, self.threads)
         return self.flight.transition
@@ -128,3 +136,43 @@ class Episode:
 def draw_seed(rng: np.random.Generator) -> int:
     """A run seed from the environment's generator (a reset without a seed)."""
     return int(rng.integers(0, 2**63, dtype=np.int64))
+
+
+class EpisodeViews:
+    """What both environments give a policy and a user: the observation a guidance law sees,
+    the episode's run, the last transition, the scenario, and the rendering (on ``self._ep``,
+    the environment's :class:`Episode`, and ``self.render_mode``)."""
+
+    _ep: Episode
+    render_mode: str | None
+
+    def observation_for_law(self) -> Observation:
+        """The observation a guidance law sees now (:class:`uavform.laws.Observation`) for
+        the whole fleet: ``consensus_law(env.observation_for_law())`` is the paper law's
+        command (row i for UAV i), and any law written on it takes it the same way."""
+        return self._ep.current().transition.observation
+
+    @property
+    def simulation(self) -> Simulation:
+        """The episode's run (read it; stepping it by hand desynchronizes the environment)."""
+        return self._ep.current().sim
+
+    @property
+    def transition(self) -> Transition:
+        """What the last step (or the reset) led to."""
+        return self._ep.current().transition
+
+    @property
+    def scenario(self) -> Scenario:
+        """A copy of the scenario the environment flies."""
+        return self._ep.scenario.copy()
+
+    def render(self) -> NDArray[np.uint8] | None:
+        """With ``render_mode="rgb_array"`` the (H, W, 3) uint8 top view of the formation
+        (docs/envs.md, "Rendering"); None otherwise."""
+        if self.render_mode != "rgb_array":
+            import gymnasium as gym
+
+            gym.logger.warn("render: no render_mode was given (render_mode='rgb_array')")
+            return None
+        return self._ep.image()

@@ -10,9 +10,7 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
-from ..laws import Observation
 from ..scenario import Scenario
-from ..simulation import Simulation
 from . import _flight
 from ._episode import (
     MAX_ACCELERATION,
@@ -20,6 +18,7 @@ from ._episode import (
     SEPARATION_WEIGHT,
     VELOCITY_LIMIT,
     Episode,
+    EpisodeViews,
     draw_seed,
 )
 from ._flight import FLEET_FEATURES, FLEET_LIMITS, RewardFn, Transition
@@ -28,7 +27,7 @@ FloatArray = NDArray[np.float64]
 ObsArray = NDArray[np.float32]
 
 
-class FormationEnv(gym.Env[ObsArray, FloatArray]):
+class FormationEnv(EpisodeViews, gym.Env[ObsArray, FloatArray]):
     """One agent commands every UAV of ``scenario`` (default: the paper's), one step of
     ``scenario.dt`` per :meth:`step` (docs/envs.md).
 
@@ -66,9 +65,7 @@ class FormationEnv(gym.Env[ObsArray, FloatArray]):
             scenario, max_acceleration, separation_radius, separation_weight,
             position_limit, velocity_limit, render_mode, render_size, threads,
         )  # fmt: skip
-        if reward is not None and not callable(reward):
-            raise TypeError(f"reward: expected a callable reward(transition), got {reward!r}")
-        self._reward = reward
+        self._reward = Episode.checked_reward(reward)
         self._flatten = bool(flatten)
         self.render_mode = render_mode
         n = self._ep.n
@@ -111,38 +108,8 @@ class FormationEnv(gym.Env[ObsArray, FloatArray]):
         self._done = terminated or truncated or flight.sim.finished
         return self._observe(t), self._score(t), terminated, truncated, self._ep.info(t)
 
-    def render(self) -> NDArray[np.uint8] | None:
-        """With ``render_mode="rgb_array"`` the (H, W, 3) uint8 top view of the formation
-        (docs/envs.md, "Rendering"); None otherwise."""
-        if self.render_mode != "rgb_array":
-            gym.logger.warn(
-                "render: no render_mode was given (FormationEnv(render_mode='rgb_array'))"
-            )
-            return None
-        return self._ep.image()
+        # ------------------------------------------------------------------ internals
 
-    # ------------------------------------------------------------------ what a policy may use
-    def observation_for_law(self) -> Observation:
-        """The observation a guidance law sees now (:class:`uavform.laws.Observation`): the
-        argument of ``uavform.laws.consensus_law`` and of any law written on it."""
-        return self._ep.current().transition.observation
-
-    @property
-    def simulation(self) -> Simulation:
-        """The episode's run (read it; stepping it by hand desynchronizes the environment)."""
-        return self._ep.current().sim
-
-    @property
-    def transition(self) -> Transition:
-        """What the last step (or the reset) led to."""
-        return self._ep.current().transition
-
-    @property
-    def scenario(self) -> Scenario:
-        """A copy of the scenario the environment flies."""
-        return self._ep.scenario.copy()
-
-    # ------------------------------------------------------------------ internals
     def _observe(self, t: Transition) -> ObsArray:
         x = _flight.fleet_features(t.observation, self._bound)
         return x.ravel() if self._flatten else x

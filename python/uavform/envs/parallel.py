@@ -5,16 +5,13 @@ from __future__ import annotations
 
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import seeding
 from numpy.typing import NDArray
 from pettingzoo import ParallelEnv
 
-from ..laws import Observation
 from ..scenario import Scenario
-from ..simulation import Simulation
 from . import _flight
 from ._episode import (
     AGE_LIMIT,
@@ -23,6 +20,7 @@ from ._episode import (
     SEPARATION_WEIGHT,
     VELOCITY_LIMIT,
     Episode,
+    EpisodeViews,
     draw_seed,
 )
 from ._flight import (
@@ -40,7 +38,7 @@ FloatArray = NDArray[np.float64]
 ObsArray = NDArray[np.float32]
 
 
-class FormationParallelEnv(ParallelEnv[str, ObsArray, FloatArray]):
+class FormationParallelEnv(EpisodeViews, ParallelEnv[str, ObsArray, FloatArray]):
     """One agent per UAV of ``scenario`` (default: the paper's), named ``"uav_0"`` …,
     all acting at once, one step of ``scenario.dt`` per :meth:`step` (docs/envs.md).
 
@@ -81,9 +79,7 @@ class FormationParallelEnv(ParallelEnv[str, ObsArray, FloatArray]):
             scenario, max_acceleration, separation_radius, separation_weight,
             position_limit, velocity_limit, render_mode, render_size, threads,
         )  # fmt: skip
-        if reward is not None and not callable(reward):
-            raise TypeError(f"reward: expected a callable reward(transition), got {reward!r}")
-        self._reward = reward
+        self._reward = Episode.checked_reward(reward)
         self.age_limit = _flight.check_limit(age_limit, "age_limit", "s")
         self.render_mode = render_mode
         n = self._ep.n
@@ -189,14 +185,6 @@ class FormationParallelEnv(ParallelEnv[str, ObsArray, FloatArray]):
             self._infos(t, live),
         )
 
-    def render(self) -> NDArray[np.uint8] | None:
-        """With ``render_mode="rgb_array"`` the (H, W, 3) uint8 top view of the formation
-        (docs/envs.md, "Rendering"); None otherwise."""
-        if self.render_mode != "rgb_array":
-            gym.logger.warn("render: no render_mode was given (render_mode='rgb_array')")
-            return None
-        return self._ep.image()
-
     def state(self) -> ObsArray:
         """The global state for centralized training: FormationEnv's observation, flat."""
         t = self._ep.current().transition
@@ -205,29 +193,8 @@ class FormationParallelEnv(ParallelEnv[str, ObsArray, FloatArray]):
     def close(self) -> None:
         """Nothing to release."""
 
-    # ------------------------------------------------------------------ what a policy may use
-    def observation_for_law(self) -> Observation:
-        """The observation a guidance law sees now (:class:`uavform.laws.Observation`) for
-        the whole fleet: ``consensus_law(env.observation_for_law())[i]`` is the paper law's
-        command for UAV i."""
-        return self._ep.current().transition.observation
+        # ------------------------------------------------------------------ internals
 
-    @property
-    def simulation(self) -> Simulation:
-        """The episode's run (read it; stepping it by hand desynchronizes the environment)."""
-        return self._ep.current().sim
-
-    @property
-    def transition(self) -> Transition:
-        """What the last step (or the reset) led to."""
-        return self._ep.current().transition
-
-    @property
-    def scenario(self) -> Scenario:
-        """A copy of the scenario the environment flies."""
-        return self._ep.scenario.copy()
-
-    # ------------------------------------------------------------------ internals
     def _check_agent(self, agent: str) -> None:
         if agent not in self._index:
             raise KeyError(f"{agent!r} is not an agent of this environment")
