@@ -28,13 +28,17 @@ import uavform
 from uavform.envs import FormationEnv, FormationParallelEnv
 
 
-def best_of(fn: Callable[[], None], repeat: int) -> float:
+def per_step(start: Callable[[], Callable[[], object]], steps: int, repeat: int) -> float:
+    """µs per call of the step function ``start()`` returns (a fresh episode or run each
+    timing; the set-up not timed), the best of ``repeat`` timings of ``steps`` calls."""
     best = math.inf
     for _ in range(repeat):
+        step = start()
         t0 = time.perf_counter()
-        fn()
+        for _ in range(steps):
+            step()
         best = min(best, time.perf_counter() - t0)
-    return best
+    return best / steps * 1e6
 
 
 def scenarios() -> dict[str, uavform.Scenario]:
@@ -44,50 +48,32 @@ def scenarios() -> dict[str, uavform.Scenario]:
 
 def measure(name: str, sc: uavform.Scenario, steps: int, repeat: int) -> dict:
     zeros = np.zeros((sc.n, 3))
-    out: dict[str, float] = {}
 
-    def sim_steps(guidance: object) -> Callable[[], None]:
-        def run() -> None:
+    def simulation(guidance: object) -> Callable[[], Callable[[], object]]:
+        def start() -> Callable[[], object]:
             sim = uavform.Simulation(sc, 1, guidance=guidance)  # type: ignore[arg-type]
-            t0 = time.perf_counter()
-            for _ in range(steps):
-                sim.step(1)
-            timings.append(time.perf_counter() - t0)
+            return lambda: sim.step(1)
 
-        return run
-
-    for key, guidance in (("simulation_step", None), ("simulation_step_with_law", lambda o: zeros)):
-        timings: list[float] = []
-        best_of(sim_steps(guidance), repeat)
-        out[key] = min(timings) / steps * 1e6
+        return start
 
     env = FormationEnv(sc)
-    env.reset(seed=1)
-    timings = []
-
-    def fleet() -> None:
-        env.reset(seed=1)
-        t0 = time.perf_counter()
-        for _ in range(steps):
-            env.step(zeros)
-        timings.append(time.perf_counter() - t0)
-
-    best_of(fleet, repeat)
-    out["formation_env_step"] = min(timings) / steps * 1e6
-
     par = FormationParallelEnv(sc)
     actions = {a: np.zeros(3) for a in par.possible_agents}
-    timings = []
 
-    def agents() -> None:
+    def fleet() -> Callable[[], object]:
+        env.reset(seed=1)
+        return lambda: env.step(zeros)
+
+    def agents() -> Callable[[], object]:
         par.reset(seed=1)
-        t0 = time.perf_counter()
-        for _ in range(steps):
-            par.step(actions)
-        timings.append(time.perf_counter() - t0)
+        return lambda: par.step(actions)
 
-    best_of(agents, repeat)
-    out["parallel_env_step"] = min(timings) / steps * 1e6
+    out = {
+        "simulation_step": per_step(simulation(None), steps, repeat),
+        "simulation_step_with_law": per_step(simulation(lambda o: zeros), steps, repeat),
+        "formation_env_step": per_step(fleet, steps, repeat),
+        "parallel_env_step": per_step(agents, steps, repeat),
+    }
     return {"scenario": name, "uavs": sc.n, "steps": steps, "us_per_step": out}
 
 

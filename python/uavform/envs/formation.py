@@ -108,8 +108,7 @@ class FormationEnv(EpisodeViews, gym.Env[ObsArray, FloatArray]):
         self._done = terminated or truncated or flight.sim.finished
         return self._observe(t), self._score(t), terminated, truncated, self._ep.info(t)
 
-        # ------------------------------------------------------------------ internals
-
+    # ------------------------------------------------------------------ internals
     def _observe(self, t: Transition) -> ObsArray:
         x = _flight.fleet_features(t.observation, self._bound)
         return x.ravel() if self._flatten else x

@@ -193,8 +193,7 @@ class FormationParallelEnv(EpisodeViews, ParallelEnv[str, ObsArray, FloatArray])
     def close(self) -> None:
         """Nothing to release."""
 
-        # ------------------------------------------------------------------ internals
-
+    # ------------------------------------------------------------------ internals
     def _check_agent(self, agent: str) -> None:
         if agent not in self._index:
             raise KeyError(f"{agent!r} is not an agent of this environment")
