@@ -12,10 +12,13 @@ import sys
 import uavform
 
 
-def main(argv: list[str]) -> int:
+def run_program(argv: list[str], usage: str) -> tuple[str, int]:
+    """``PROGRAM [SEED]`` from the command line: the program run for the seed (default 0),
+    its output echoed; returns (output, seed). Exits 2 on a wrong command line, 1 when the
+    program fails."""
     if len(argv) not in (2, 3):
-        print(__doc__, file=sys.stderr)
-        return 2
+        print(usage, file=sys.stderr)
+        raise SystemExit(2)
     program = argv[1]
     seed = int(argv[2]) if len(argv) == 3 else 0
     run = subprocess.run([program, str(seed)], capture_output=True, text=True, check=False)
@@ -23,9 +26,14 @@ def main(argv: list[str]) -> int:
     if run.returncode != 0:
         sys.stderr.write(run.stderr)
         print(f"{program} failed with exit code {run.returncode}", file=sys.stderr)
-        return 1
+        raise SystemExit(1)
+    return run.stdout, seed
+
+
+def main(argv: list[str]) -> int:
+    output, seed = run_program(argv, __doc__)
     printed = {}
-    for line in run.stdout.splitlines():
+    for line in output.splitlines():
         words = line.split()
         if len(words) >= 2 and words[0] in ("settling_time", "steady_state_error"):
             printed[words[0]] = words[1]

@@ -9,28 +9,19 @@ usage: python examples/cpp/check_own_law.py PROGRAM [SEED]
 from __future__ import annotations
 
 import math
-import subprocess
 import sys
 
 import numpy as np
 import uavform
+from check_against_python import run_program
 from uavform.laws import saturated_pd_law
 
 
 def main(argv: list[str]) -> int:
-    if len(argv) not in (2, 3):
-        print(__doc__, file=sys.stderr)
-        return 2
-    program, seed = argv[1], int(argv[2]) if len(argv) == 3 else 0
-    run = subprocess.run([program, str(seed)], capture_output=True, text=True, check=False)
-    sys.stdout.write(run.stdout)
-    if run.returncode != 0:
-        sys.stderr.write(run.stderr)
-        print(f"{program} failed with exit code {run.returncode}", file=sys.stderr)
-        return 1
+    output, seed = run_program(argv, __doc__)
     values: dict[str, str] = {}
     final: dict[int, list[float]] = {}
-    for line in run.stdout.splitlines():
+    for line in output.splitlines():
         words = line.split()
         if words and words[0] == "final_position":
             final[int(words[1])] = [float(x) for x in words[2:5]]
