@@ -104,15 +104,8 @@ py::dict chunk_dict(const SimulationOutput& o) {
   c->closest_pair = o.closest_pair.middleRows(o.first, rows);
   if (o.leader_position.size() != 0)
     c->leader_position = o.leader_position.middleRows(o.first, rows);
-  for (auto [from, to] :
-       {std::pair{&o.position, &c->position}, std::pair{&o.cross_coupled, &c->cross_coupled},
-        std::pair{&o.airspeed, &c->airspeed},
-        std::pair{&o.flight_path_angle, &c->flight_path_angle}, std::pair{&o.course, &c->course},
-        std::pair{&o.pitch, &c->pitch}, std::pair{&o.heading, &c->heading},
-        std::pair{&o.bank, &c->bank}, std::pair{&o.slot_error, &c->slot_error},
-        std::pair{&o.wind, &c->wind}, std::pair{&o.ground_speed, &c->ground_speed},
-        std::pair{&o.active, &c->active}, std::pair{&o.message_age, &c->message_age}}) {
-    if (from->size() != 0) *to = from->topRows(rows);
+  for (auto series : SimulationOutput::kPerUavSeries) {
+    if ((o.*series).size() != 0) c.get()->*series = (o.*series).topRows(rows);
   }
   c->links = o.links;
   const Eigen::Index first = o.first;

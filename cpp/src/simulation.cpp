@@ -127,19 +127,8 @@ SimulationOutput Simulation::result() const {
   r.min_separation = o.min_separation.head(N);
   r.closest_pair = o.closest_pair.topRows(N);
   if (o.leader_position.size() != 0) r.leader_position = o.leader_position.topRows(N);
-  r.position = o.position.topRows(rows);
-  r.cross_coupled = o.cross_coupled.topRows(rows);
-  r.airspeed = o.airspeed.topRows(rows);
-  r.flight_path_angle = o.flight_path_angle.topRows(rows);
-  r.course = o.course.topRows(rows);
-  r.pitch = o.pitch.topRows(rows);
-  r.heading = o.heading.topRows(rows);
-  r.bank = o.bank.topRows(rows);
-  r.slot_error = o.slot_error.topRows(rows);
-  for (auto [from, to] :
-       {std::pair{&o.wind, &r.wind}, std::pair{&o.ground_speed, &r.ground_speed},
-        std::pair{&o.active, &r.active}, std::pair{&o.message_age, &r.message_age}}) {
-    if (from->size() != 0) *to = from->topRows(rows);
+  for (auto series : SimulationOutput::kPerUavSeries) {
+    if ((o.*series).size() != 0) r.*series = (o.*series).topRows(rows);
   }
   r.links = o.links;
   if (model_->net.on) loop::link_stats(*model_, *work_, r.links);
@@ -167,10 +156,8 @@ SimulationOutput Simulation::take_result() {
     }
   }
   if (rows < out.position.rows()) {
-    for (auto* s : {&out.airspeed, &out.flight_path_angle, &out.course, &out.pitch, &out.heading,
-                    &out.bank, &out.slot_error, &out.position, &out.cross_coupled, &out.wind,
-                    &out.ground_speed, &out.active, &out.message_age}) {
-      if (s->size() != 0) s->conservativeResize(rows, Eigen::NoChange);
+    for (auto series : SimulationOutput::kPerUavSeries) {
+      if ((out.*series).size() != 0) (out.*series).conservativeResize(rows, Eigen::NoChange);
     }
   }
   if (!work_->finished) loop::metrics(model_->spec, out);

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -54,6 +55,16 @@ struct SimulationOutput {
     std::vector<std::int64_t> sent, delivered, lost;
     std::vector<double> mean_age, max_age;  // of the data used [s]
   } links;
+  // The per-UAV series (rows counted from `first`), for code that treats them alike; the
+  // series of a feature that is off are 0 x 0.
+  static constexpr std::array<Series SimulationOutput::*, 13> kPerUavSeries = {
+      &SimulationOutput::position,     &SimulationOutput::cross_coupled,
+      &SimulationOutput::airspeed,     &SimulationOutput::flight_path_angle,
+      &SimulationOutput::course,       &SimulationOutput::pitch,
+      &SimulationOutput::heading,      &SimulationOutput::bank,
+      &SimulationOutput::slot_error,   &SimulationOutput::wind,
+      &SimulationOutput::ground_speed, &SimulationOutput::active,
+      &SimulationOutput::message_age};
   bool diverged = false;
   double diverged_at = 0.0;
   int diverged_uav = -1;
